@@ -1,0 +1,1 @@
+//! quadland-py (being written)

@@ -1,0 +1,1 @@
+//! quadland-sim (being written)
