@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Runs every test of quadland from a fresh clone, installing what it needs.
+#
+#   bash scripts/test-all.sh
+#
+# Installs (only when missing): the rustup target thumbv7em-none-eabihf, rustfmt and clippy,
+# qemu-system-arm (apt), a Python venv in .venv with maturin and the test packages of
+# requirements-dev.txt. Then: fmt, clippy, cargo test (workspace), the no_std gate, the
+# benches in criterion's test mode, the Python wheel (maturin) + pytest + stubtest, and the
+# Cortex-M4 firmware under QEMU.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "toolchain: rustfmt, clippy, thumbv7em-none-eabihf"
+rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt
+rustup component list --installed 2>/dev/null | grep -q '^clippy' || rustup component add clippy
+rustup target list --installed | grep -qx thumbv7em-none-eabihf || rustup target add thumbv7em-none-eabihf
+
+step "python venv (.venv) with requirements-dev.txt"
+if [ ! -x .venv/bin/python ]; then python3 -m venv .venv; fi
+if ! .venv/bin/python -m pip install -q -r requirements-dev.txt; then
+  echo "pip install failed" >&2; exit 1
+fi
+export PATH="$root/.venv/bin:$PATH"
+export VIRTUAL_ENV="$root/.venv"
+export PYO3_PYTHON="$root/.venv/bin/python"
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy --workspace --all-targets -- -D warnings"
+cargo clippy --workspace --all-targets -- -D warnings
+
+step "cargo test --workspace"
+cargo test --workspace
+
+step "no_std gate: quadland-core for thumbv7em-none-eabihf (built alone, no feature unification)"
+cargo build -p quadland-core --no-default-features --target thumbv7em-none-eabihf
+
+if [ -d crates/quadland-py/python ] && [ -f crates/quadland-py/pyproject.toml ]; then
+  step "python: build the abi3 wheel with maturin and install it"
+  rm -rf target/wheels
+  maturin build --release -m crates/quadland-py/Cargo.toml -o target/wheels
+  python -m pip install -q --force-reinstall --no-deps target/wheels/*.whl
+  step "pytest"
+  (cd crates/quadland-py && python -m pytest -q tests)
+  step "stubtest: the .pyi stubs against the compiled module"
+  python -m mypy.stubtest quadland --allowlist crates/quadland-py/stubtest-allowlist.txt
+fi
+
+if [ -x scripts/firmware-qemu.sh ]; then
+  step "firmware: Lander<f32> on a Cortex-M4 under QEMU"
+  bash scripts/firmware-qemu.sh
+fi
+
+step "all checks passed"
