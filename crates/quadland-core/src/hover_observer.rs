@@ -30,7 +30,12 @@ pub struct HoverObserver<T> {
 impl<T: Real> HoverObserver<T> {
     /// A new observer with bandwidth `omega_c` (rad/s); it initialises on the first y.
     pub fn new(omega_c: T) -> Self {
-        Self { z: T::zero(), z_dot: T::zero(), omega_c, initialized: false }
+        Self {
+            z: T::zero(),
+            z_dot: T::zero(),
+            omega_c,
+            initialized: false,
+        }
     }
 
     /// Height estimate ẑ, m.

@@ -38,6 +38,7 @@ pub mod error;
 pub mod estimate;
 pub mod generator;
 pub mod hover_init;
+pub mod hover_observer;
 pub mod platform;
 pub mod platform_model;
 pub mod reference;
