@@ -4,7 +4,7 @@
 #![allow(missing_docs)] // pyo3 macros generate undocumented items; docstrings live on the Python side.
 
 /// The native module `quadland._quadland`.
-#[pymodule]
+#[pyo3::pymodule]
 mod _quadland {
     use pyo3::prelude::*;
 
