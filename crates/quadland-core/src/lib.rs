@@ -34,11 +34,13 @@
 extern crate std;
 
 pub mod arc;
+pub mod consistency;
 pub mod error;
 pub mod estimate;
 pub mod generator;
 pub mod hover_init;
 pub mod hover_observer;
+pub mod nis_monitor;
 pub mod platform;
 pub mod platform_model;
 pub mod reference;
