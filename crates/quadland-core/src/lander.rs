@@ -1,0 +1,809 @@
+//! The supervisor: the one object firmware calls every control period.
+//!
+//! [`Lander::step`] runs the whole loop of Fig. 1 — motion estimation (UKF, §V), trajectory
+//! generation (§IV) and tracking control (ARC, §III) — and owns the modes:
+//!
+//! ```text
+//!            request_landing() + consistent estimate (§VI-D)
+//!   Hover ───────────────────────────────────────────────▶ Landing ──contact──▶ Touchdown ──ramp done──▶ Off
+//!     ▲                                                       │
+//!     └──────── climb complete (re-estimate) ◀── Abort ◀──────┘ NIS too high / measurements lost /
+//!                                                               infeasible / estimator fault
+//! ```
+//!
+//! * **Hover** (hover-and-estimate): hold height. Until the UKF runs, height comes from a
+//!   low-bandwidth complementary filter ([`crate::hover_observer`]) while a window of hover
+//!   data is collected for [`crate::hover_init`]; then the UKF is started from its fit. A
+//!   landing request waits until the estimate passes the consistency test
+//!   ([`crate::consistency`]) and the generator finds the landing feasible; the
+//!   [`Command::waiting`] field says why it waits.
+//! * **Landing**: the generator's reference, tracked by the ARC.
+//! * **Touchdown**: contact detected from the relative distance and the estimated relative
+//!   velocity; thrust ramps down to idle.
+//! * **Abort** (go-around): climb to `safe_height`, then back to Hover, re-estimating; a
+//!   pending request is retried up to `max_attempts` times.
+//!
+//! Multi-rate input: the acceleration arrives every period; the relative distance may
+//! arrive slower, or not at all (`None`): the UKF then only predicts.
+//!
+//! Timing within one call at time t_k: estimate x̂(t_k) from the measurements of t_k, decide
+//! the mode, compute u_k from the reference at t_k (applied over [t_k, t_k + dt]), then
+//! advance the reference to t_k + dt with the platform estimate of t_k (§IV).
+
+use crate::arc::{ArcController, ArcOutput};
+use crate::consistency::{ConsistencyMonitor, NotConsistent};
+use crate::error::{ConfigError, InputError, check_dt, check_input};
+use crate::estimate::MotionEstimate;
+use crate::generator::{GeneratorError, InfeasibleReason, Plan, TrajectoryGenerator};
+use crate::hover_init::{HoverInitConfig, HoverInitError, HoverInitializer};
+use crate::hover_observer::HoverObserver;
+use crate::lander_config::LanderConfig;
+use crate::nis_monitor::NisMonitor;
+use crate::platform_model::{PlatformMatrix, PlatformUkf, PlatformVector};
+use crate::reference::{Phase, Reference};
+use crate::scalar::{GRAVITY, Real, lit};
+use crate::ukf::ScalarInnovation;
+use core::fmt;
+
+/// Sample period of the hover window handed to the initializer, s (20 Hz).
+pub const HOVER_INIT_DT: f64 = 0.05;
+/// Capacity of the hover window, samples: 256 at 20 Hz = 12.8 s.
+pub const HOVER_INIT_CAPACITY: usize = 256;
+/// Lowest platform frequency the initializer searches, Hz (its period, 12.5 s, must fit
+/// the window).
+pub const HOVER_INIT_F_MIN: f64 = 0.08;
+
+/// The supervisor's mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Mode {
+    /// Hover-and-estimate: hold height while the estimate converges.
+    Hover,
+    /// The time-optimal reference is active.
+    Landing,
+    /// Contact detected: thrust ramps down.
+    Touchdown,
+    /// Landed, thrust at idle.
+    Off,
+    /// Go-around: climbing to the safe height.
+    Abort,
+}
+
+impl Mode {
+    /// Lower-case name for logs and bindings.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Hover => "hover",
+            Self::Landing => "landing",
+            Self::Touchdown => "touchdown",
+            Self::Off => "off",
+            Self::Abort => "abort",
+        }
+    }
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Why the mode changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Reason {
+    /// A pending landing request met a consistent estimate and a feasible plan.
+    LandingStarted,
+    /// Contact with the platform detected.
+    Contact,
+    /// The thrust ramp reached idle.
+    MotorsOff,
+    /// The mean NIS over the window exceeded its threshold.
+    NisInconsistent,
+    /// No relative distance for longer than `measurement_timeout`.
+    MeasurementTimeout,
+    /// The generator reported the landing infeasible.
+    Infeasible(InfeasibleReason),
+    /// The UKF failed numerically (e.g. a covariance lost positive definiteness).
+    EstimatorFault,
+    /// The go-around reached the safe height.
+    ClimbComplete,
+}
+
+impl Reason {
+    /// A short description for logs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::LandingStarted => "landing requested and estimate consistent",
+            Self::Contact => "contact with the platform",
+            Self::MotorsOff => "thrust ramp complete",
+            Self::NisInconsistent => "estimate inconsistent (mean NIS over threshold)",
+            Self::MeasurementTimeout => "relative distance lost (timeout)",
+            Self::Infeasible(r) => r.as_str(),
+            Self::EstimatorFault => "estimator numerical fault",
+            Self::ClimbComplete => "go-around complete, re-estimating",
+        }
+    }
+}
+
+impl fmt::Display for Reason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A mode change, reported in the [`Command`] of the step that made it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ModeChange {
+    /// Mode before the step.
+    pub from: Mode,
+    /// Mode after the step.
+    pub to: Mode,
+    /// Why.
+    pub reason: Reason,
+}
+
+/// Why a landing request has not started yet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Waiting {
+    /// The hover window is still filling; the UKF is not running yet.
+    CollectingHoverData,
+    /// The hover window is full but no initial state could be fitted yet.
+    HoverFitFailed(HoverInitFailure),
+    /// The relative distance has been missing for longer than `measurement_timeout`.
+    NoMeasurements,
+    /// The §VI-D consistency test has not passed.
+    NotConsistent(NotConsistent),
+    /// The generator finds the landing infeasible on the current estimate.
+    Infeasible(InfeasibleReason),
+}
+
+/// The initializer's failure, without its numbers (kept `Eq`-free and small).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum HoverInitFailure {
+    /// Too few valid samples (dropouts).
+    TooFewSamples,
+    /// The window is shorter than one period of the lowest frequency.
+    WindowTooShort,
+    /// No significant sinusoid.
+    NoClearPeak,
+    /// The peak is on the band edge.
+    PeakAtBandEdge,
+    /// Numerical failure.
+    Singular,
+}
+
+impl From<HoverInitError> for HoverInitFailure {
+    fn from(e: HoverInitError) -> Self {
+        match e {
+            HoverInitError::TooFewSamples { .. } => Self::TooFewSamples,
+            HoverInitError::WindowTooShort { .. } => Self::WindowTooShort,
+            HoverInitError::NoClearPeak { .. } => Self::NoClearPeak,
+            HoverInitError::PeakAtBandEdge { .. } => Self::PeakAtBandEdge,
+            HoverInitError::Singular => Self::Singular,
+        }
+    }
+}
+
+impl Waiting {
+    /// A short description for logs.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::CollectingHoverData => "collecting hover data",
+            Self::HoverFitFailed(_) => "hover fit failed, still collecting",
+            Self::NoMeasurements => "no relative distance",
+            Self::NotConsistent(n) => n.as_str(),
+            Self::Infeasible(r) => r.as_str(),
+        }
+    }
+}
+
+/// What one [`Lander::step`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command<T: Real> {
+    /// Thrust command u, N (within the ARC's [u_min, u_max]).
+    pub thrust: T,
+    /// Mode after this step.
+    pub mode: Mode,
+    /// Set when the mode changed in this step.
+    pub change: Option<ModeChange>,
+    /// Why a pending landing request waits (Hover only).
+    pub waiting: Option<Waiting>,
+    /// The reference tracked in this step.
+    pub reference: Reference<T>,
+    /// The motion estimate (eq. 19). Before the UKF runs it comes from the hover observer
+    /// and carries no platform knowledge (`estimator_ready` is false).
+    pub estimate: MotionEstimate<T>,
+    /// `true` once the UKF runs.
+    pub estimator_ready: bool,
+    /// The innovation of this step's relative distance, if one arrived and the UKF runs.
+    pub innovation: Option<ScalarInnovation<T>>,
+    /// Mean NIS over the monitor's window.
+    pub nis_mean: T,
+    /// The ARC's internals, when it produced the thrust (not in Touchdown/Off).
+    pub control: Option<ArcOutput<T>>,
+}
+
+/// Errors of [`Lander`]: bad configuration on construction, bad input per step. A step that
+/// returns an error changes nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LanderError {
+    /// The configuration broke a bound.
+    Config(ConfigError),
+    /// A step input was NaN/Inf or dt ≤ 0.
+    Input(InputError),
+}
+
+impl fmt::Display for LanderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Config(e) => write!(f, "invalid lander configuration: {e}"),
+            Self::Input(e) => write!(f, "invalid lander input: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for LanderError {}
+
+impl From<ConfigError> for LanderError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
+impl From<InputError> for LanderError {
+    fn from(e: InputError) -> Self {
+        Self::Input(e)
+    }
+}
+
+/// Timing of the current (or last) landing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct LandingRecord<T> {
+    /// Time of the trigger (entry into Landing), s since the Lander was created.
+    pub started_at: T,
+    /// The generator's plan at the trigger.
+    pub plan: Plan<T>,
+    /// Time of the detected contact, if any.
+    pub contact_at: Option<T>,
+}
+
+enum Estimator<T: Real> {
+    Collecting,
+    Running(PlatformUkf<T>),
+}
+
+/// The supervisor (see the module docs).
+pub struct Lander<T: Real> {
+    config: LanderConfig<T>,
+    mode: Mode,
+    time: T,
+    observer: HoverObserver<T>,
+    init: HoverInitializer<T, HOVER_INIT_CAPACITY>,
+    init_accel_sum: T,
+    init_elapsed: T,
+    init_y: Option<T>,
+    init_collected: T,
+    init_failure: Option<HoverInitFailure>,
+    estimator: Estimator<T>,
+    nis: NisMonitor<T>,
+    consistency: ConsistencyMonitor<T>,
+    generator: TrajectoryGenerator<T>,
+    arc: ArcController<T>,
+    reference: Reference<T>,
+    hold_z: Option<T>,
+    since_measurement: T,
+    last_y: Option<T>,
+    request: bool,
+    attempts: u8,
+    ramp_from: T,
+    ramp_elapsed: T,
+    last_thrust: T,
+    landing: Option<LandingRecord<T>>,
+    change: Option<ModeChange>,
+}
+
+impl<T: Real> Lander<T> {
+    /// A Lander in Hover with the given configuration (validated).
+    pub fn new(config: LanderConfig<T>) -> Result<Self, LanderError> {
+        config.validate()?;
+        let mut init_cfg = HoverInitConfig::with_dt(lit(HOVER_INIT_DT));
+        init_cfg.f_min = lit(HOVER_INIT_F_MIN);
+        init_cfg.min_samples = 100;
+        let init = HoverInitializer::new(init_cfg)?;
+        let generator = TrajectoryGenerator::new(config.limits)?;
+        let arc = ArcController::new(config.arc)?;
+        let g: T = lit(GRAVITY);
+        Ok(Self {
+            config,
+            mode: Mode::Hover,
+            time: T::zero(),
+            observer: HoverObserver::new(config.hover_bandwidth),
+            init,
+            init_accel_sum: T::zero(),
+            init_elapsed: T::zero(),
+            init_y: None,
+            init_collected: T::zero(),
+            init_failure: None,
+            estimator: Estimator::Collecting,
+            nis: NisMonitor::new(),
+            consistency: ConsistencyMonitor::new(),
+            generator,
+            arc,
+            reference: Reference::hold(T::zero()),
+            hold_z: None,
+            since_measurement: T::zero(),
+            last_y: None,
+            request: false,
+            attempts: 0,
+            ramp_from: T::zero(),
+            ramp_elapsed: T::zero(),
+            last_thrust: config.arc.mass * g,
+            landing: None,
+            change: None,
+        })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &LanderConfig<T> {
+        &self.config
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// Seconds of steps since creation.
+    pub fn time(&self) -> T {
+        self.time
+    }
+
+    /// `true` once the UKF runs.
+    pub fn estimator_ready(&self) -> bool {
+        matches!(self.estimator, Estimator::Running(_))
+    }
+
+    /// The UKF, once it runs.
+    pub fn ukf(&self) -> Option<&PlatformUkf<T>> {
+        match &self.estimator {
+            Estimator::Running(u) => Some(u),
+            Estimator::Collecting => None,
+        }
+    }
+
+    /// The ARC controller (θ̂ and its bounds).
+    pub fn arc(&self) -> &ArcController<T> {
+        &self.arc
+    }
+
+    /// The reference generator.
+    pub fn generator(&self) -> &TrajectoryGenerator<T> {
+        &self.generator
+    }
+
+    /// The current (or last) landing: trigger time, plan, contact time.
+    pub fn landing(&self) -> Option<&LandingRecord<T>> {
+        self.landing.as_ref()
+    }
+
+    /// Landing attempts made so far.
+    pub fn attempts(&self) -> u8 {
+        self.attempts
+    }
+
+    /// `true` while a landing request waits to start.
+    pub fn landing_requested(&self) -> bool {
+        self.request
+    }
+
+    /// Asks to land: starts as soon as the estimate is consistent and the landing feasible.
+    pub fn request_landing(&mut self) {
+        if matches!(self.mode, Mode::Hover | Mode::Abort) {
+            self.request = true;
+        }
+    }
+
+    /// Withdraws a pending request (a landing in progress is not affected).
+    pub fn cancel_landing(&mut self) {
+        self.request = false;
+    }
+
+    /// The motion estimate now.
+    pub fn estimate(&self) -> MotionEstimate<T> {
+        match &self.estimator {
+            Estimator::Running(u) => u.estimate(),
+            Estimator::Collecting => self.observer_estimate(),
+        }
+    }
+
+    fn observer_estimate(&self) -> MotionEstimate<T> {
+        // No platform knowledge yet: zero platform state with unit variances, so the σ
+        // fields say "unknown" rather than "known to be still".
+        let x = PlatformVector::<T>::new(
+            self.observer.z(),
+            self.observer.z_dot(),
+            T::zero(),
+            T::zero(),
+            T::zero(),
+        );
+        MotionEstimate::from_state(&x, &PlatformMatrix::<T>::identity())
+    }
+
+    /// One control period: `dt` (s) since the last call, the vertical acceleration `accel`
+    /// (m/s², gravity removed) and, when one arrived, the relative distance `rel_distance`
+    /// (m). Returns the thrust command and the loop's status. Bad input (NaN/Inf, dt ≤ 0)
+    /// returns an error and changes nothing.
+    pub fn step(
+        &mut self,
+        dt: T,
+        accel: T,
+        rel_distance: Option<T>,
+    ) -> Result<Command<T>, LanderError> {
+        check_dt(dt)?;
+        check_input("accel", accel)?;
+        if let Some(y) = rel_distance {
+            check_input("rel_distance", y)?;
+        }
+        // dt + time must stay finite too (a huge dt would overflow the clock).
+        if !(self.time + dt).is_finite() {
+            return Err(InputError::NonPositiveDt.into());
+        }
+        self.time += dt;
+        let from = self.mode;
+        self.change = None;
+
+        // 1. Motion estimation.
+        let _ = self.observer.step(dt, accel, rel_distance); // inputs validated above
+        if let Some(y) = rel_distance {
+            self.since_measurement = T::zero();
+            self.last_y = Some(y);
+        } else {
+            self.since_measurement += dt;
+        }
+        let (innovation, fault) = self.estimate_step(dt, accel, rel_distance);
+        let estimate = self.estimate();
+
+        // 2. Supervisor.
+        let mut reason = None;
+        let mut waiting = None;
+        match self.mode {
+            Mode::Hover => {
+                if self.hold_z.is_none() && self.observer.is_initialized() {
+                    self.hold_z = Some(estimate.z);
+                }
+                self.reference = Reference::hold(self.hold_z.unwrap_or(estimate.z));
+                if self.request {
+                    match self.try_start(dt, &estimate) {
+                        Ok(()) => reason = Some(Reason::LandingStarted),
+                        Err(w) => waiting = Some(w),
+                    }
+                } else {
+                    let _ = self.consistency_check(dt, &estimate);
+                }
+            }
+            Mode::Landing => {
+                if fault {
+                    reason = Some(Reason::EstimatorFault);
+                } else if self.since_measurement > self.config.measurement_timeout {
+                    reason = Some(Reason::MeasurementTimeout);
+                } else if self.nis.exceeds(self.config.nis_abort_threshold) {
+                    reason = Some(Reason::NisInconsistent);
+                } else if self.contact(rel_distance, &estimate) {
+                    reason = Some(Reason::Contact);
+                }
+            }
+            Mode::Touchdown => {
+                if self.ramp_elapsed >= self.config.touchdown_ramp {
+                    reason = Some(Reason::MotorsOff);
+                }
+            }
+            Mode::Off => {}
+            Mode::Abort => {
+                if self.climb_complete() {
+                    reason = Some(Reason::ClimbComplete);
+                }
+            }
+        }
+        if let Some(r) = reason {
+            self.enter(r, &estimate);
+        }
+
+        // 3. Tracking control with the reference at t_k.
+        let (thrust, control) = match self.mode {
+            Mode::Touchdown => {
+                let frac = (self.ramp_elapsed / self.config.touchdown_ramp).min(T::one());
+                self.ramp_elapsed += dt;
+                let u = self.ramp_from + (self.config.idle_thrust - self.ramp_from) * frac;
+                (u, None)
+            }
+            Mode::Off => (self.config.idle_thrust, None),
+            _ => match self.arc.step(dt, &self.reference, estimate.z, estimate.z_dot) {
+                Ok(out) => (out.u, Some(out)),
+                // Unreachable after input validation unless the estimate overflowed; hold
+                // the last thrust rather than command garbage.
+                Err(_) => (self.last_thrust, None),
+            },
+        };
+        self.last_thrust = thrust;
+        let reference_now = self.reference;
+
+        // 4. Advance the reference to t_k + dt with the platform estimate of t_k.
+        match self.mode {
+            Mode::Landing => match self.generator.step(dt, &estimate.platform) {
+                Ok(r) => self.reference = r,
+                Err(GeneratorError::Infeasible { reason: r }) => {
+                    self.enter(Reason::Infeasible(r), &estimate);
+                }
+                Err(_) => self.enter(Reason::Infeasible(InfeasibleReason::NumericalFailure), &estimate),
+            },
+            Mode::Abort => self.climb_step(dt),
+            _ => {}
+        }
+
+        let change = self.change.take();
+        Ok(Command {
+            thrust,
+            mode: self.mode,
+            change,
+            waiting: if self.mode == Mode::Hover && self.request { waiting } else { None },
+            reference: reference_now,
+            estimate,
+            estimator_ready: self.estimator_ready(),
+            innovation,
+            nis_mean: self.nis.mean(),
+            control,
+        })
+    }
+}
+
+impl<T: Real> Lander<T> {
+    /// Runs the estimator for one period; returns the innovation (if any) and whether the
+    /// UKF failed numerically (it is then restarted from a new hover window).
+    fn estimate_step(
+        &mut self,
+        dt: T,
+        accel: T,
+        y: Option<T>,
+    ) -> (Option<ScalarInnovation<T>>, bool) {
+        match &mut self.estimator {
+            Estimator::Running(ukf) => {
+                if ukf.predict(dt, accel).is_err() {
+                    self.restart_estimator();
+                    return (None, true);
+                }
+                match y.map(|y| ukf.update(y)) {
+                    None => (None, false),
+                    Some(Ok(inn)) => {
+                        self.nis.push(inn.nis);
+                        (Some(inn), false)
+                    }
+                    Some(Err(_)) => {
+                        self.restart_estimator();
+                        (None, true)
+                    }
+                }
+            }
+            Estimator::Collecting => {
+                self.collect(dt, accel, y);
+                (None, false)
+            }
+        }
+    }
+
+    /// Decimates the control-rate samples to the initializer's fixed period: the mean
+    /// acceleration over each `HOVER_INIT_DT` and the latest relative distance in it.
+    fn collect(&mut self, dt: T, accel: T, y: Option<T>) {
+        self.init_accel_sum += accel * dt;
+        self.init_elapsed += dt;
+        if y.is_some() {
+            self.init_y = y;
+        }
+        let period: T = lit(HOVER_INIT_DT);
+        if self.init_elapsed < period {
+            return;
+        }
+        let a = self.init_accel_sum / self.init_elapsed;
+        let _ = self.init.push(a, self.init_y); // finite by construction
+        self.init_collected += self.init_elapsed;
+        self.init_accel_sum = T::zero();
+        self.init_elapsed = T::zero();
+        self.init_y = None;
+        if self.init_collected < self.config.init_window {
+            return;
+        }
+        match self.init.fit() {
+            Ok(fit) => {
+                let e = &self.config.estimator;
+                match PlatformUkf::from_noise_densities(
+                    fit.x0,
+                    fit.p0,
+                    e.noise,
+                    e.range_sigma * e.range_sigma,
+                    e.sigma,
+                    e.gate,
+                ) {
+                    Ok(ukf) => {
+                        self.estimator = Estimator::Running(ukf);
+                        self.init_failure = None;
+                        self.nis.clear();
+                        self.consistency.clear();
+                    }
+                    Err(_) => self.init_failure = Some(HoverInitFailure::Singular),
+                }
+            }
+            // Keep collecting: the ring keeps the newest samples; retry every window/4.
+            Err(e) => {
+                self.init_failure = Some(e.into());
+                self.init_collected = self.config.init_window * lit(0.75);
+            }
+        }
+    }
+
+    fn restart_estimator(&mut self) {
+        self.estimator = Estimator::Collecting;
+        self.init.reset();
+        self.init_accel_sum = T::zero();
+        self.init_elapsed = T::zero();
+        self.init_y = None;
+        self.init_collected = T::zero();
+        self.nis.clear();
+        self.consistency.clear();
+        // The hover observer has run all along and takes over the height hold.
+    }
+
+    fn consistency_check(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<(), Waiting> {
+        let ukf = match &self.estimator {
+            Estimator::Running(u) => u,
+            Estimator::Collecting => {
+                return Err(match self.init_failure {
+                    Some(f) => Waiting::HoverFitFailed(f),
+                    None => Waiting::CollectingHoverData,
+                });
+            }
+        };
+        let d = ukf.P().diagonal();
+        let sd = |v: T| v.max(T::zero()).sqrt();
+        let ok = self.consistency.update(
+            &self.config.trigger,
+            dt,
+            est.z,
+            sd(d.z),
+            sd(d.w),
+            sd(d.a),
+        );
+        if self.since_measurement > self.config.measurement_timeout {
+            return Err(Waiting::NoMeasurements);
+        }
+        ok.map_err(Waiting::NotConsistent)
+    }
+
+    fn try_start(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<(), Waiting> {
+        self.consistency_check(dt, est)?;
+        if self.nis.exceeds(self.config.nis_abort_threshold) {
+            return Err(Waiting::NotConsistent(NotConsistent::PlatformUncertain));
+        }
+        match self.generator.start(est.z, est.z_dot, &est.platform) {
+            Ok(r) => {
+                let plan = self.generator.plan(&est.platform);
+                match plan {
+                    Ok(plan) => {
+                        self.reference = r;
+                        self.landing =
+                            Some(LandingRecord { started_at: self.time, plan, contact_at: None });
+                        Ok(())
+                    }
+                    Err(GeneratorError::Infeasible { reason }) => {
+                        self.generator.reset();
+                        Err(Waiting::Infeasible(reason))
+                    }
+                    Err(_) => {
+                        self.generator.reset();
+                        Err(Waiting::Infeasible(InfeasibleReason::NumericalFailure))
+                    }
+                }
+            }
+            Err(GeneratorError::Infeasible { reason }) => Err(Waiting::Infeasible(reason)),
+            Err(_) => Err(Waiting::Infeasible(InfeasibleReason::NumericalFailure)),
+        }
+    }
+
+    /// Contact: the relative distance is at most `contact_distance` and the estimated
+    /// relative velocity at most `contact_speed` in magnitude — or the distance says the
+    /// vehicle is at or below the deck, whatever the speed.
+    fn contact(&self, y: Option<T>, est: &MotionEstimate<T>) -> bool {
+        let Some(y) = y else { return false };
+        let rel_speed = (est.z_dot - est.zd_dot).abs();
+        (y <= self.config.contact_distance && rel_speed <= self.config.contact_speed)
+            || y <= T::zero()
+    }
+
+    /// Switches mode for `reason` and sets up the new mode.
+    fn enter(&mut self, reason: Reason, est: &MotionEstimate<T>) {
+        let to = match reason {
+            Reason::LandingStarted => Mode::Landing,
+            Reason::Contact => Mode::Touchdown,
+            Reason::MotorsOff => Mode::Off,
+            Reason::ClimbComplete => Mode::Hover,
+            Reason::NisInconsistent
+            | Reason::MeasurementTimeout
+            | Reason::Infeasible(_)
+            | Reason::EstimatorFault => Mode::Abort,
+        };
+        let from = self.change.map_or(self.mode, |c| c.from);
+        self.change = Some(ModeChange { from, to, reason });
+        match to {
+            Mode::Landing => {
+                self.attempts = self.attempts.saturating_add(1);
+                self.request = false;
+            }
+            Mode::Touchdown => {
+                self.ramp_from = self.last_thrust;
+                self.ramp_elapsed = T::zero();
+                if let Some(l) = self.landing.as_mut() {
+                    l.contact_at = Some(self.time);
+                }
+                self.generator.reset();
+            }
+            Mode::Abort => {
+                self.generator.reset();
+                // Go-around from the current state (initial-condition matching).
+                self.reference = Reference {
+                    z: est.z,
+                    z_dot: est.z_dot,
+                    z_ddot: T::zero(),
+                    phase: Phase::Hold,
+                };
+                // Retry while attempts remain.
+                self.request = self.attempts < self.config.max_attempts;
+                if !matches!(reason, Reason::Infeasible(_)) {
+                    // The estimate is suspect: re-estimate from a new hover window.
+                    if matches!(self.estimator, Estimator::Running(_)) && reason != Reason::MeasurementTimeout {
+                        self.restart_estimator();
+                    }
+                }
+            }
+            Mode::Hover => {
+                self.hold_z = Some(self.config.safe_height);
+                self.reference = Reference::hold(self.config.safe_height);
+                self.consistency.clear();
+                self.nis.clear();
+            }
+            Mode::Off => {}
+        }
+        self.mode = to;
+    }
+
+    /// Advances the go-around reference by `dt`: toward `safe_height` at most `climb_speed`,
+    /// accelerating by at most `climb_accel` (braking a descent with the generator's
+    /// `a_max`), so that it stops at the safe height.
+    fn climb_step(&mut self, dt: T) {
+        let target = self.config.safe_height;
+        let r = self.reference;
+        let d = target - r.z;
+        let a_up = self.config.climb_accel;
+        let v_des = if d >= T::zero() {
+            (lit::<T>(2.0) * a_up * d).sqrt().min(self.config.climb_speed)
+        } else {
+            -(lit::<T>(2.0) * a_up * -d).sqrt().min(self.config.climb_speed)
+        };
+        let a_lim = if r.z_dot < T::zero() { self.config.limits.a_max.max(a_up) } else { a_up };
+        let dv = (v_des - r.z_dot).max(-a_up * dt).min(a_lim * dt);
+        let v = r.z_dot + dv;
+        self.reference = Reference {
+            z: r.z + (r.z_dot + v) * lit::<T>(0.5) * dt,
+            z_dot: v,
+            z_ddot: dv / dt,
+            phase: Phase::Hold,
+        };
+    }
+
+    fn climb_complete(&self) -> bool {
+        (self.reference.z - self.config.safe_height).abs() < lit(0.01)
+            && self.reference.z_dot.abs() < lit(0.05)
+    }
+}

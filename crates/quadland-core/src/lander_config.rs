@@ -1,0 +1,181 @@
+//! The supervisor's configuration: one plain struct with documented defaults, validated on
+//! construction of the [`crate::lander::Lander`].
+
+use crate::arc::ArcParams;
+use crate::consistency::ConsistencyThresholds;
+use crate::error::{ConfigError, check_non_negative, check_positive};
+use crate::generator::GeneratorLimits;
+use crate::nis_monitor::NIS_MEAN_THRESHOLD_999;
+use crate::platform_model::NoiseDensities;
+use crate::scalar::{GRAVITY, Real, lit};
+use crate::ukf::SigmaParams;
+
+/// The motion estimator's noise model and tuning (§V).
+///
+/// | field | default | unit | why |
+/// |---|---|---|---|
+/// | `noise.accel` | 0.05 | m/s²/√Hz | a MEMS accelerometer at a few hundred µg/√Hz, with margin for vibration |
+/// | `noise.platform` | 0.01 | m/√s | slowly varying amplitude/phase of a real heave |
+/// | `noise.omega` | 0.005 | rad/s/√s | slowly drifting wave frequency |
+/// | `range_sigma` | 0.01 | m | vision/laser relative distance at 1 cm σ |
+/// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
+/// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct EstimatorConfig<T> {
+    /// Process-noise densities from which Q(dt) is built every predict.
+    pub noise: NoiseDensities<T>,
+    /// Standard deviation of the relative-distance measurement, m (R = σ²).
+    pub range_sigma: T,
+    /// Merwe sigma-point parameters.
+    pub sigma: SigmaParams<T>,
+    /// NIS gate for outlier rejection; `None` disables it.
+    pub gate: Option<T>,
+}
+
+impl<T: Real> Default for EstimatorConfig<T> {
+    fn default() -> Self {
+        Self {
+            noise: NoiseDensities { accel: lit(0.05), platform: lit(0.01), omega: lit(0.005) },
+            range_sigma: lit(0.01),
+            sigma: SigmaParams { alpha: T::one(), beta: lit(2.0), kappa: T::zero() },
+            gate: Some(lit(16.0)),
+        }
+    }
+}
+
+/// Everything the [`crate::lander::Lander`] needs, in SI units.
+///
+/// | field | default | unit | why |
+/// |---|---|---|---|
+/// | `arc` | [`ArcParams::default`] | – | a 0.5 kg quadrotor (the paper's KMel Nano+ class) |
+/// | `limits` | v 1.5, a ∈ [−4, 4] | m/s, m/s² | a brisk but gentle descent: below half of g downwards, and 4 m/s² ≫ A·ω² = 0.36 m/s² of the paper's platform |
+/// | `estimator` | [`EstimatorConfig::default`] | – | |
+/// | `trigger.window` | 1.0 | s | ẑ must stay in its band for one second (§VI-D) |
+/// | `trigger.z_band` | 0.05 | m | ±5 cm: hover holds height to a few cm |
+/// | `trigger.sigma_sc_max` | 0.02 | m | platform height known to 2 cm (1σ) |
+/// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s |
+/// | `init_window` | 8.0 | s | hover data for the initialiser: ≥ 2 periods of a 0.25 Hz heave |
+/// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs: attenuates a 0.3 Hz heave 40× |
+/// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
+/// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
+/// | `contact_distance` | 0.02 | m | relative distance at which the gear touches |
+/// | `contact_speed` | 0.3 | m/s | relative speed below which contact counts as a landing |
+/// | `touchdown_ramp` | 0.5 | s | thrust ramps to idle over half a second |
+/// | `idle_thrust` | 0 | N | motors off after the ramp |
+/// | `safe_height` | 2.0 | m | go-around height above the platform's mean |
+/// | `climb_speed` | 1.0 | m/s | go-around climb rate |
+/// | `climb_accel` | 2.0 | m/s² | go-around acceleration |
+/// | `max_attempts` | 3 | – | landing attempts before the request is dropped |
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
+pub struct LanderConfig<T> {
+    /// The tracking controller (§III).
+    pub arc: ArcParams<T>,
+    /// The reference generator's limits (§IV).
+    pub limits: GeneratorLimits<T>,
+    /// The motion estimator (§V).
+    pub estimator: EstimatorConfig<T>,
+    /// The landing trigger (§VI-D).
+    pub trigger: ConsistencyThresholds<T>,
+    /// Hover data collected before the UKF is started, s.
+    pub init_window: T,
+    /// Bandwidth of the hover observer used before the UKF runs, rad/s.
+    pub hover_bandwidth: T,
+    /// Abort when the mean NIS over the last 32 innovations exceeds this.
+    pub nis_abort_threshold: T,
+    /// Abort a landing when no relative distance arrived for this long, s.
+    pub measurement_timeout: T,
+    /// Contact when the relative distance is at most this, m.
+    pub contact_distance: T,
+    /// ... and the estimated relative speed at most this, m/s.
+    pub contact_speed: T,
+    /// Time over which thrust ramps down to `idle_thrust` after contact, s.
+    pub touchdown_ramp: T,
+    /// Thrust after the ramp, N (0 = motors off).
+    pub idle_thrust: T,
+    /// Go-around height, m above the platform's mean height.
+    pub safe_height: T,
+    /// Go-around climb speed, m/s.
+    pub climb_speed: T,
+    /// Go-around acceleration, m/s².
+    pub climb_accel: T,
+    /// Landing attempts (first one included) before a pending request is dropped.
+    pub max_attempts: u8,
+}
+
+impl<T: Real> Default for LanderConfig<T> {
+    fn default() -> Self {
+        Self {
+            arc: ArcParams::default(),
+            limits: GeneratorLimits::new(lit(1.5), lit(-4.0), lit(4.0)),
+            estimator: EstimatorConfig::default(),
+            trigger: ConsistencyThresholds {
+                window: T::one(),
+                z_band: lit(0.05),
+                sigma_sc_max: lit(0.02),
+                sigma_omega_max: lit(0.05),
+            },
+            init_window: lit(8.0),
+            hover_bandwidth: lit(0.3),
+            nis_abort_threshold: lit(NIS_MEAN_THRESHOLD_999),
+            measurement_timeout: lit(0.5),
+            contact_distance: lit(0.02),
+            contact_speed: lit(0.3),
+            touchdown_ramp: lit(0.5),
+            idle_thrust: T::zero(),
+            safe_height: lit(2.0),
+            climb_speed: T::one(),
+            climb_accel: lit(2.0),
+            max_attempts: 3,
+        }
+    }
+}
+
+impl<T: Real> LanderConfig<T> {
+    /// Checks every field against its bound; the error names the field (nested fields are
+    /// named by their own struct's `validate`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.arc.validate()?;
+        self.limits.validate()?;
+        self.estimator.noise.validate()?;
+        check_positive("estimator.range_sigma", self.estimator.range_sigma)?;
+        self.estimator.sigma.validate(5)?;
+        if let Some(g) = self.estimator.gate {
+            check_positive("estimator.gate", g)?;
+        }
+        check_positive("trigger.window", self.trigger.window)?;
+        check_positive("trigger.z_band", self.trigger.z_band)?;
+        check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
+        check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;
+        check_positive("init_window", self.init_window)?;
+        check_positive("hover_bandwidth", self.hover_bandwidth)?;
+        if !(self.nis_abort_threshold.is_finite() && self.nis_abort_threshold > T::one()) {
+            return Err(ConfigError::new(
+                "nis_abort_threshold",
+                self.nis_abort_threshold,
+                "finite and > 1 (the mean NIS of a consistent filter)",
+            ));
+        }
+        check_positive("measurement_timeout", self.measurement_timeout)?;
+        check_non_negative("contact_distance", self.contact_distance)?;
+        check_positive("contact_speed", self.contact_speed)?;
+        check_positive("touchdown_ramp", self.touchdown_ramp)?;
+        check_non_negative("idle_thrust", self.idle_thrust)?;
+        if self.idle_thrust > self.arc.u_max {
+            return Err(ConfigError::new("idle_thrust", self.idle_thrust, "<= arc.u_max"));
+        }
+        check_positive("safe_height", self.safe_height)?;
+        check_positive("climb_speed", self.climb_speed)?;
+        check_positive("climb_accel", self.climb_accel)?;
+        let g: T = lit(GRAVITY);
+        if self.climb_accel >= g {
+            return Err(ConfigError::new("climb_accel", self.climb_accel, "< g"));
+        }
+        if self.max_attempts == 0 {
+            return Err(ConfigError::new::<T>("max_attempts", T::zero(), ">= 1"));
+        }
+        Ok(())
+    }
+}
