@@ -1,0 +1,106 @@
+//! Convergence of the §V estimator from the hover-window initialisation, on the paper's
+//! platform (eq. 20: A = 0.1 m, f = 0.3 Hz) with noisy sensors (σ_y = 1 cm at 50 Hz,
+//! accelerometer 0.02 m/s²/√Hz), in f64 and f32, with outliers and with dropouts.
+//!
+//! Where the bounds come from: the filter's own steady-state σ̂_zd is ≈ 5 mm (measured
+//! 4.3–6.4 mm over seeds 0–19), so 3σ̂ ≈ 15 mm is the error bound we require from 5 s after
+//! initialisation; in addition the RMS error over that period must be below half the
+//! relative-distance noise σ_y = 10 mm (the filter must do better than the raw sensor), and
+//! the instantaneous error must stay within the filter's own 3σ̂_zd(t) at ≥ 99 % of steps.
+mod ukf_common;
+use ukf_common::*;
+
+/// Bound on |ẑ_d − z_d| from `T_CONV` on: 3 × the steady-state σ̂_zd (≈ 5 mm).
+const BOUND: f64 = 0.015;
+/// Time after initialisation by which the bound must hold, s.
+const T_CONV: f64 = 5.0;
+
+fn frac_inside_3sigma(st: &RunStats, t0: f64) -> f64 {
+    let v: Vec<_> = st.trace.iter().filter(|r| r.0 >= t0).collect();
+    v.iter().filter(|r| r.1 <= 3.0 * r.2).count() as f64 / v.len() as f64
+}
+
+fn assert_converged(st: &RunStats, what: &str) {
+    let max = st.max_zd_err_after(T_CONV);
+    let rms = st.rms_zd_err_after(T_CONV);
+    let in3 = frac_inside_3sigma(st, T_CONV);
+    eprintln!(
+        "{what}: init err {:.4} m, max |e_zd| after {T_CONV} s {max:.4} m, rms {rms:.4} m, \
+         inside 3σ̂ {in3:.3}, settles below {BOUND} m at {:.2} s",
+        st.trace[0].1,
+        st.settle_time(BOUND)
+    );
+    assert!(
+        max <= BOUND,
+        "{what}: max error {max} > {BOUND} after {T_CONV} s"
+    );
+    assert!(rms <= 0.005, "{what}: rms error {rms} > 5 mm");
+    assert!(in3 >= 0.99, "{what}: only {in3} of steps within 3σ̂");
+}
+
+#[test]
+fn zd_converges_from_hover_init_f64_20_seeds() {
+    for seed in 0..20 {
+        let st = run::<f64>(&Scenario::paper(seed), Some(16.0));
+        // A 4σ gate rejects a nominal sample with probability 6·10⁻⁵: allow ≤ 0.1 %.
+        assert!(
+            st.nominal_rejected * 1000 <= st.nominal,
+            "seed {seed}: nominal gated"
+        );
+        assert_converged(&st, &format!("f64 seed {seed}"));
+    }
+}
+
+#[test]
+fn zd_converges_from_hover_init_f32() {
+    for seed in 0..5 {
+        let st = run::<f32>(&Scenario::paper(seed), Some(16.0));
+        assert_converged(&st, &format!("f32 seed {seed}"));
+    }
+}
+
+#[test]
+fn outliers_are_gated_and_estimate_converges() {
+    for seed in 0..5 {
+        let mut sc = Scenario::paper(100 + seed);
+        sc.outlier_prob = 0.02; // 2 % of samples ± 1 m off (e.g. a vision mismatch)
+        sc.outlier_size = 1.0;
+        // The hover window must be clean for the fit: outliers only after initialisation.
+        let st = {
+            let clean_hover = Scenario {
+                outlier_prob: 0.0,
+                ..sc
+            };
+            let steps = generate(&sc);
+            let clean = generate(&clean_hover);
+            run_steps::<f64>(&sc, &clean, &steps, Some(16.0))
+        };
+        eprintln!(
+            "seed {seed}: outliers {} rejected {}; nominal {} rejected {}",
+            st.outliers, st.outliers_rejected, st.nominal, st.nominal_rejected
+        );
+        assert!(st.outliers > 10);
+        assert_eq!(
+            st.outliers_rejected, st.outliers,
+            "every outlier must be gated"
+        );
+        assert!(
+            st.nominal_rejected * 1000 <= st.nominal,
+            "≤ 0.1 % nominal rejected"
+        );
+        assert_converged(&st, &format!("outliers seed {seed}"));
+    }
+}
+
+#[test]
+fn twenty_percent_dropouts_still_converge() {
+    for seed in 0..5 {
+        let mut sc = Scenario::paper(200 + seed);
+        sc.dropout = 0.2; // also in the hover window (the initializer skips missing y)
+        let st = run::<f64>(&sc, Some(16.0));
+        let total = st.nominal as f64 / st.trace.len() as f64;
+        eprintln!("seed {seed}: fraction of steps with a measurement {total:.3}");
+        assert!((0.75..0.85).contains(&total));
+        assert_converged(&st, &format!("dropouts seed {seed}"));
+    }
+}
