@@ -28,7 +28,9 @@
 //!    sit on the band edge.
 //! 4. x0 = [c0 + Δz_last, c1 + Δv_last, x3, x4, ω] (heights relative to the platform's mean
 //!    height, as the sinusoid has zero mean), and P0 = `p0_inflation`² · σ̂²(JᵀJ)⁻¹, the
-//!    Gauss–Newton covariance of the fit (σ̂² = RSS/(n − 5)) mapped to x. The inflation
+//!    Gauss–Newton covariance of the fit mapped to x, with σ̂² = RSS/(n − 5)·(1 + ρ)/(1 − ρ)
+//!    where ρ ∈ [0, 0.99] is the lag-1 autocorrelation of the residuals (the AR(1)
+//!    effective-sample-size correction for correlated residuals). The inflation
 //!    (default 3) covers what the white-residual model ignores (slow platform variation,
 //!    correlated residuals). The accelerometer noise integrated into Δz over the window
 //!    (span T) is added to the (z, ż) block as q_a²·[[T³/3, T²/2], [T²/2, T]]: without it
@@ -303,10 +305,24 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         Ok(())
     }
 
+    /// The samples held, oldest first.
+    fn chrono(&self) -> impl Iterator<Item = &Sample<T>> + '_ {
+        let full = self.len >= W;
+        // head < W always, so the split succeeds; when not full, entries 0..len are in order.
+        let (a, b) = self
+            .buf
+            .split_at_checked(self.head)
+            .unwrap_or((&self.buf, &[]));
+        b.iter()
+            .take(if full { W } else { 0 })
+            .chain(a.iter().take(self.len))
+    }
+
+    /// (τ, y − Δz) of the samples with a measurement, oldest first.
     fn valid(&self) -> impl Iterator<Item = (T, T)> + '_ {
         let last = self.k;
         let dt = self.cfg.dt;
-        self.buf.iter().take(self.len).filter_map(move |s| {
+        self.chrono().filter_map(move |s| {
             s.y.map(|y| (-lit::<T>(last.saturating_sub(s.k) as f64) * dt, y - s.dz))
         })
     }
@@ -460,7 +476,25 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             -theta.z,
             omega,
         );
-        let sigma2 = rss / (nf - lit(5.0));
+        // Residuals are not white (integrated accelerometer noise, unmodelled motion):
+        // scale σ̂² by the AR(1) variance-inflation factor (1 + ρ)/(1 − ρ) of their lag-1
+        // autocorrelation ρ (clamped to [0, 0.99]), i.e. use the effective sample size.
+        let (mut num, mut den2, mut prev) = (T::zero(), T::zero(), None);
+        for (tau, r) in data() {
+            let (s, c) = (theta.a * tau).sin_cos();
+            let e = r - (theta.x + theta.y * tau + theta.z * s + theta.w * c);
+            if let Some(p) = prev {
+                num += e * p;
+            }
+            den2 += e * e;
+            prev = Some(e);
+        }
+        let rho = if den2 > T::zero() {
+            (num / den2).max(T::zero()).min(lit(0.99))
+        } else {
+            T::zero()
+        };
+        let sigma2 = rss / (nf - lit(5.0)) * (T::one() + rho) / (T::one() - rho);
         let cov = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?
             .inverse()

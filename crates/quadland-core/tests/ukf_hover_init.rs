@@ -1,0 +1,189 @@
+//! The hover-window initialisation: accuracy on the paper's platform and its typed errors.
+mod ukf_common;
+use nalgebra::{Cholesky, SVector};
+use quadland_core::hover_init::{HoverInitConfig, HoverInitError, HoverInitializer};
+use ukf_common::*;
+
+fn truth_at_end(sc: &Scenario, steps: &[Step]) -> SVector<f64, 5> {
+    let nh = (sc.hover_secs / sc.dt).round() as usize;
+    let s = &steps[nh - 1];
+    let w = 2.0 * core::f64::consts::PI * sc.freq;
+    let ph = w * s.t + sc.phase0;
+    SVector::<f64, 5>::new(s.z, s.z_dot, sc.amp * ph.sin(), sc.amp * ph.cos(), w)
+}
+
+/// Fits the hover window of 20 seeds with accelerometer density `q_accel`; asserts the
+/// joint NEES eᵀP0⁻¹e of x0 below the χ²(5) 99.9 % quantile (20.5) for every seed (P0
+/// covers the error), and every normalised component |e_i|/σ_i ≤ 4; returns the worst
+/// |frequency error| (Hz) and |z_d error| (m). Measured with q_a = 0.02: NEES ≤ 2 for 18
+/// seeds, 6.6 for seed 14 and 19.97 for seed 10 (its c component is 3.85σ off: the
+/// integrated accelerometer noise at the window's end is a heavy-tailed error source).
+fn check_fits(q_accel: f64) -> (f64, f64) {
+    let (mut worst_f, mut worst_zd, mut worst_nees, mut worst_z) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for seed in 0..20 {
+        let mut sc = Scenario::paper(seed);
+        sc.q_accel = q_accel;
+        let steps = generate(&sc);
+        let fit = hover_fit::<f64>(&sc, &steps);
+        let truth = truth_at_end(&sc, &steps);
+        let e = fit.x0 - truth;
+        let nees = e.dot(&Cholesky::new(fit.p0).unwrap().solve(&e));
+        worst_nees = worst_nees.max(nees);
+        worst_f = worst_f.max((fit.frequency_hz() - 0.3).abs());
+        worst_zd = worst_zd.max(e.z.abs());
+        let z: Vec<f64> = (0..5).map(|i| e[i] / fit.p0[(i, i)].sqrt()).collect();
+        eprintln!("seed {seed}: normalised errors {z:.2?}, NEES {nees:.2}");
+        worst_z = worst_z.max(z.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+        assert!(worst_z <= 4.0, "seed {seed}: normalised error {worst_z}");
+        assert!(nees < 20.5, "seed {seed}: init NEES {nees}");
+        assert!(fit.f_stat > 100.0, "seed {seed}: F {}", fit.f_stat);
+    }
+    eprintln!(
+        "q_a {q_accel}: worst |f err| {worst_f:.4} Hz, worst |zd err| {worst_zd:.4} m, \
+         worst init NEES {worst_nees:.2}, worst |e_i|/σ_i {worst_z:.2}"
+    );
+    (worst_f, worst_zd)
+}
+
+/// With the tests' pessimistic accelerometer (0.02 m/s²/√Hz ≈ 2 mg/√Hz) the integrated
+/// accelerometer noise dominates the fit: frequency within 3 %, z_d within 3 cm.
+#[test]
+fn fit_recovers_the_paper_platform_with_a_noisy_accelerometer() {
+    let (f, zd) = check_fits(0.02);
+    assert!(f < 0.009 && zd < 0.03, "f err {f}, zd err {zd}");
+}
+
+/// With a 0.002 m/s²/√Hz (200 µg/√Hz) accelerometer: frequency within 1 %, z_d within 1 cm.
+#[test]
+fn fit_recovers_the_paper_platform_with_a_good_accelerometer() {
+    let (f, zd) = check_fits(0.002);
+    assert!(f < 0.003 && zd < 0.01, "f err {f}, zd err {zd}");
+}
+
+fn cfg() -> HoverInitConfig<f64> {
+    let mut c = HoverInitConfig::new(0.02, 0.02);
+    c.f_min = 0.1;
+    c
+}
+
+#[test]
+fn too_few_samples_and_too_short_window_are_typed_errors() {
+    let mut h = HoverInitializer::<f64, W>::new(cfg()).unwrap();
+    for _ in 0..50 {
+        h.push(0.0, Some(1.0)).unwrap();
+    }
+    assert_eq!(
+        h.fit(),
+        Err(HoverInitError::TooFewSamples {
+            have: 50,
+            need: 100
+        })
+    );
+    for _ in 0..100 {
+        h.push(0.0, None).unwrap();
+    }
+    assert_eq!(
+        h.fit(),
+        Err(HoverInitError::TooFewSamples {
+            have: 50,
+            need: 100
+        })
+    );
+    for _ in 0..200 {
+        h.push(0.0, Some(1.0)).unwrap();
+    }
+    assert!(matches!(
+        h.fit(),
+        Err(HoverInitError::WindowTooShort { .. })
+    ));
+}
+
+#[test]
+fn no_platform_motion_is_no_clear_peak() {
+    let mut sc = Scenario::paper(7);
+    sc.amp = 0.0;
+    let steps = generate(&sc);
+    let mut h = HoverInitializer::<f64, W>::new(cfg()).unwrap();
+    for s in &steps[..W] {
+        h.push(s.accel, s.y).unwrap();
+    }
+    let r = h.fit();
+    eprintln!("{r:?}");
+    assert!(matches!(
+        r,
+        Err(HoverInitError::NoClearPeak { .. } | HoverInitError::PeakAtBandEdge { .. })
+    ));
+}
+
+#[test]
+fn frequency_outside_the_band_is_refused() {
+    let mut sc = Scenario::paper(8);
+    sc.freq = 3.0; // above f_max = 2 Hz
+    let steps = generate(&sc);
+    let mut h = HoverInitializer::<f64, W>::new(cfg()).unwrap();
+    for s in &steps[..W] {
+        h.push(s.accel, s.y).unwrap();
+    }
+    let r = h.fit();
+    eprintln!("{r:?}");
+    assert!(matches!(
+        r,
+        Err(HoverInitError::NoClearPeak { .. } | HoverInitError::PeakAtBandEdge { .. })
+    ));
+}
+
+#[test]
+fn ring_buffer_keeps_the_newest_window() {
+    // 30 s of data into a 12 s window: the fit is at the last sample and still accurate.
+    let mut sc = Scenario::paper(9);
+    sc.hover_secs = 30.0;
+    sc.run_secs = 0.0;
+    let steps = generate(&sc);
+    let fit = hover_fit::<f64>(&sc, &steps);
+    let e = fit.x0 - truth_at_end(&sc, &steps);
+    let nees = e.dot(&Cholesky::new(fit.p0).unwrap().solve(&e));
+    assert!(
+        nees < 20.5 && e.z.abs() < 0.03 && (fit.frequency_hz() - 0.3).abs() < 0.009,
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_samples_are_refused_and_config_is_validated() {
+    let mut h = HoverInitializer::<f64, W>::new(cfg()).unwrap();
+    assert!(h.push(f64::NAN, Some(1.0)).is_err());
+    assert!(h.push(0.0, Some(f64::INFINITY)).is_err());
+    assert!(h.is_empty());
+    let mut c = cfg();
+    c.f_max = 30.0; // above Nyquist at 50 Hz
+    assert_eq!(c.validate().unwrap_err().field, "f_max");
+    let mut c = cfg();
+    c.f_min = 0.01; // window of 12 s cannot span 100 s
+    assert_eq!(
+        HoverInitializer::<f64, W>::new(c).unwrap_err().field,
+        "f_min"
+    );
+    let mut c = cfg();
+    c.dt = f64::NAN;
+    assert_eq!(c.validate().unwrap_err().field, "dt");
+    let mut c = cfg();
+    c.p0_inflation = 0.5;
+    assert_eq!(c.validate().unwrap_err().field, "p0_inflation");
+}
+
+#[test]
+fn fit_works_in_f32() {
+    let sc = Scenario::paper(3);
+    let steps = generate(&sc);
+    let fit = hover_fit::<f32>(&sc, &steps);
+    let truth = truth_at_end(&sc, &steps);
+    let f64fit = hover_fit::<f64>(&sc, &steps);
+    eprintln!("f32 fit {:?}\nf64 fit {:?}", fit.x0, f64fit.x0);
+    assert!((fit.frequency_hz() as f64 - 0.3).abs() < 0.009);
+    assert!((fit.x0.z as f64 - truth.z).abs() < 0.03);
+    // f32 and f64 agree to well inside the fit's own uncertainty.
+    for i in 0..5 {
+        let d = (fit.x0[i] as f64 - f64fit.x0[i]).abs();
+        assert!(d < 0.1 * f64fit.p0[(i, i)].sqrt(), "component {i}: {d}");
+    }
+}
