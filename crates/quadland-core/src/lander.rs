@@ -311,7 +311,7 @@ impl<T: Real> Lander<T> {
     /// A Lander in Hover with the given configuration (validated).
     pub fn new(config: LanderConfig<T>) -> Result<Self, LanderError> {
         config.validate()?;
-        let mut init_cfg = HoverInitConfig::with_dt(lit(HOVER_INIT_DT));
+        let mut init_cfg = HoverInitConfig::new(lit(HOVER_INIT_DT), config.estimator.noise.accel);
         init_cfg.f_min = lit(HOVER_INIT_F_MIN);
         init_cfg.min_samples = 100;
         let init = HoverInitializer::new(init_cfg)?;
