@@ -1,1 +1,874 @@
-//! (being written)
+//! Time-optimal landing reference generation (paper §IV, eqs. 14–17).
+//!
+//! The generator solves the minimum-time problem of eq. (14) (with the initial conditions
+//! z'_a(t) = z_a(t), ż'_a(t) = ż_a(t) of the corrected form, see `DESIGN.md`) by the
+//! bang–coast–bang law of eq. (15). The *absolute* reference acceleration is piecewise
+//! constant:
+//!
+//! | region | eq. (15)            | z̈_r      |
+//! |--------|---------------------|----------|
+//! | Ω1     | full downward accel | `a_min`  |
+//! | Ω2     | coast at −`v_max`   | 0        |
+//! | Ω3     | full deceleration   | `a_max`  |
+//!
+//! so z_r is piecewise quadratic in time, and the generator integrates it **exactly**
+//! between samples: inside every step it locates
+//! - the Ω1→Ω2 instant (ż_r reaching −v_max, closed form),
+//! - the Ω1/Ω2→Ω3 instant, where the minimum gap of the test trajectory (eq. 16, corrected),
+//!   S = z_a(t_s), reaches zero (safeguarded Newton on a bracket, bounded iterations),
+//! - the touchdown instant t_s of Ω3 (eq. 17), where z_a = ż_a = 0.
+//!
+//! A per-sample decision would chatter on the switching curve, land early and dip below the
+//! platform; the exact integration does neither.
+//!
+//! ## The test trajectory and t_s (eqs. 16, 17)
+//! From a state (z_r, ż_r) and the platform estimate at time t, full deceleration gives
+//! z'_a(τ) = z_r + ż_r τ + ½ a_max τ² − ẑ_d(t+τ) (eq. 16 with the misprint corrected). Its
+//! second derivative a_max − z̈̂_d ≥ a_max − A·ω² is strictly positive when a_max > A·ω²,
+//! so z'_a is strictly convex, ż'_a is strictly increasing and the root t_s of eq. (17) is
+//! unique; S = z'_a(t_s) is the minimum gap the UAV can still keep. When ż_a(t) < 0 the root
+//! lies in the explicit bracket τ ∈ [0, −ż_a(t)/(a_max − A·ω²)] (mean-value theorem); when
+//! ż_a(t) ≥ 0 the UAV is not closing in and t_s = 0, S = z_a(t).
+//! Along Ω1/Ω2, dS/dt = (z̈_r − a_max)·t_s ≤ 0, so S decreases monotonically to the switch.
+//!
+//! ## Estimate changes and the Ω3 hysteresis
+//! Each step re-predicts the platform from the estimate valid at the start of the step
+//! ([`PlatformState::advanced`]) and re-solves S, so the reference is always optimal for the
+//! current estimate. With `tol` = [`GeneratorLimits::touchdown_tolerance`] (raised to a
+//! rounding floor, see [`GeneratorLimits`]):
+//! - in Ω1/Ω2, S ≤ 0 at the start of a step switches to Ω3 immediately;
+//! - in Ω3 the generator **stays** in Ω3 while S ≤ tol; a gap S > tol (the new estimate shows
+//!   the platform further away) re-enters Ω1 (if ż_r > −v_max) or Ω2, and the exact switch
+//!   logic brings it back to Ω3 at S = 0. Leaving again needs another gap of more than tol,
+//!   so the phase cannot chatter from sample to sample;
+//! - S < −tol (even full deceleration would hit the predicted platform) is
+//!   [`InfeasibleReason::CannotStopAbovePlatform`]; the state is left unchanged so the
+//!   supervisor can abort;
+//! - at touchdown (t_s inside the step) the reference snaps to the platform; the snap is the
+//!   residual gap |S| ≤ tol (rounding-level with an exact estimate) and is reported in
+//!   [`Touchdown`]; the relative velocity there is zero by construction of t_s.
+//!
+//! After touchdown the reference follows the predicted platform (z_r = ẑ_d, ż_r = ż̂_d,
+//! z̈_r = z̈̂_d of the current estimate); |z̈̂_d| ≤ A·ω² may then exceed |a_min|, the bounds of
+//! criterion 3 apply on [t0, t_f] only.
+
+use crate::error::{ConfigError, InputError, check_dt, check_input};
+use crate::platform::PlatformState;
+use crate::reference::{Phase, Reference};
+use crate::scalar::{GRAVITY, Real, lit, to_f64};
+use core::fmt;
+
+/// Default [`GeneratorLimits::accel_margin`]: a_max must be at least 1.2·A·ω².
+pub const DEFAULT_ACCEL_MARGIN: f64 = 1.2;
+
+/// Default [`GeneratorLimits::touchdown_tolerance`]: 1 mm.
+pub const DEFAULT_TOUCHDOWN_TOLERANCE: f64 = 1e-3;
+
+/// Iteration cap of the t_s solver (eq. 17). Safeguarded Newton converges in a handful;
+/// pure bisection would need ≤ 60 in `f64`.
+const MAX_TS_ITER: usize = 64;
+/// Iteration cap of the Ω1/Ω2→Ω3 switching-instant solver.
+const MAX_SWITCH_ITER: usize = 96;
+/// Phase segments per call (Ω1, Ω2, Ω3, touchdown need at most 4).
+const MAX_SEGMENTS: usize = 8;
+
+/// The motion limits of criterion 3 (§IV) and the generator's feasibility parameters.
+///
+/// Sign convention (`DESIGN.md`): `a_min` < 0 < `a_max`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GeneratorLimits<T> {
+    /// ż_rmax: the largest reference speed |ż_r|, m/s, > 0.
+    pub v_max: T,
+    /// z̈_rmin: the full downward acceleration (Ω1), m/s², in (−g, 0): rotors cannot pull down.
+    pub a_min: T,
+    /// z̈_rmax: the full deceleration (Ω3), m/s², > 0.
+    pub a_max: T,
+    /// Feasibility margin ≥ 1: an estimate is refused unless a_max > `accel_margin`·A·ω²
+    /// (t_s of eq. 17 is unique only if a_max > A·ω²; the margin leaves room for estimation
+    /// error and for the tracking controller). Default [`DEFAULT_ACCEL_MARGIN`].
+    pub accel_margin: T,
+    /// Position tolerance, m, ≥ 0 (default [`DEFAULT_TOUCHDOWN_TOLERANCE`]): how far the UAV
+    /// may be below the platform, and how far the minimum gap S = z_a(t_s) may be off zero
+    /// in Ω3 after an estimate change, before the generator refuses or leaves Ω3. It is
+    /// raised to a rounding floor of 64·ε·(|z_r| + |ẑ_d| + A + 1 m).
+    pub touchdown_tolerance: T,
+}
+
+impl<T: Real> GeneratorLimits<T> {
+    /// Limits with the default margin and tolerance.
+    pub fn new(v_max: T, a_min: T, a_max: T) -> Self {
+        Self {
+            v_max,
+            a_min,
+            a_max,
+            accel_margin: lit(DEFAULT_ACCEL_MARGIN),
+            touchdown_tolerance: lit(DEFAULT_TOUCHDOWN_TOLERANCE),
+        }
+    }
+
+    /// Checks every field: finite; `v_max` > 0; −g < `a_min` < 0; `a_max` > 0;
+    /// `accel_margin` ≥ 1; `touchdown_tolerance` ≥ 0.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        crate::error::check_positive("v_max", self.v_max)?;
+        let g: T = lit(GRAVITY);
+        if !(self.a_min.is_finite() && self.a_min < T::zero() && self.a_min > -g) {
+            return Err(ConfigError::new(
+                "a_min",
+                self.a_min,
+                "finite, < 0 and > -g",
+            ));
+        }
+        crate::error::check_positive("a_max", self.a_max)?;
+        if !(self.accel_margin.is_finite() && self.accel_margin >= T::one()) {
+            return Err(ConfigError::new(
+                "accel_margin",
+                self.accel_margin,
+                "finite and >= 1",
+            ));
+        }
+        crate::error::check_non_negative("touchdown_tolerance", self.touchdown_tolerance)?;
+        Ok(())
+    }
+
+    /// Whether a landing on this platform estimate is feasible under these limits:
+    /// a_max > `accel_margin`·A·ω² (unique t_s, eq. 17) and A·|ω| < `v_max` (the reference
+    /// can follow the platform and close in during Ω2).
+    pub fn check_platform(&self, platform: &PlatformState<T>) -> Result<(), InfeasibleReason> {
+        if !platform.is_finite() {
+            return Err(InfeasibleReason::NumericalFailure);
+        }
+        let peak_acc = platform.peak_acceleration();
+        let peak_speed = platform.peak_speed();
+        if !(peak_acc.is_finite() && peak_speed.is_finite()) {
+            return Err(InfeasibleReason::NumericalFailure);
+        }
+        if self.a_max <= self.accel_margin * peak_acc {
+            return Err(InfeasibleReason::DecelerationTooLow);
+        }
+        if peak_speed >= self.v_max {
+            return Err(InfeasibleReason::PlatformTooFast);
+        }
+        Ok(())
+    }
+}
+
+/// Why a landing is infeasible for the current estimate (see [`GeneratorError::Infeasible`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InfeasibleReason {
+    /// a_max ≤ `accel_margin`·A·ω²: the reference cannot out-decelerate the platform, t_s of
+    /// eq. (17) is not unique.
+    DecelerationTooLow,
+    /// A·|ω| ≥ v_max: the platform moves faster than the reference may.
+    PlatformTooFast,
+    /// The UAV (or the reference) is below the predicted platform by more than the tolerance.
+    BelowPlatform,
+    /// Even full deceleration (the test trajectory of eq. 16) would pass below the predicted
+    /// platform by more than the tolerance: S = z_a(t_s) < −tol.
+    CannotStopAbovePlatform,
+    /// The initial velocity estimate is outside |ż| ≤ v_max, so initial-condition matching
+    /// would violate criterion 3.
+    VelocityOutOfBounds,
+    /// An intermediate result was not finite (overflow) or a bounded solver did not finish.
+    NumericalFailure,
+}
+
+impl InfeasibleReason {
+    /// Short lower-case description.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::DecelerationTooLow => "a_max <= accel_margin * A * omega^2",
+            Self::PlatformTooFast => "platform peak speed A * omega >= v_max",
+            Self::BelowPlatform => "UAV below the predicted platform",
+            Self::CannotStopAbovePlatform => "full deceleration cannot stop above the platform",
+            Self::VelocityOutOfBounds => "initial velocity outside |z_dot| <= v_max",
+            Self::NumericalFailure => "non-finite intermediate result",
+        }
+    }
+}
+
+impl fmt::Display for InfeasibleReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Errors of [`TrajectoryGenerator`]. On every error the generator's state is unchanged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GeneratorError {
+    /// Bad input: `dt` not finite and > 0, or a NaN/Inf input.
+    Input(InputError),
+    /// The estimate makes the landing infeasible; the supervisor should abort or go around.
+    Infeasible {
+        /// Which condition failed.
+        reason: InfeasibleReason,
+    },
+    /// `step`/`plan` called before `start` (or after `reset`).
+    NotActive,
+    /// Invalid limits passed to [`plan_landing`].
+    Config(ConfigError),
+}
+
+impl fmt::Display for GeneratorError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Input(e) => write!(f, "generator input: {e}"),
+            Self::Infeasible { reason } => write!(f, "landing infeasible: {reason}"),
+            Self::NotActive => write!(f, "generator not started"),
+            Self::Config(e) => write!(f, "generator limits: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for GeneratorError {}
+
+impl From<InputError> for GeneratorError {
+    fn from(e: InputError) -> Self {
+        Self::Input(e)
+    }
+}
+
+impl From<InfeasibleReason> for GeneratorError {
+    fn from(reason: InfeasibleReason) -> Self {
+        Self::Infeasible { reason }
+    }
+}
+
+/// The predicted landing from a state, in seconds from that state (not time-stepped: the
+/// exact phase logic run forward in closed form).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Plan<T> {
+    /// The phase of eq. (15) the state is in now.
+    pub phase: Phase,
+    /// Time until Ω1 ends (into Ω2 or directly into Ω3); 0 if not in Ω1.
+    pub accel_end: T,
+    /// Time until Ω3 starts; 0 if already in Ω3.
+    pub decel_start: T,
+    /// Remaining landing time t_f − t: until the touchdown instant.
+    pub touchdown: T,
+}
+
+/// What happened at touchdown (the end of Ω3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Touchdown<T> {
+    /// Time from `start` to the touchdown instant, s.
+    pub time: T,
+    /// z_a just before the reference snapped to the platform (|gap| ≤ tol), m.
+    pub gap: T,
+    /// ż_a just before the snap (zero up to rounding: the root of eq. 17), m/s.
+    pub relative_velocity: T,
+}
+
+/// The time-optimal landing reference generator of §IV.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryGenerator<T> {
+    limits: GeneratorLimits<T>,
+    active: bool,
+    z: T,
+    v: T,
+    phase: Phase,
+    reference: Reference<T>,
+    elapsed: T,
+    touchdown: Option<Touchdown<T>>,
+}
+
+/// Outcome of running the phase logic over a horizon.
+struct Advance<T> {
+    z: T,
+    v: T,
+    phase: Phase,
+    accel_end: Option<T>,
+    decel_start: Option<T>,
+    /// (time from the start of the horizon, gap, relative velocity).
+    touchdown: Option<(T, T, T)>,
+}
+
+#[inline]
+fn kin<T: Real>(z: T, v: T, a: T, tau: T) -> (T, T) {
+    let half: T = lit(0.5);
+    (z + (v + half * a * tau) * tau, v + a * tau)
+}
+
+#[inline]
+fn fmax<T: Real>(a: T, b: T) -> T {
+    if a > b { a } else { b }
+}
+
+#[inline]
+fn fmin<T: Real>(a: T, b: T) -> T {
+    if a < b { a } else { b }
+}
+
+impl<T: Real> GeneratorLimits<T> {
+    /// The effective position tolerance at (z, platform): `touchdown_tolerance` raised to a
+    /// rounding floor.
+    fn tol(&self, z: T, p: &PlatformState<T>) -> T {
+        let floor = lit::<T>(64.0)
+            * T::default_epsilon()
+            * (z.abs() + p.zd().abs() + p.amplitude() + T::one());
+        fmax(self.touchdown_tolerance, floor)
+    }
+
+    /// The switching function of §IV: (t_s, S = z'_a(t_s)) of the full-deceleration test
+    /// trajectory (eq. 16, corrected) from (z, v) with the platform `p` now. t_s solves
+    /// eq. (17) by safeguarded Newton on the bracket [0, −ż_a/(a_max − A·ω²)].
+    /// Requires a_max > A·ω² (checked by [`Self::check_platform`]).
+    fn switching(&self, z: T, v: T, p: &PlatformState<T>) -> (T, T) {
+        let za = z - p.zd();
+        let va = v - p.zd_dot();
+        if va >= T::zero() {
+            return (T::zero(), za);
+        }
+        let d_min = self.a_max - p.peak_acceleration();
+        let mut lo = T::zero();
+        let mut hi = -va / d_min;
+        // Newton from the local estimate, kept inside the bracket.
+        let d0 = self.a_max - p.zd_ddot();
+        let mut tau = fmin(-va / d0, hi);
+        let two_eps = lit::<T>(2.0) * T::default_epsilon();
+        for _ in 0..MAX_TS_ITER {
+            let q = p.advanced(tau);
+            let f = v + self.a_max * tau - q.zd_dot();
+            if f == T::zero() {
+                break;
+            }
+            if f < T::zero() {
+                lo = tau;
+            } else {
+                hi = tau;
+            }
+            let d = self.a_max - q.zd_ddot();
+            let mut next = tau - f / d;
+            if !(next > lo && next < hi) {
+                next = lit::<T>(0.5) * (lo + hi);
+            }
+            let done = (next - tau).abs() <= two_eps * hi || hi - lo <= two_eps * hi;
+            tau = next;
+            if done {
+                break;
+            }
+        }
+        let half: T = lit(0.5);
+        let s = z + (v + half * self.a_max * tau) * tau - p.advanced(tau).zd();
+        (tau, s)
+    }
+
+    /// The instant in [0, seg] where S reaches 0 along the segment with constant absolute
+    /// acceleration `a` (Ω1 or Ω2) starting at (z, v) and platform `p0.advanced(t0)`.
+    /// S(0) > 0 ≥ S(seg) on entry; S is monotone (dS/dt = (a − a_max)·t_s). Safeguarded
+    /// Newton with that derivative, bounded iterations; returns the point of smallest |S|.
+    #[allow(clippy::too_many_arguments)]
+    fn switch_instant(
+        &self,
+        z: T,
+        v: T,
+        a: T,
+        p0: &PlatformState<T>,
+        t0: T,
+        seg: T,
+        s_lo: T,
+        s_hi: T,
+    ) -> T {
+        let (mut lo, mut hi) = (T::zero(), seg);
+        let (mut best, mut best_s) = if s_lo < -s_hi {
+            (lo, s_lo)
+        } else {
+            (hi, -s_hi)
+        };
+        let half: T = lit(0.5);
+        let two_eps = lit::<T>(2.0) * T::default_epsilon();
+        // Start from the secant point.
+        let denom = s_lo - s_hi;
+        let mut x = if denom > T::zero() {
+            seg * s_lo / denom
+        } else {
+            half * seg
+        };
+        if !(x > lo && x < hi) {
+            x = half * seg;
+        }
+        for _ in 0..MAX_SWITCH_ITER {
+            let (zx, vx) = kin(z, v, a, x);
+            let (ts, s) = self.switching(zx, vx, &p0.advanced(t0 + x));
+            if s.abs() < best_s {
+                best = x;
+                best_s = s.abs();
+            }
+            if s == T::zero() {
+                break;
+            }
+            if s > T::zero() {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let deriv = (a - self.a_max) * ts;
+            let mut next = if deriv < T::zero() {
+                x - s / deriv
+            } else {
+                half * (lo + hi)
+            };
+            if !(next > lo && next < hi) {
+                next = half * (lo + hi);
+            }
+            let done = (next - x).abs() <= two_eps * seg || hi - lo <= two_eps * seg;
+            x = next;
+            if done {
+                break;
+            }
+        }
+        best
+    }
+
+    /// The phase at the start of a step (or of a plan) from the state and the current
+    /// estimate, with the Ω3 hysteresis of the module docs, and the feasibility checks.
+    fn resolve(
+        &self,
+        z: T,
+        v: T,
+        phase: Phase,
+        p: &PlatformState<T>,
+    ) -> Result<Phase, InfeasibleReason> {
+        self.check_platform(p)?;
+        let tol = self.tol(z, p);
+        if z - p.zd() < -tol {
+            return Err(InfeasibleReason::BelowPlatform);
+        }
+        let (_, s) = self.switching(z, v, p);
+        if !s.is_finite() {
+            return Err(InfeasibleReason::NumericalFailure);
+        }
+        if s < -tol {
+            return Err(InfeasibleReason::CannotStopAbovePlatform);
+        }
+        let free = if v > -self.v_max {
+            Phase::Accelerate
+        } else {
+            Phase::Coast
+        };
+        Ok(match phase {
+            Phase::Decelerate => {
+                if s > tol {
+                    free
+                } else {
+                    Phase::Decelerate
+                }
+            }
+            _ => {
+                if s <= T::zero() {
+                    Phase::Decelerate
+                } else {
+                    free
+                }
+            }
+        })
+    }
+
+    /// Runs the exact phase logic from (z, v, phase) with the platform `p0` now, for
+    /// `horizon` seconds (`None`: until touchdown).
+    fn advance(
+        &self,
+        mut z: T,
+        mut v: T,
+        mut phase: Phase,
+        p0: &PlatformState<T>,
+        horizon: Option<T>,
+    ) -> Result<Advance<T>, InfeasibleReason> {
+        let mut out = Advance {
+            z,
+            v,
+            phase,
+            accel_end: None,
+            decel_start: None,
+            touchdown: None,
+        };
+        let mut t = T::zero();
+        let mut finished = false;
+        for _ in 0..MAX_SEGMENTS {
+            let rem = horizon.map(|h| h - t);
+            if let Some(r) = rem {
+                if r <= T::zero() {
+                    finished = true;
+                    break;
+                }
+            }
+            match phase {
+                Phase::Accelerate | Phase::Coast => {
+                    let accelerating = phase == Phase::Accelerate;
+                    let a = if accelerating { self.a_min } else { T::zero() };
+                    // Length of the segment before the next closed-form event.
+                    let (limit, to_vlimit) = if accelerating {
+                        (fmax(T::zero(), (-self.v_max - v) / self.a_min), true)
+                    } else {
+                        // Coasting closes the gap at ≥ v_max − A·|ω| > 0, and S ≤ z_a:
+                        // S < 0 surely before 2·z_a/(v_max − A|ω|) + 1 s.
+                        let p = p0.advanced(t);
+                        let close = self.v_max - p.peak_speed();
+                        let za = fmax(z - p.zd(), T::zero());
+                        (lit::<T>(2.0) * za / close + T::one(), false)
+                    };
+                    let (seg, ends_at_limit, ends_at_horizon) = match rem {
+                        Some(r) if r <= limit => (r, false, true),
+                        _ => (limit, to_vlimit, false),
+                    };
+                    let (ze, ve) = kin(z, v, a, seg);
+                    let (_, s_end) = self.switching(ze, ve, &p0.advanced(t + seg));
+                    if !s_end.is_finite() {
+                        return Err(InfeasibleReason::NumericalFailure);
+                    }
+                    if s_end <= T::zero() {
+                        let (_, s0) = self.switching(z, v, &p0.advanced(t));
+                        let x = if s0 > T::zero() {
+                            self.switch_instant(z, v, a, p0, t, seg, s0, s_end)
+                        } else {
+                            T::zero()
+                        };
+                        let (zx, vx) = kin(z, v, a, x);
+                        z = zx;
+                        v = fmax(vx, -self.v_max);
+                        t += x;
+                        if accelerating {
+                            out.accel_end = Some(t);
+                        }
+                        out.decel_start = Some(t);
+                        phase = Phase::Decelerate;
+                        continue;
+                    }
+                    z = ze;
+                    v = ve;
+                    t += seg;
+                    if ends_at_horizon {
+                        finished = true;
+                        break;
+                    }
+                    if ends_at_limit {
+                        v = -self.v_max;
+                        out.accel_end = Some(t);
+                        phase = Phase::Coast;
+                    } else {
+                        // Unreachable in exact arithmetic (S < 0 before the coast bound).
+                        return Err(InfeasibleReason::NumericalFailure);
+                    }
+                }
+                Phase::Decelerate => {
+                    let p = p0.advanced(t);
+                    let (ts, _) = self.switching(z, v, &p);
+                    match rem {
+                        Some(r) if ts > r => {
+                            let (ze, ve) = kin(z, v, self.a_max, r);
+                            z = ze;
+                            v = ve;
+                            finished = true;
+                            break;
+                        }
+                        _ => {
+                            let (ze, ve) = kin(z, v, self.a_max, ts);
+                            let pe = p0.advanced(t + ts);
+                            t += ts;
+                            out.touchdown = Some((t, ze - pe.zd(), ve - pe.zd_dot()));
+                            z = pe.zd();
+                            v = pe.zd_dot();
+                            phase = Phase::Landed;
+                            finished = true;
+                            break;
+                        }
+                    }
+                }
+                Phase::Landed | Phase::Hold => {
+                    finished = true;
+                    break;
+                }
+            }
+        }
+        if !finished {
+            return Err(InfeasibleReason::NumericalFailure);
+        }
+        if !(z.is_finite() && v.is_finite()) {
+            return Err(InfeasibleReason::NumericalFailure);
+        }
+        out.z = z;
+        out.v = v;
+        out.phase = phase;
+        Ok(out)
+    }
+
+    /// The plan (eq. 15 run forward in closed form) from (z, v) in `phase` with the
+    /// platform `p` now; `phase` = Ω1 means "not yet decided".
+    fn plan_state(
+        &self,
+        z: T,
+        v: T,
+        phase: Phase,
+        p: &PlatformState<T>,
+    ) -> Result<Plan<T>, InfeasibleReason> {
+        let now = self.resolve(z, v, phase, p)?;
+        let adv = self.advance(z, v, now, p, None)?;
+        let touchdown = adv
+            .touchdown
+            .map(|x| x.0)
+            .ok_or(InfeasibleReason::NumericalFailure)?;
+        let zero = T::zero();
+        Ok(Plan {
+            phase: now,
+            accel_end: if now == Phase::Accelerate {
+                adv.accel_end.unwrap_or(zero)
+            } else {
+                zero
+            },
+            decel_start: adv.decel_start.unwrap_or(zero),
+            touchdown,
+        })
+    }
+
+    fn accel_of(&self, phase: Phase) -> T {
+        match phase {
+            Phase::Accelerate => self.a_min,
+            Phase::Decelerate => self.a_max,
+            _ => T::zero(),
+        }
+    }
+
+    fn check_start(&self, z: T, v: T, p: &PlatformState<T>) -> Result<(), GeneratorError> {
+        check_input("z_hat", z)?;
+        check_input("z_hat_dot", v)?;
+        check_platform_input(p)?;
+        if v.abs() > self.v_max {
+            return Err(InfeasibleReason::VelocityOutOfBounds.into());
+        }
+        Ok(())
+    }
+}
+
+fn check_platform_input<T: Real>(p: &PlatformState<T>) -> Result<(), InputError> {
+    check_input("platform.s", p.s)?;
+    check_input("platform.c", p.c)?;
+    check_input("platform.omega", p.omega)
+}
+
+/// Plans a landing from (z, ż) over the platform estimate `platform` before starting:
+/// "how long will landing take if I start now?". Same result as [`TrajectoryGenerator::start`]
+/// followed by [`TrajectoryGenerator::plan`].
+pub fn plan_landing<T: Real>(
+    limits: &GeneratorLimits<T>,
+    z: T,
+    z_dot: T,
+    platform: &PlatformState<T>,
+) -> Result<Plan<T>, GeneratorError> {
+    limits.validate().map_err(GeneratorError::Config)?;
+    limits.check_start(z, z_dot, platform)?;
+    Ok(limits.plan_state(z, z_dot, Phase::Accelerate, platform)?)
+}
+
+impl<T: Real> TrajectoryGenerator<T> {
+    /// A generator with validated `limits`, inactive until [`Self::start`].
+    pub fn new(limits: GeneratorLimits<T>) -> Result<Self, ConfigError> {
+        limits.validate()?;
+        Ok(Self {
+            limits,
+            active: false,
+            z: T::zero(),
+            v: T::zero(),
+            phase: Phase::Hold,
+            reference: Reference::hold(T::zero()),
+            elapsed: T::zero(),
+            touchdown: None,
+        })
+    }
+
+    /// The limits in use.
+    pub fn limits(&self) -> &GeneratorLimits<T> {
+        &self.limits
+    }
+
+    /// Starts the landing at t0 with initial-condition matching (criterion 1):
+    /// z_r(t0) = ẑ, ż_r(t0) = ẑ̇. Returns the reference at t0 with its phase.
+    pub fn start(
+        &mut self,
+        z_hat: T,
+        z_hat_dot: T,
+        platform: &PlatformState<T>,
+    ) -> Result<Reference<T>, GeneratorError> {
+        self.limits.check_start(z_hat, z_hat_dot, platform)?;
+        let phase = self
+            .limits
+            .resolve(z_hat, z_hat_dot, Phase::Accelerate, platform)?;
+        self.active = true;
+        self.z = z_hat;
+        self.v = z_hat_dot;
+        self.phase = phase;
+        self.elapsed = T::zero();
+        self.touchdown = None;
+        self.reference = Reference {
+            z: z_hat,
+            z_dot: z_hat_dot,
+            z_ddot: self.limits.accel_of(phase),
+            phase,
+        };
+        Ok(self.reference)
+    }
+
+    /// Advances the reference by `dt`, predicting the platform from `platform`, the estimate
+    /// valid at the start of the step (§IV), and returns the reference at the end of the
+    /// step. The switch and touchdown instants inside the step are located exactly. Once
+    /// landed the reference follows the predicted platform.
+    pub fn step(
+        &mut self,
+        dt: T,
+        platform: &PlatformState<T>,
+    ) -> Result<Reference<T>, GeneratorError> {
+        check_dt(dt)?;
+        check_platform_input(platform)?;
+        if !self.active {
+            return Err(GeneratorError::NotActive);
+        }
+        if self.phase == Phase::Landed {
+            let m = platform.motion_at(dt);
+            if !(m.zd.is_finite() && m.zd_dot.is_finite() && m.zd_ddot.is_finite()) {
+                return Err(InfeasibleReason::NumericalFailure.into());
+            }
+            self.z = m.zd;
+            self.v = m.zd_dot;
+            self.elapsed += dt;
+            self.reference = Reference {
+                z: m.zd,
+                z_dot: m.zd_dot,
+                z_ddot: m.zd_ddot,
+                phase: Phase::Landed,
+            };
+            return Ok(self.reference);
+        }
+        let now = self.limits.resolve(self.z, self.v, self.phase, platform)?;
+        let adv = self
+            .limits
+            .advance(self.z, self.v, now, platform, Some(dt))?;
+        let reference = if adv.phase == Phase::Landed {
+            let m = platform.motion_at(dt);
+            Reference {
+                z: m.zd,
+                z_dot: m.zd_dot,
+                z_ddot: m.zd_ddot,
+                phase: Phase::Landed,
+            }
+        } else {
+            Reference {
+                z: adv.z,
+                z_dot: adv.v,
+                z_ddot: self.limits.accel_of(adv.phase),
+                phase: adv.phase,
+            }
+        };
+        if !(reference.z.is_finite() && reference.z_dot.is_finite() && reference.z_ddot.is_finite())
+        {
+            return Err(InfeasibleReason::NumericalFailure.into());
+        }
+        if let Some((t, gap, rel_v)) = adv.touchdown {
+            self.touchdown = Some(Touchdown {
+                time: self.elapsed + t,
+                gap,
+                relative_velocity: rel_v,
+            });
+        }
+        self.z = reference.z;
+        self.v = reference.z_dot;
+        self.phase = adv.phase;
+        self.elapsed += dt;
+        self.reference = reference;
+        Ok(reference)
+    }
+
+    /// The plan from the current state with the estimate `platform` (valid now), without
+    /// stepping: remaining landing time and switching times.
+    pub fn plan(&self, platform: &PlatformState<T>) -> Result<Plan<T>, GeneratorError> {
+        check_platform_input(platform)?;
+        if !self.active {
+            return Err(GeneratorError::NotActive);
+        }
+        if self.phase == Phase::Landed {
+            let zero = T::zero();
+            return Ok(Plan {
+                phase: Phase::Landed,
+                accel_end: zero,
+                decel_start: zero,
+                touchdown: zero,
+            });
+        }
+        Ok(self
+            .limits
+            .plan_state(self.z, self.v, self.phase, platform)?)
+    }
+
+    /// Plans from (z, ż) with this generator's limits, without touching its state
+    /// (see [`plan_landing`]).
+    pub fn plan_from(
+        &self,
+        z: T,
+        z_dot: T,
+        platform: &PlatformState<T>,
+    ) -> Result<Plan<T>, GeneratorError> {
+        self.limits.check_start(z, z_dot, platform)?;
+        Ok(self
+            .limits
+            .plan_state(z, z_dot, Phase::Accelerate, platform)?)
+    }
+
+    /// The latest reference (the one returned by the last `start`/`step`).
+    pub fn reference(&self) -> Reference<T> {
+        self.reference
+    }
+
+    /// The current phase ([`Phase::Hold`] when inactive).
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// `true` between `start` and `reset` (also after touchdown).
+    pub fn is_active(&self) -> bool {
+        self.active
+    }
+
+    /// `true` from the step whose interval contains the touchdown instant on.
+    pub fn landed(&self) -> bool {
+        self.active && self.phase == Phase::Landed
+    }
+
+    /// The touchdown record, once landed.
+    pub fn touchdown(&self) -> Option<Touchdown<T>> {
+        self.touchdown
+    }
+
+    /// Time since `start`, s.
+    pub fn elapsed(&self) -> T {
+        self.elapsed
+    }
+
+    /// Back to inactive (limits kept).
+    pub fn reset(&mut self) {
+        let limits = self.limits;
+        *self = Self {
+            limits,
+            active: false,
+            z: T::zero(),
+            v: T::zero(),
+            phase: Phase::Hold,
+            reference: Reference::hold(T::zero()),
+            elapsed: T::zero(),
+            touchdown: None,
+        };
+    }
+}
+
+/// `f64` view of a plan, for logs.
+impl<T: Real> fmt::Display for Plan<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}: accel_end {:.4} s, decel_start {:.4} s, touchdown {:.4} s",
+            self.phase,
+            to_f64(self.accel_end),
+            to_f64(self.decel_start),
+            to_f64(self.touchdown)
+        )
+    }
+}
