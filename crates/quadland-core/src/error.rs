@@ -19,7 +19,11 @@ pub struct ConfigError {
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "invalid `{}` = {}: must be {}", self.field, self.value, self.bound)
+        write!(
+            f,
+            "invalid `{}` = {}: must be {}",
+            self.field, self.value, self.bound
+        )
     }
 }
 
@@ -28,7 +32,11 @@ impl core::error::Error for ConfigError {}
 impl ConfigError {
     /// Builds the error for `field` with the given value and bound.
     pub fn new<T: Real>(field: &'static str, value: T, bound: &'static str) -> Self {
-        Self { field, bound, value: to_f64(value) }
+        Self {
+            field,
+            bound,
+            value: to_f64(value),
+        }
     }
 }
 
@@ -84,10 +92,18 @@ impl core::error::Error for InputError {}
 
 /// `Ok` if `dt` is finite and > 0.
 pub fn check_dt<T: Real>(dt: T) -> Result<(), InputError> {
-    if dt.is_finite() && dt > T::zero() { Ok(()) } else { Err(InputError::NonPositiveDt) }
+    if dt.is_finite() && dt > T::zero() {
+        Ok(())
+    } else {
+        Err(InputError::NonPositiveDt)
+    }
 }
 
 /// `Ok` if `value` is finite, else [`InputError::NonFinite`] naming `name`.
 pub fn check_input<T: Real>(name: &'static str, value: T) -> Result<(), InputError> {
-    if value.is_finite() { Ok(()) } else { Err(InputError::NonFinite { name }) }
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(InputError::NonFinite { name })
+    }
 }

@@ -41,12 +41,15 @@
 //!   the platform further away) re-enters Ω1 (if ż_r > −v_max) or Ω2, and the exact switch
 //!   logic brings it back to Ω3 at S = 0. Leaving again needs another gap of more than tol,
 //!   so the phase cannot chatter from sample to sample;
-//! - S < −tol (even full deceleration would hit the predicted platform) is
-//!   [`InfeasibleReason::CannotStopAbovePlatform`]; the state is left unchanged so the
-//!   supervisor can abort;
-//! - at touchdown (t_s inside the step) the reference snaps to the platform; the snap is the
-//!   residual gap |S| ≤ tol (rounding-level with an exact estimate) and is reported in
-//!   [`Touchdown`]; the relative velocity there is zero by construction of t_s.
+//! - S < 0 beyond rounding (even full deceleration meets the predicted platform before
+//!   ż_a = 0; only an estimate change can cause it) switches to, or stays in, Ω3 and the
+//!   touchdown instant becomes the first z_a = 0 of the full-deceleration arc, so the
+//!   reference never goes below the predicted platform; its relative speed there is
+//!   accepted up to [`GeneratorLimits::max_touchdown_speed`], beyond which the estimate is
+//!   [`InfeasibleReason::CannotStopAbovePlatform`] (state unchanged, the supervisor aborts);
+//! - otherwise the touchdown instant is t_s (inside the step) and the reference snaps to the
+//!   platform; the snap is the residual gap 0 ≤ S ≤ tol (rounding-level with an exact
+//!   estimate), reported in [`Touchdown`] with ż_a, which is zero by construction of t_s.
 //!
 //! After touchdown the reference follows the predicted platform (z_r = ẑ_d, ż_r = ż̂_d,
 //! z̈_r = z̈̂_d of the current estimate); |z̈̂_d| ≤ A·ω² may then exceed |a_min|, the bounds of
@@ -63,6 +66,9 @@ pub const DEFAULT_ACCEL_MARGIN: f64 = 1.2;
 
 /// Default [`GeneratorLimits::touchdown_tolerance`]: 1 mm.
 pub const DEFAULT_TOUCHDOWN_TOLERANCE: f64 = 1e-3;
+
+/// Default [`GeneratorLimits::max_touchdown_speed`]: 0.1 m/s.
+pub const DEFAULT_MAX_TOUCHDOWN_SPEED: f64 = 0.1;
 
 /// Iteration cap of the t_s solver (eq. 17). Safeguarded Newton converges in a handful;
 /// pure bisection would need ≤ 60 in `f64`.
@@ -89,10 +95,18 @@ pub struct GeneratorLimits<T> {
     /// error and for the tracking controller). Default [`DEFAULT_ACCEL_MARGIN`].
     pub accel_margin: T,
     /// Position tolerance, m, ≥ 0 (default [`DEFAULT_TOUCHDOWN_TOLERANCE`]): how far the UAV
-    /// may be below the platform, and how far the minimum gap S = z_a(t_s) may be off zero
-    /// in Ω3 after an estimate change, before the generator refuses or leaves Ω3. It is
-    /// raised to a rounding floor of 64·ε·(|z_r| + |ẑ_d| + A + 1 m).
+    /// may be below the platform before [`InfeasibleReason::BelowPlatform`], and the Ω3
+    /// hysteresis: how large a gap S = z_a(t_s) > 0 an estimate change may open in Ω3 before
+    /// the generator leaves Ω3 (within it, the reference snaps down by S at touchdown). It
+    /// is raised to a rounding floor of 64·ε·(|z_r| + |ẑ_d| + A + 1 m).
     pub touchdown_tolerance: T,
+    /// Largest relative touchdown speed |ż_a|, m/s, ≥ 0 (default
+    /// [`DEFAULT_MAX_TOUCHDOWN_SPEED`]) accepted when an estimate change leaves S < 0 (even
+    /// full deceleration meets the predicted platform before ż_a = 0): the reference then
+    /// decelerates fully and touches down at the first z_a = 0, never below the platform.
+    /// Beyond it the estimate is [`InfeasibleReason::CannotStopAbovePlatform`]. With an exact
+    /// estimate S never goes below the rounding floor and the touchdown speed is ~0.
+    pub max_touchdown_speed: T,
 }
 
 impl<T: Real> GeneratorLimits<T> {
@@ -104,11 +118,12 @@ impl<T: Real> GeneratorLimits<T> {
             a_max,
             accel_margin: lit(DEFAULT_ACCEL_MARGIN),
             touchdown_tolerance: lit(DEFAULT_TOUCHDOWN_TOLERANCE),
+            max_touchdown_speed: lit(DEFAULT_MAX_TOUCHDOWN_SPEED),
         }
     }
 
     /// Checks every field: finite; `v_max` > 0; −g < `a_min` < 0; `a_max` > 0;
-    /// `accel_margin` ≥ 1; `touchdown_tolerance` ≥ 0.
+    /// `accel_margin` ≥ 1; `touchdown_tolerance` ≥ 0; `max_touchdown_speed` ≥ 0.
     pub fn validate(&self) -> Result<(), ConfigError> {
         crate::error::check_positive("v_max", self.v_max)?;
         let g: T = lit(GRAVITY);
@@ -128,6 +143,7 @@ impl<T: Real> GeneratorLimits<T> {
             ));
         }
         crate::error::check_non_negative("touchdown_tolerance", self.touchdown_tolerance)?;
+        crate::error::check_non_negative("max_touchdown_speed", self.max_touchdown_speed)?;
         Ok(())
     }
 
@@ -163,8 +179,8 @@ pub enum InfeasibleReason {
     PlatformTooFast,
     /// The UAV (or the reference) is below the predicted platform by more than the tolerance.
     BelowPlatform,
-    /// Even full deceleration (the test trajectory of eq. 16) would pass below the predicted
-    /// platform by more than the tolerance: S = z_a(t_s) < −tol.
+    /// Even full deceleration (the test trajectory of eq. 16) meets the predicted platform
+    /// before ż_a = 0 (S = z_a(t_s) < 0) faster than `max_touchdown_speed`.
     CannotStopAbovePlatform,
     /// The initial velocity estimate is outside |ż| ≤ v_max, so initial-condition matching
     /// would violate criterion 3.
@@ -255,9 +271,11 @@ pub struct Plan<T> {
 pub struct Touchdown<T> {
     /// Time from `start` to the touchdown instant, s.
     pub time: T,
-    /// z_a just before the reference snapped to the platform (|gap| ≤ tol), m.
+    /// z_a just before the reference snapped to the platform (0 ≤ gap ≤ tol up to
+    /// rounding), m.
     pub gap: T,
-    /// ż_a just before the snap (zero up to rounding: the root of eq. 17), m/s.
+    /// ż_a at touchdown: zero up to rounding (the root of eq. 17), or the accepted impact
+    /// speed after an estimate change (see [`GeneratorLimits::max_touchdown_speed`]), m/s.
     pub relative_velocity: T,
 }
 
@@ -305,10 +323,65 @@ impl<T: Real> GeneratorLimits<T> {
     /// The effective position tolerance at (z, platform): `touchdown_tolerance` raised to a
     /// rounding floor.
     fn tol(&self, z: T, p: &PlatformState<T>) -> T {
-        let floor = lit::<T>(64.0)
-            * T::default_epsilon()
-            * (z.abs() + p.zd().abs() + p.amplitude() + T::one());
-        fmax(self.touchdown_tolerance, floor)
+        fmax(self.touchdown_tolerance, Self::floor(z, p))
+    }
+
+    /// The rounding floor 64·ε·(|z| + |ẑ_d| + A + 1 m): gaps below it are rounding.
+    fn floor(z: T, p: &PlatformState<T>) -> T {
+        lit::<T>(64.0) * T::default_epsilon() * (z.abs() + p.zd().abs() + p.amplitude() + T::one())
+    }
+
+    /// When S < 0 (an estimate change left the UAV unable to stop above the predicted
+    /// platform): the first instant τ_c ∈ [0, t_s] at which the full-deceleration test
+    /// trajectory reaches z_a = 0, and ż_a there (≤ 0, the impact speed). z'_a is convex
+    /// and decreasing on [0, t_s], so the root is unique; safeguarded Newton, bounded.
+    fn impact(&self, z: T, v: T, p: &PlatformState<T>, ts: T) -> (T, T) {
+        let half: T = lit(0.5);
+        let gap = |tau: T| z + (v + half * self.a_max * tau) * tau - p.advanced(tau).zd();
+        let rel_v = |tau: T| v + self.a_max * tau - p.advanced(tau).zd_dot();
+        if gap(T::zero()) <= T::zero() {
+            return (T::zero(), rel_v(T::zero()));
+        }
+        let (mut lo, mut hi) = (T::zero(), ts);
+        let mut tau = T::zero();
+        let two_eps = lit::<T>(2.0) * T::default_epsilon();
+        for _ in 0..MAX_TS_ITER {
+            let h = gap(tau);
+            if h == T::zero() {
+                break;
+            }
+            if h > T::zero() {
+                lo = tau;
+            } else {
+                hi = tau;
+            }
+            let d = rel_v(tau);
+            let mut next = if d < T::zero() {
+                tau - h / d
+            } else {
+                half * (lo + hi)
+            };
+            if !(next > lo && next < hi) {
+                next = half * (lo + hi);
+            }
+            let done = (next - tau).abs() <= two_eps * ts || hi - lo <= two_eps * ts;
+            tau = next;
+            if done {
+                break;
+            }
+        }
+        (tau, rel_v(tau))
+    }
+
+    /// The touchdown instant of the full-deceleration arc from (z, v) (Ω3) and the
+    /// relative velocity ż_a there: t_s (eq. 17) when S ≥ −floor, else the impact instant.
+    fn touchdown_of(&self, z: T, v: T, p: &PlatformState<T>) -> (T, T) {
+        let (ts, s) = self.switching(z, v, p);
+        if s >= -Self::floor(z, p) {
+            (ts, v + self.a_max * ts - p.advanced(ts).zd_dot())
+        } else {
+            self.impact(z, v, p, ts)
+        }
     }
 
     /// The switching function of §IV: (t_s, S = z'_a(t_s)) of the full-deceleration test
@@ -424,6 +497,7 @@ impl<T: Real> GeneratorLimits<T> {
 
     /// The phase at the start of a step (or of a plan) from the state and the current
     /// estimate, with the Ω3 hysteresis of the module docs, and the feasibility checks.
+    /// `phase` = [`Phase::Hold`] means "not started yet" (start, plan_from).
     fn resolve(
         &self,
         z: T,
@@ -440,8 +514,16 @@ impl<T: Real> GeneratorLimits<T> {
         if !s.is_finite() {
             return Err(InfeasibleReason::NumericalFailure);
         }
-        if s < -tol {
-            return Err(InfeasibleReason::CannotStopAbovePlatform);
+        if s < -Self::floor(z, p) {
+            // Before the landing starts, S < 0 is refused outright: an impact is only
+            // accepted as the consequence of an estimate change mid-landing.
+            if phase == Phase::Hold {
+                return Err(InfeasibleReason::CannotStopAbovePlatform);
+            }
+            let (_, rel_v) = self.touchdown_of(z, v, p);
+            if !(rel_v.abs() <= self.max_touchdown_speed) {
+                return Err(InfeasibleReason::CannotStopAbovePlatform);
+            }
         }
         let free = if v > -self.v_max {
             Phase::Accelerate
@@ -554,7 +636,7 @@ impl<T: Real> GeneratorLimits<T> {
                 }
                 Phase::Decelerate => {
                     let p = p0.advanced(t);
-                    let (ts, _) = self.switching(z, v, &p);
+                    let (ts, _) = self.touchdown_of(z, v, &p);
                     match rem {
                         Some(r) if ts > r => {
                             let (ze, ve) = kin(z, v, self.a_max, r);
@@ -595,7 +677,7 @@ impl<T: Real> GeneratorLimits<T> {
     }
 
     /// The plan (eq. 15 run forward in closed form) from (z, v) in `phase` with the
-    /// platform `p` now; `phase` = Ω1 means "not yet decided".
+    /// platform `p` now; `phase` = [`Phase::Hold`] means "not started yet".
     fn plan_state(
         &self,
         z: T,
@@ -658,7 +740,7 @@ pub fn plan_landing<T: Real>(
 ) -> Result<Plan<T>, GeneratorError> {
     limits.validate().map_err(GeneratorError::Config)?;
     limits.check_start(z, z_dot, platform)?;
-    Ok(limits.plan_state(z, z_dot, Phase::Accelerate, platform)?)
+    Ok(limits.plan_state(z, z_dot, Phase::Hold, platform)?)
 }
 
 impl<T: Real> TrajectoryGenerator<T> {
@@ -693,7 +775,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         self.limits.check_start(z_hat, z_hat_dot, platform)?;
         let phase = self
             .limits
-            .resolve(z_hat, z_hat_dot, Phase::Accelerate, platform)?;
+            .resolve(z_hat, z_hat_dot, Phase::Hold, platform)?;
         self.active = true;
         self.z = z_hat;
         self.v = z_hat_dot;
@@ -808,9 +890,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         platform: &PlatformState<T>,
     ) -> Result<Plan<T>, GeneratorError> {
         self.limits.check_start(z, z_dot, platform)?;
-        Ok(self
-            .limits
-            .plan_state(z, z_dot, Phase::Accelerate, platform)?)
+        Ok(self.limits.plan_state(z, z_dot, Phase::Hold, platform)?)
     }
 
     /// The latest reference (the one returned by the last `start`/`step`).

@@ -39,7 +39,11 @@ impl<T: Real> PlatformState<T> {
 
     /// A platform at rest at its mean height (zero amplitude).
     pub fn stationary() -> Self {
-        Self { s: T::zero(), c: T::zero(), omega: T::zero() }
+        Self {
+            s: T::zero(),
+            c: T::zero(),
+            omega: T::zero(),
+        }
     }
 
     /// `true` when s, c and ω are all finite.
@@ -64,7 +68,11 @@ impl<T: Real> PlatformState<T> {
 
     /// Height, velocity and acceleration now (eq. 19).
     pub fn motion(&self) -> PlatformMotion<T> {
-        PlatformMotion { zd: self.zd(), zd_dot: self.zd_dot(), zd_ddot: self.zd_ddot() }
+        PlatformMotion {
+            zd: self.zd(),
+            zd_dot: self.zd_dot(),
+            zd_ddot: self.zd_ddot(),
+        }
     }
 
     /// Amplitude A = √(s² + c²), m.

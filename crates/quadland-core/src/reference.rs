@@ -54,6 +54,11 @@ pub struct Reference<T> {
 impl<T: Real> Reference<T> {
     /// A hold reference: stay at `z` with zero velocity and acceleration.
     pub fn hold(z: T) -> Self {
-        Self { z, z_dot: T::zero(), z_ddot: T::zero(), phase: Phase::Hold }
+        Self {
+            z,
+            z_dot: T::zero(),
+            z_ddot: T::zero(),
+            phase: Phase::Hold,
+        }
     }
 }

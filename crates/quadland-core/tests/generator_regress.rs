@@ -1,0 +1,39 @@
+//! Regression cases found by the 10⁶ randomized run.
+
+mod generator_common;
+
+use generator_common::{Case, Outcome, run_case};
+
+#[test]
+fn regressions() {
+    let cases = [
+        Case {
+            amp: 0.1612377376866102,
+            freq_hz: 0.1819121655764715,
+            phase: 2.3639986409398914,
+            gap0: 0.2842546456384234,
+            v0: -0.950084551370797,
+            dt: 0.0035366708128359756,
+            v_max: 2.34056331816047,
+            a_min: -6.974720111364881,
+            a_max: 1.0776992985225915,
+        },
+        Case {
+            amp: 0.16080685385601579,
+            freq_hz: 0.3714033714225793,
+            phase: 6.2025875967102575,
+            gap0: 0.20160106898420685,
+            v0: -0.42596685354150865,
+            dt: 0.01115245850502045,
+            v_max: 2.3637949696741303,
+            a_min: -1.323812080824903,
+            a_max: 1.3400159872861077,
+        },
+    ];
+    for c in &cases {
+        match run_case(c) {
+            Ok(Outcome::Landed(_)) | Ok(Outcome::Skipped(_)) => {}
+            Err(e) => panic!("{c:?}: {e}"),
+        }
+    }
+}
