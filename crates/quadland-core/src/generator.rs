@@ -521,7 +521,7 @@ impl<T: Real> GeneratorLimits<T> {
                 return Err(InfeasibleReason::CannotStopAbovePlatform);
             }
             let (_, rel_v) = self.touchdown_of(z, v, p);
-            if !(rel_v.abs() <= self.max_touchdown_speed) {
+            if rel_v.abs() > self.max_touchdown_speed || !rel_v.is_finite() {
                 return Err(InfeasibleReason::CannotStopAbovePlatform);
             }
         }
