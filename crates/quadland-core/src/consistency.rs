@@ -34,6 +34,7 @@ impl NotConsistent {
 
 /// Thresholds of the landing trigger.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ConsistencyThresholds<T> {
     /// Window over which ẑ must stay inside the band, s.
     pub window: T,

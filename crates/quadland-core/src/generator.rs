@@ -171,6 +171,7 @@ impl<T: Real> GeneratorLimits<T> {
 
 /// Why a landing is infeasible for the current estimate (see [`GeneratorError::Infeasible`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum InfeasibleReason {
     /// a_max ≤ `accel_margin`·A·ω²: the reference cannot out-decelerate the platform, t_s of
     /// eq. (17) is not unique.

@@ -454,7 +454,6 @@ impl<T: Real> Lander<T> {
             return Err(InputError::NonPositiveDt.into());
         }
         self.time += dt;
-        let from = self.mode;
         self.change = None;
 
         // 1. Motion estimation.

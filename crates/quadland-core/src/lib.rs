@@ -40,6 +40,8 @@ pub mod estimate;
 pub mod generator;
 pub mod hover_init;
 pub mod hover_observer;
+pub mod lander;
+pub mod lander_config;
 pub mod nis_monitor;
 pub mod platform;
 pub mod platform_model;
