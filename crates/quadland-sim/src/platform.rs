@@ -218,11 +218,36 @@ fn jonswap_shape_m0(fp: f64, gamma: f64) -> f64 {
 }
 
 /// The JONSWAP variance density S(f), m²/Hz, scaled so that its full integral is
-/// m0 = (H_s/4)².
-pub fn jonswap_density(f: f64, hs: f64, tp: f64, gamma: f64) -> f64 {
-    let fp = 1.0 / tp;
-    let alpha = (hs / 4.0).powi(2) / jonswap_shape_m0(fp, gamma);
-    alpha * jonswap_shape(f, fp, gamma)
+/// m0 = (H_s/4)² (α is found once, numerically, by [`JonswapSpectrum::new`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JonswapSpectrum {
+    fp: f64,
+    gamma: f64,
+    alpha: f64,
+}
+
+impl JonswapSpectrum {
+    /// The spectrum of significant wave height `hs` (m), peak period `tp` (s) and peak
+    /// enhancement `gamma` (1 = Pierson–Moskowitz). Inputs are not checked here;
+    /// [`PlatformSpec::validate`] does.
+    pub fn new(hs: f64, tp: f64, gamma: f64) -> Self {
+        let fp = 1.0 / tp;
+        Self {
+            fp,
+            gamma,
+            alpha: (hs / 4.0).powi(2) / jonswap_shape_m0(fp, gamma),
+        }
+    }
+
+    /// S(f), m²/Hz, at frequency `f` (Hz); 0 for f ≤ 0.
+    pub fn density(&self, f: f64) -> f64 {
+        self.alpha * jonswap_shape(f, self.fp, self.gamma)
+    }
+
+    /// The peak frequency f_p = 1/T_p, Hz.
+    pub fn peak_frequency(&self) -> f64 {
+        self.fp
+    }
 }
 
 /// The truth platform: z_d(t) = Σ A_i sin(ω_i t + φ_i), with exact derivatives.
@@ -253,14 +278,13 @@ impl Platform {
                 seed,
             } => {
                 let (lo, hi) = jonswap_band(*tp, *f_min, *f_max);
-                let fp = 1.0 / tp;
-                let alpha = (hs / 4.0).powi(2) / jonswap_shape_m0(fp, *gamma);
+                let spectrum = JonswapSpectrum::new(*hs, *tp, *gamma);
                 let mut rng = ChaCha8Rng::seed_from_u64(seed.unwrap_or(run_seed));
                 let df = (hi - lo) / *n_components as f64;
                 (0..*n_components)
                     .map(|i| {
                         let f = lo + (i as f64 + rng.random::<f64>()) * df;
-                        let s = alpha * jonswap_shape(f, fp, *gamma);
+                        let s = spectrum.density(f);
                         Sinusoid {
                             amplitude: (2.0 * s * df).sqrt(),
                             freq_hz: f,
