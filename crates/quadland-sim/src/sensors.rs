@@ -17,7 +17,7 @@
 //! ```
 //! use quadland_sim::sensors::{SensorParams, Sensors};
 //! let mut sensors = Sensors::new(&SensorParams::default(), 42).unwrap();
-//! let r = sensors.update(0.0, 1.5, -0.2); // y_true = 1.5 m, a_true = −0.2 m/s²
+//! let r = sensors.update(0.0, 1.5, -0.2).unwrap(); // y_true = 1.5 m, a_true = −0.2 m/s²
 //! assert!((r.rel_distance.unwrap() - 1.5).abs() < 0.05);
 //! ```
 
