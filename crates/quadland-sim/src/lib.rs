@@ -1,19 +1,57 @@
 //! # quadland-sim
 //!
-//! The simulator around `quadland-core`: the vehicle ([`plant`], eq. 1–2) and the heaving
-//! platform ([`platform`], eq. 3 or a JONSWAP ship heave) and the sensors ([`sensors`]:
-//! relative distance and vertical acceleration, §VI-D). Everything is `f64`, every
-//! parameter struct is serde data with documented defaults and a `validate()`, and every
-//! random draw is seeded: a run is reproducible from (scenario, seed).
+//! The simulator around `quadland-core`: the vehicle ([`plant`], eq. 1–2), the heaving
+//! platform ([`platform`], eq. 3 or a JONSWAP ship heave), the sensors ([`sensors`]:
+//! relative distance and vertical acceleration, §VI-D) and MCAP logging ([`log`]).
+//! Everything is `f64`, every parameter struct is serde data with documented defaults and a
+//! `validate()`, and every random draw is seeded: a run is reproducible from
+//! (scenario, seed).
+//!
+//! One open-loop period at the paper's 50 Hz, with motors off (free fall onto the
+//! platform of eq. 20):
+//!
+//! ```
+//! use quadland_sim::log::{LogMeta, Logger, SensorsMsg, TruthMsg};
+//! use quadland_sim::plant::{Plant, PlantParams};
+//! use quadland_sim::platform::{Platform, PlatformSpec};
+//! use quadland_sim::sensors::{SensorParams, Sensors};
+//!
+//! # fn main() -> Result<(), quadland_sim::SimError> {
+//! let seed = 1;
+//! let platform = Platform::new(&PlatformSpec::paper_eq20(), seed)?;
+//! let mut plant = Plant::new(PlantParams { z0: 0.5, ..PlantParams::default() })?;
+//! let mut sensors = Sensors::new(&SensorParams::default(), seed)?;
+//! let path = std::env::temp_dir().join(format!("quadland-lib-doc-{}.mcap", std::process::id()));
+//! let mut log = Logger::create(&path, &LogMeta::new("free-fall", seed))?;
+//! let (dt, mut t) = (0.02, 0.0);
+//! while t < 2.0 {
+//!     let s = plant.state();
+//!     let m = platform.motion(t);
+//!     let reading = sensors.update(t, s.z - m.zd, plant.acceleration())?;
+//!     log.write(&TruthMsg { t, z: s.z, z_dot: s.z_dot, zd: m.zd, zd_dot: m.zd_dot, contact: s.landed })?;
+//!     log.write(&SensorsMsg { t, rel_distance: reading.rel_distance, accel: reading.accel })?;
+//!     let u = 0.0; // the core's Lander would compute the thrust from `reading` here
+//!     plant.step(dt, u, &platform, t)?;
+//!     t += dt;
+//! }
+//! log.finish()?;
+//! let touchdown = plant.touchdown().expect("fell onto the platform");
+//! assert!(touchdown.rel_velocity < -2.0);
+//! # std::fs::remove_file(&path)?;
+//! # Ok(())
+//! # }
+//! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod error;
+pub mod log;
 pub mod plant;
 pub mod platform;
 pub mod sensors;
 
 pub use error::{Result, SimError};
+pub use log::{LogMeta, Logger};
 pub use plant::{Contact, Plant, PlantParams, PlantState};
 pub use platform::{Platform, PlatformSpec, Sinusoid};
 pub use sensors::{SensorParams, SensorReading, Sensors};
