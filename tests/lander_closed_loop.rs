@@ -4,7 +4,7 @@
 
 mod common_plant;
 
-use common_plant::{Platform, Plant, Sensors};
+use common_plant::{Plant, Platform, Sensors};
 use quadland::core::lander::{Lander, Mode, Reason};
 use quadland::core::lander_config::LanderConfig;
 
@@ -21,7 +21,11 @@ struct Run {
 
 impl Run {
     fn new(seed: u64, z0: f64) -> Self {
-        let platform = Platform { amplitude: 0.1, freq_hz: 0.3, phase: 0.0 };
+        let platform = Platform {
+            amplitude: 0.1,
+            freq_hz: 0.3,
+            phase: 0.0,
+        };
         let cfg = LanderConfig::<f64>::default();
         let plant = Plant::new(cfg.arc.mass, z0, platform);
         Self {
@@ -78,11 +82,17 @@ fn lands_from_3m_on_the_paper_platform() {
     // Touchdown speed bound from the issue (≤ 0.1 m/s relative).
     assert!(v_rel.abs() <= 0.1, "touchdown speed {v_rel}");
     // Landing duration within 10 % of the generator's own plan.
-    assert!((duration - planned).abs() <= 0.1 * planned, "{duration} vs plan {planned}");
+    assert!(
+        (duration - planned).abs() <= 0.1 * planned,
+        "{duration} vs plan {planned}"
+    );
     // No contact before the planned touchdown: the earliest contact the tracking error
     // allows is bounded by the 10 % band above; here we require the stricter "not before
     // the plan minus two control periods".
-    assert!(duration >= planned - 2.0 * DT, "early contact: {duration} < {planned}");
+    assert!(
+        duration >= planned - 2.0 * DT,
+        "early contact: {duration} < {planned}"
+    );
     assert!(matches!(r.lander.mode(), Mode::Off | Mode::Touchdown));
 }
 
@@ -108,9 +118,20 @@ fn measurement_loss_during_landing_aborts_and_climbs_away() {
         .find(|(_, m, _)| *m == Mode::Abort)
         .expect("aborted");
     assert_eq!(abort.2, Reason::MeasurementTimeout);
-    assert!(r.plant.contact.is_none(), "touched the platform during the go-around");
+    assert!(
+        r.plant.contact.is_none(),
+        "touched the platform during the go-around"
+    );
     assert!(r.theta_ok);
     // It climbs toward the safe height (2 m) without the distance sensor.
-    assert!(r.plant.z > 1.5, "height after 10 s of go-around: {}", r.plant.z);
-    assert!(r.plant.min_clearance > 0.2, "min clearance {}", r.plant.min_clearance);
+    assert!(
+        r.plant.z > 1.5,
+        "height after 10 s of go-around: {}",
+        r.plant.z
+    );
+    assert!(
+        r.plant.min_clearance > 0.2,
+        "min clearance {}",
+        r.plant.min_clearance
+    );
 }

@@ -84,8 +84,14 @@ impl Plant {
             }
             let (z, v, t) = (self.z, self.v, self.t);
             let k1 = (v, self.accel(z, t, u));
-            let k2 = (v + 0.5 * h * k1.1, self.accel(z + 0.5 * h * k1.0, t + 0.5 * h, u));
-            let k3 = (v + 0.5 * h * k2.1, self.accel(z + 0.5 * h * k2.0, t + 0.5 * h, u));
+            let k2 = (
+                v + 0.5 * h * k1.1,
+                self.accel(z + 0.5 * h * k1.0, t + 0.5 * h, u),
+            );
+            let k3 = (
+                v + 0.5 * h * k2.1,
+                self.accel(z + 0.5 * h * k2.0, t + 0.5 * h, u),
+            );
             let k4 = (v + h * k3.1, self.accel(z + h * k3.0, t + h, u));
             self.z += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
             self.v += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);

@@ -49,9 +49,6 @@ use core::fmt;
 pub const HOVER_INIT_DT: f64 = 0.05;
 /// Capacity of the hover window, samples: 256 at 20 Hz = 12.8 s.
 pub const HOVER_INIT_CAPACITY: usize = 256;
-/// Lowest platform frequency the initializer searches, Hz (its period, 12.5 s, must fit
-/// the window).
-pub const HOVER_INIT_F_MIN: f64 = 0.08;
 
 /// The supervisor's mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -312,7 +309,8 @@ impl<T: Real> Lander<T> {
     pub fn new(config: LanderConfig<T>) -> Result<Self, LanderError> {
         config.validate()?;
         let mut init_cfg = HoverInitConfig::new(lit(HOVER_INIT_DT), config.estimator.noise.accel);
-        init_cfg.f_min = lit(HOVER_INIT_F_MIN);
+        // The lowest frequency searched is the one whose period fills the window.
+        init_cfg.f_min = T::one() / config.init_window;
         init_cfg.min_samples = 100;
         let init = HoverInitializer::new(init_cfg)?;
         let generator = TrajectoryGenerator::new(config.limits)?;
@@ -521,7 +519,10 @@ impl<T: Real> Lander<T> {
                 (u, None)
             }
             Mode::Off => (self.config.idle_thrust, None),
-            _ => match self.arc.step(dt, &self.reference, estimate.z, estimate.z_dot) {
+            _ => match self
+                .arc
+                .step(dt, &self.reference, estimate.z, estimate.z_dot)
+            {
                 Ok(out) => (out.u, Some(out)),
                 // Unreachable after input validation unless the estimate overflowed; hold
                 // the last thrust rather than command garbage.
@@ -538,7 +539,10 @@ impl<T: Real> Lander<T> {
                 Err(GeneratorError::Infeasible { reason: r }) => {
                     self.enter(Reason::Infeasible(r), &estimate);
                 }
-                Err(_) => self.enter(Reason::Infeasible(InfeasibleReason::NumericalFailure), &estimate),
+                Err(_) => self.enter(
+                    Reason::Infeasible(InfeasibleReason::NumericalFailure),
+                    &estimate,
+                ),
             },
             Mode::Abort => self.climb_step(dt),
             _ => {}
@@ -549,7 +553,11 @@ impl<T: Real> Lander<T> {
             thrust,
             mode: self.mode,
             change,
-            waiting: if self.mode == Mode::Hover && self.request { waiting } else { None },
+            waiting: if self.mode == Mode::Hover && self.request {
+                waiting
+            } else {
+                None
+            },
             reference: reference_now,
             estimate,
             estimator_ready: self.estimator_ready(),
@@ -667,14 +675,9 @@ impl<T: Real> Lander<T> {
         };
         let d = ukf.P().diagonal();
         let sd = |v: T| v.max(T::zero()).sqrt();
-        let ok = self.consistency.update(
-            &self.config.trigger,
-            dt,
-            est.z,
-            sd(d.z),
-            sd(d.w),
-            sd(d.a),
-        );
+        let ok =
+            self.consistency
+                .update(&self.config.trigger, dt, est.z, sd(d.z), sd(d.w), sd(d.a));
         if self.since_measurement > self.config.measurement_timeout {
             return Err(Waiting::NoMeasurements);
         }
@@ -692,8 +695,11 @@ impl<T: Real> Lander<T> {
                 match plan {
                     Ok(plan) => {
                         self.reference = r;
-                        self.landing =
-                            Some(LandingRecord { started_at: self.time, plan, contact_at: None });
+                        self.landing = Some(LandingRecord {
+                            started_at: self.time,
+                            plan,
+                            contact_at: None,
+                        });
                         Ok(())
                     }
                     Err(GeneratorError::Infeasible { reason }) => {
@@ -761,7 +767,9 @@ impl<T: Real> Lander<T> {
                 self.request = self.attempts < self.config.max_attempts;
                 if !matches!(reason, Reason::Infeasible(_)) {
                     // The estimate is suspect: re-estimate from a new hover window.
-                    if matches!(self.estimator, Estimator::Running(_)) && reason != Reason::MeasurementTimeout {
+                    if matches!(self.estimator, Estimator::Running(_))
+                        && reason != Reason::MeasurementTimeout
+                    {
                         self.restart_estimator();
                     }
                 }
@@ -778,19 +786,28 @@ impl<T: Real> Lander<T> {
     }
 
     /// Advances the go-around reference by `dt`: toward `safe_height` at most `climb_speed`,
-    /// accelerating by at most `climb_accel` (braking a descent with the generator's
-    /// `a_max`), so that it stops at the safe height.
+    /// accelerating by at most `climb_accel`, so that it stops at the safe height. A descent
+    /// in progress is braked harder, with 80 % of the thrust margin u_max/m − g (at least
+    /// the generator's `a_max`): an abort close to the deck must stop short of it.
     fn climb_step(&mut self, dt: T) {
         let target = self.config.safe_height;
         let r = self.reference;
         let d = target - r.z;
         let a_up = self.config.climb_accel;
         let v_des = if d >= T::zero() {
-            (lit::<T>(2.0) * a_up * d).sqrt().min(self.config.climb_speed)
+            (lit::<T>(2.0) * a_up * d)
+                .sqrt()
+                .min(self.config.climb_speed)
         } else {
-            -(lit::<T>(2.0) * a_up * -d).sqrt().min(self.config.climb_speed)
+            -(lit::<T>(2.0) * a_up * -d)
+                .sqrt()
+                .min(self.config.climb_speed)
         };
-        let a_lim = if r.z_dot < T::zero() { self.config.limits.a_max.max(a_up) } else { a_up };
+        let g: T = lit(GRAVITY);
+        let brake = (lit::<T>(0.8) * (self.config.arc.u_max / self.config.arc.mass - g))
+            .max(self.config.limits.a_max)
+            .max(a_up);
+        let a_lim = if r.z_dot < T::zero() { brake } else { a_up };
         let dv = (v_des - r.z_dot).max(-a_up * dt).min(a_lim * dt);
         let v = r.z_dot + dv;
         self.reference = Reference {

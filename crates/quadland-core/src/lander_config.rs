@@ -36,9 +36,17 @@ pub struct EstimatorConfig<T> {
 impl<T: Real> Default for EstimatorConfig<T> {
     fn default() -> Self {
         Self {
-            noise: NoiseDensities { accel: lit(0.05), platform: lit(0.01), omega: lit(0.005) },
+            noise: NoiseDensities {
+                accel: lit(0.05),
+                platform: lit(0.01),
+                omega: lit(0.005),
+            },
             range_sigma: lit(0.01),
-            sigma: SigmaParams { alpha: T::one(), beta: lit(2.0), kappa: T::zero() },
+            sigma: SigmaParams {
+                alpha: T::one(),
+                beta: lit(2.0),
+                kappa: T::zero(),
+            },
             gate: Some(lit(16.0)),
         }
     }
@@ -55,7 +63,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.z_band` | 0.05 | m | ±5 cm: hover holds height to a few cm |
 /// | `trigger.sigma_sc_max` | 0.02 | m | platform height known to 2 cm (1σ) |
 /// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s |
-/// | `init_window` | 8.0 | s | hover data for the initialiser: ≥ 2 periods of a 0.25 Hz heave |
+/// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 12.8 s: the window's capacity) |
 /// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs: attenuates a 0.3 Hz heave 40× |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
@@ -117,7 +125,7 @@ impl<T: Real> Default for LanderConfig<T> {
                 sigma_sc_max: lit(0.02),
                 sigma_omega_max: lit(0.05),
             },
-            init_window: lit(8.0),
+            init_window: lit(12.5),
             hover_bandwidth: lit(0.3),
             nis_abort_threshold: lit(NIS_MEAN_THRESHOLD_999),
             measurement_timeout: lit(0.5),
@@ -149,7 +157,17 @@ impl<T: Real> LanderConfig<T> {
         check_positive("trigger.z_band", self.trigger.z_band)?;
         check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
         check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;
-        check_positive("init_window", self.init_window)?;
+        let cap: T = lit(crate::lander::HOVER_INIT_CAPACITY as f64 * crate::lander::HOVER_INIT_DT);
+        if !(self.init_window.is_finite()
+            && self.init_window >= lit(1.0)
+            && self.init_window <= cap)
+        {
+            return Err(ConfigError::new(
+                "init_window",
+                self.init_window,
+                "within [1, 12.8] s (the hover window's capacity at 20 Hz)",
+            ));
+        }
         check_positive("hover_bandwidth", self.hover_bandwidth)?;
         if !(self.nis_abort_threshold.is_finite() && self.nis_abort_threshold > T::one()) {
             return Err(ConfigError::new(
@@ -164,7 +182,11 @@ impl<T: Real> LanderConfig<T> {
         check_positive("touchdown_ramp", self.touchdown_ramp)?;
         check_non_negative("idle_thrust", self.idle_thrust)?;
         if self.idle_thrust > self.arc.u_max {
-            return Err(ConfigError::new("idle_thrust", self.idle_thrust, "<= arc.u_max"));
+            return Err(ConfigError::new(
+                "idle_thrust",
+                self.idle_thrust,
+                "<= arc.u_max",
+            ));
         }
         check_positive("safe_height", self.safe_height)?;
         check_positive("climb_speed", self.climb_speed)?;
