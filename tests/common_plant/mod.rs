@@ -76,7 +76,7 @@ impl Plant {
         let v0 = self.v;
         let h = dt / n as f64;
         for _ in 0..n {
-            if let Some(_) = self.contact {
+            if self.contact.is_some() {
                 self.t += h;
                 self.z = self.platform.zd(self.t);
                 self.v = self.platform.zd_dot(self.t);
