@@ -75,6 +75,8 @@ pub const DEFAULT_MAX_TOUCHDOWN_SPEED: f64 = 0.1;
 const MAX_TS_ITER: usize = 64;
 /// Iteration cap of the Ω1/Ω2→Ω3 switching-instant solver.
 const MAX_SWITCH_ITER: usize = 96;
+/// Evaluations of S when marching an Ω1/Ω2 segment (the floor step seg/256 needs ≤ 257).
+const MAX_MARCH: usize = 260;
 /// Phase segments per call (Ω1, Ω2, Ω3, touchdown need at most 4).
 const MAX_SEGMENTS: usize = 8;
 
@@ -495,6 +497,62 @@ impl<T: Real> GeneratorLimits<T> {
         best
     }
 
+    /// The first instant in [0, seg] where S reaches 0 along the Ω1/Ω2 segment with absolute
+    /// acceleration `a` from (z, v) and the platform `p0.advanced(t0)`, if any.
+    ///
+    /// S is not monotone over long segments (while ż_a ≥ 0, S = z_a can grow, and an
+    /// oscillating platform can pass through a coasting trajectory and fall away again), so
+    /// the end point alone is not enough. While ż_a < 0, |dS/dt| = (a_max − a)·t_s ≤ L with
+    /// L = (a_max − a)·(v_max + A|ω|)/(a_max − A·ω²), so S cannot reach 0 within S/L: the
+    /// segment is marched in steps max(S/L, seg/256) (≤ 257 evaluations; the seg/256 floor
+    /// could miss an S ≤ 0 excursion shorter than seg/256 that starts within L·seg/256 of
+    /// zero), and the bracketed instant is refined by [`Self::switch_instant`].
+    fn first_crossing(
+        &self,
+        z: T,
+        v: T,
+        a: T,
+        p0: &PlatformState<T>,
+        t0: T,
+        seg: T,
+    ) -> Result<Option<T>, InfeasibleReason> {
+        let p = p0.advanced(t0);
+        let (_, mut s_prev) = self.switching(z, v, &p);
+        if !s_prev.is_finite() {
+            return Err(InfeasibleReason::NumericalFailure);
+        }
+        if s_prev <= T::zero() {
+            return Ok(Some(T::zero()));
+        }
+        let lip =
+            (self.a_max - a) * (self.v_max + p.peak_speed()) / (self.a_max - p.peak_acceleration());
+        let floor = seg / lit::<T>(256.0);
+        let mut x = T::zero();
+        for _ in 0..MAX_MARCH {
+            if x >= seg {
+                return Ok(None);
+            }
+            let xn = fmin(x + fmax(s_prev / lip, floor), seg);
+            let (zn, vn) = kin(z, v, a, xn);
+            let (_, s) = self.switching(zn, vn, &p0.advanced(t0 + xn));
+            if !s.is_finite() {
+                return Err(InfeasibleReason::NumericalFailure);
+            }
+            if s <= T::zero() {
+                let (zx, vx) = kin(z, v, a, x);
+                let off = self.switch_instant(zx, vx, a, p0, t0 + x, xn - x, s_prev, s);
+                return Ok(Some(x + off));
+            }
+            x = xn;
+            s_prev = s;
+        }
+        if x >= seg {
+            Ok(None)
+        } else {
+            Err(InfeasibleReason::NumericalFailure)
+        }
+    }
+
     /// The phase at the start of a step (or of a plan) from the state and the current
     /// estimate, with the Ω3 hysteresis of the module docs, and the feasibility checks.
     /// `phase` = [`Phase::Hold`] means "not started yet" (start, plan_from).
@@ -596,17 +654,8 @@ impl<T: Real> GeneratorLimits<T> {
                         _ => (limit, to_vlimit, false),
                     };
                     let (ze, ve) = kin(z, v, a, seg);
-                    let (_, s_end) = self.switching(ze, ve, &p0.advanced(t + seg));
-                    if !s_end.is_finite() {
-                        return Err(InfeasibleReason::NumericalFailure);
-                    }
-                    if s_end <= T::zero() {
-                        let (_, s0) = self.switching(z, v, &p0.advanced(t));
-                        let x = if s0 > T::zero() {
-                            self.switch_instant(z, v, a, p0, t, seg, s0, s_end)
-                        } else {
-                            T::zero()
-                        };
+                    let crossing = self.first_crossing(z, v, a, p0, t, seg)?;
+                    if let Some(x) = crossing {
                         let (zx, vx) = kin(z, v, a, x);
                         z = zx;
                         v = fmax(vx, -self.v_max);

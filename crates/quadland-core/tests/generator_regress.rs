@@ -29,6 +29,18 @@ fn regressions() {
             a_min: -1.323812080824903,
             a_max: 1.3400159872861077,
         },
+        // Plan missed an S crossing inside a 3 s Ω1 segment (end-point check only).
+        Case {
+            amp: 0.4692077356282187,
+            freq_hz: 0.33182417614190474,
+            phase: 5.198225957018764,
+            gap0: 0.26381911400121644,
+            v0: 0.8492017744992207,
+            dt: 0.016894148583415956,
+            v_max: 0.998764036111678,
+            a_min: -0.5891157738448815,
+            a_max: 11.153649114687136,
+        },
     ];
     for c in &cases {
         match run_case(c) {
