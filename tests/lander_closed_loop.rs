@@ -17,6 +17,8 @@ struct Run {
     sensors: Sensors,
     theta_ok: bool,
     modes: Vec<(f64, Mode, Reason)>,
+    accel: f64,
+    k: usize,
 }
 
 impl Run {
@@ -34,20 +36,22 @@ impl Run {
             sensors: Sensors::new(seed, 0.05, 0.01),
             theta_ok: true,
             modes: Vec::new(),
+            accel: 0.0,
+            k: 0,
         }
     }
 
     /// Runs `n` control periods; `drop_range(k)` says whether sample k's distance is lost.
     fn run(&mut self, n: usize, drop_range: impl Fn(f64) -> bool) {
-        let mut accel = 0.0;
-        for k in 0..n {
+        for _ in 0..n {
             let t = self.plant.t;
-            let y = if k % RANGE_EVERY == 0 && !drop_range(t) {
+            self.k += 1;
+            let y = if self.k % RANGE_EVERY == 0 && !drop_range(t) {
                 Some(self.sensors.range(self.plant.gap()))
             } else {
                 None
             };
-            let a = self.sensors.accel(accel);
+            let a = self.sensors.accel(self.accel);
             let cmd = self.lander.step(DT, a, y).unwrap();
             assert!(cmd.thrust.is_finite());
             let (lo, hi) = self.lander.arc().theta_bounds();
@@ -56,7 +60,7 @@ impl Run {
             if let Some(c) = cmd.change {
                 self.modes.push((self.plant.t, c.to, c.reason));
             }
-            accel = self.plant.step(DT, cmd.thrust, 4);
+            self.accel = self.plant.step(DT, cmd.thrust, 4);
             if self.lander.mode() == Mode::Off {
                 break;
             }
@@ -66,34 +70,48 @@ impl Run {
 
 #[test]
 fn lands_from_3m_on_the_paper_platform() {
-    let mut r = Run::new(1, 3.0);
-    r.lander.request_landing();
-    r.run(6000, |_| false);
-    println!("mode changes: {:?}", r.modes);
-    let rec = *r.lander.landing().expect("landing started");
-    let (t_contact, v_rel) = r.plant.contact.expect("plant touched down");
-    let planned = rec.plan.touchdown;
-    let duration = t_contact - rec.started_at;
-    println!(
-        "trigger at {:.2} s, planned {:.3} s, contact after {:.3} s, impact {:.4} m/s",
-        rec.started_at, planned, duration, v_rel
-    );
-    assert!(r.theta_ok, "θ̂ left its bounds");
-    // Touchdown speed bound from the issue (≤ 0.1 m/s relative).
-    assert!(v_rel.abs() <= 0.1, "touchdown speed {v_rel}");
-    // Landing duration within 10 % of the generator's own plan.
-    assert!(
-        (duration - planned).abs() <= 0.1 * planned,
-        "{duration} vs plan {planned}"
-    );
-    // No contact before the planned touchdown: the earliest contact the tracking error
-    // allows is bounded by the 10 % band above; here we require the stricter "not before
-    // the plan minus two control periods".
-    assert!(
-        duration >= planned - 2.0 * DT,
-        "early contact: {duration} < {planned}"
-    );
-    assert!(matches!(r.lander.mode(), Mode::Off | Mode::Touchdown));
+    // Several seeds: the bounds must hold for the noise, not for one lucky draw.
+    for seed in 1..=6 {
+        let mut r = Run::new(seed, 3.0);
+        r.lander.request_landing();
+        r.run(6000, |_| false);
+        let rec = *r.lander.landing().expect("landing started");
+        let (t_contact, v_rel) = r.plant.contact.expect("plant touched down");
+        let duration = t_contact - rec.started_at;
+        println!(
+            "seed {seed}: trigger {:.2} s, generator touchdown (flare point) {:.3} s, planned contact {:.3} s, \
+             contact after {:.3} s at {:.4} m/s, detected after {:.3} s, attempts {}",
+            rec.started_at,
+            rec.plan.touchdown,
+            rec.planned_duration,
+            duration,
+            v_rel,
+            rec.contact_at.map_or(f64::NAN, |t| t - rec.started_at),
+            r.lander.attempts()
+        );
+        assert!(r.theta_ok, "θ̂ left its bounds");
+        assert_eq!(r.lander.attempts(), 1, "went around: {:?}", r.modes);
+        // The issue's bound on the relative touchdown speed.
+        assert!(v_rel.abs() <= 0.1, "seed {seed}: touchdown speed {v_rel}");
+        // Landing duration (trigger to contact) within 10 % of the plan: the generator's
+        // time to the flare point plus flare_height / flare_speed.
+        let planned = rec.planned_duration;
+        assert!(
+            (duration - planned).abs() <= 0.1 * planned,
+            "seed {seed}: {duration} vs {planned}"
+        );
+        // No contact before the planned touchdown: the generator's reference reaches the
+        // flare point (flare_height above the estimated deck, zero relative velocity) at
+        // plan.touchdown; the vehicle must still be airborne then.
+        assert!(
+            duration > rec.plan.touchdown,
+            "seed {seed}: contact at {duration} before {}",
+            rec.plan.touchdown
+        );
+        // The supervisor saw the contact (and ramped the motors down).
+        assert!(rec.contact_at.is_some());
+        assert_eq!(r.lander.mode(), Mode::Off);
+    }
 }
 
 #[test]

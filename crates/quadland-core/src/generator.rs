@@ -51,6 +51,17 @@
 //!   platform; the snap is the residual gap 0 ≤ S ≤ tol (rounding-level with an exact
 //!   estimate), reported in [`Touchdown`] with ż_a, which is zero by construction of t_s.
 //!
+//! ## Deceleration reserve
+//! Bang-bang arrival at full deceleration is unforgiving of estimate changes: an estimate
+//! that moves the platform up by δ during Ω3 leaves S = −δ < 0, and the full-deceleration
+//! arc then meets the platform at ≈ √(2·a_max·δ) — 0.1 m/s for δ = 1.25 mm at 4 m/s².
+//! With [`GeneratorLimits::decel_reserve`] r > 0 the landing is planned with
+//! a_plan = (1 − r)·a_max, and in Ω3 the deceleration is re-solved every step within
+//! [(1 − r)·a_plan, a_max] so that S = 0 for the current estimate: the reference then still
+//! touches down with zero relative velocity. At remaining height h, changes up to about
+//! r·h (platform closer) or r·h (farther) are absorbed; larger ones fall back to the rules
+//! above. The landing is time-optimal for a_plan; r = 0 is the paper's generator.
+//!
 //! After touchdown the reference follows the predicted platform (z_r = ẑ_d, ż_r = ż̂_d,
 //! z̈_r = z̈̂_d of the current estimate); |z̈̂_d| ≤ A·ω² may then exceed |a_min|, the bounds of
 //! criterion 3 apply on [t0, t_f] only.
@@ -109,6 +120,14 @@ pub struct GeneratorLimits<T> {
     /// Beyond it the estimate is [`InfeasibleReason::CannotStopAbovePlatform`]. With an exact
     /// estimate S never goes below the rounding floor and the touchdown speed is ~0.
     pub max_touchdown_speed: T,
+    /// Deceleration reserve r ∈ [0, 0.5), default 0 (the paper's pure bang-bang): the
+    /// landing is planned with the Ω3 deceleration (1 − r)·a_max, and while in Ω3 the
+    /// deceleration is re-solved every step within [(1 − r)²·a_max, a_max] so that the
+    /// current estimate's S = z_a(t_s) is exactly zero (see the module docs, "deceleration
+    /// reserve"). Estimate changes in Ω3 of up to ≈ r times the remaining height are then
+    /// absorbed with zero relative touchdown velocity, at the price of a landing planned
+    /// for (1 − r)·a_max (time-optimal for that bound).
+    pub decel_reserve: T,
 }
 
 impl<T: Real> GeneratorLimits<T> {
@@ -121,7 +140,86 @@ impl<T: Real> GeneratorLimits<T> {
             accel_margin: lit(DEFAULT_ACCEL_MARGIN),
             touchdown_tolerance: lit(DEFAULT_TOUCHDOWN_TOLERANCE),
             max_touchdown_speed: lit(DEFAULT_MAX_TOUCHDOWN_SPEED),
+            decel_reserve: T::zero(),
         }
+    }
+
+    /// The limits the landing is planned with: a_max reduced to (1 − r)·a_max.
+    fn planning(&self) -> Self {
+        Self {
+            a_max: self.a_max * (T::one() - self.decel_reserve),
+            ..*self
+        }
+    }
+
+    /// The limits for one step from (z, v) in `phase` over the platform `p`: the planning
+    /// limits, except in Ω3 with a reserve, where a_max is the deceleration a3 ∈
+    /// [(1 − r)·a_plan, a_max] that makes S = 0 for the current estimate. S is increasing in
+    /// the deceleration a (envelope theorem: dS/da = ½·t_s² ≥ 0), so a3 is found by
+    /// safeguarded Newton on that bracket, at most [`MAX_TS_ITER`] iterations. When even
+    /// a_max leaves S < 0 the step uses a_max (the impact rule of `max_touchdown_speed`);
+    /// when even the lower end leaves a gap S > 0 it uses the planning limits (the Ω3
+    /// hysteresis then decides whether to leave Ω3).
+    fn for_step(&self, z: T, v: T, phase: Phase, p: &PlatformState<T>) -> Self {
+        let plan = self.planning();
+        if self.decel_reserve <= T::zero() || !p.is_finite() {
+            return plan;
+        }
+        // Outside Ω3 the reserve is only drawn on when an estimate change has already left
+        // S < 0 at the start of the step (the planned switch was missed).
+        if phase != Phase::Decelerate && !(plan.switching(z, v, p).1 < T::zero()) {
+            return plan;
+        }
+        let with = |a: T| Self { a_max: a, ..plan };
+        let floor_acc = self.accel_margin * p.peak_acceleration();
+        let lo = fmax(
+            plan.a_max * (T::one() - self.decel_reserve),
+            floor_acc * lit(1.0001),
+        );
+        let hi = self.a_max;
+        if !(lo < hi) {
+            return plan;
+        }
+        let (_, s_hi) = with(hi).switching(z, v, p);
+        if !(s_hi >= T::zero()) {
+            return with(hi);
+        }
+        let (_, s_lo) = with(lo).switching(z, v, p);
+        if !(s_lo <= T::zero()) {
+            return plan;
+        }
+        let (mut a_lo, mut a_hi) = (lo, hi);
+        let mut a = fmin(fmax(plan.a_max, lo), hi);
+        let half: T = lit(0.5);
+        let eps = lit::<T>(4.0) * T::default_epsilon() * hi;
+        for _ in 0..MAX_TS_ITER {
+            let (ts, sa) = with(a).switching(z, v, p);
+            if sa == T::zero() {
+                break;
+            }
+            if sa < T::zero() {
+                a_lo = a;
+            } else {
+                a_hi = a;
+            }
+            let d = half * ts * ts;
+            let mut next = if d > T::zero() {
+                a - sa / d
+            } else {
+                half * (a_lo + a_hi)
+            };
+            if !(next > a_lo && next < a_hi) {
+                next = half * (a_lo + a_hi);
+            }
+            let done = (next - a).abs() <= eps || a_hi - a_lo <= eps;
+            a = next;
+            if done {
+                break;
+            }
+        }
+        // Converged to rounding: |S(a3)| is at the rounding floor, which `resolve` treats as
+        // zero (a residual S < 0 beyond it would go through the impact rule).
+        with(a)
     }
 
     /// Checks every field: finite; `v_max` > 0; −g < `a_min` < 0; `a_max` > 0;
@@ -146,6 +244,16 @@ impl<T: Real> GeneratorLimits<T> {
         }
         crate::error::check_non_negative("touchdown_tolerance", self.touchdown_tolerance)?;
         crate::error::check_non_negative("max_touchdown_speed", self.max_touchdown_speed)?;
+        if !(self.decel_reserve.is_finite()
+            && self.decel_reserve >= T::zero()
+            && self.decel_reserve < lit(0.5))
+        {
+            return Err(ConfigError::new(
+                "decel_reserve",
+                self.decel_reserve,
+                "finite and within [0, 0.5)",
+            ));
+        }
         Ok(())
     }
 
@@ -708,7 +816,7 @@ impl<T: Real> GeneratorLimits<T> {
                         }
                     }
                 }
-                Phase::Landed | Phase::Hold => {
+                Phase::Landed | Phase::Hold | Phase::Flare => {
                     finished = true;
                     break;
                 }
@@ -789,8 +897,9 @@ pub fn plan_landing<T: Real>(
     platform: &PlatformState<T>,
 ) -> Result<Plan<T>, GeneratorError> {
     limits.validate().map_err(GeneratorError::Config)?;
-    limits.check_start(z, z_dot, platform)?;
-    Ok(limits.plan_state(z, z_dot, Phase::Hold, platform)?)
+    let lim = limits.planning();
+    lim.check_start(z, z_dot, platform)?;
+    Ok(lim.plan_state(z, z_dot, Phase::Hold, platform)?)
 }
 
 impl<T: Real> TrajectoryGenerator<T> {
@@ -822,10 +931,9 @@ impl<T: Real> TrajectoryGenerator<T> {
         z_hat_dot: T,
         platform: &PlatformState<T>,
     ) -> Result<Reference<T>, GeneratorError> {
-        self.limits.check_start(z_hat, z_hat_dot, platform)?;
-        let phase = self
-            .limits
-            .resolve(z_hat, z_hat_dot, Phase::Hold, platform)?;
+        let lim = self.limits.planning();
+        lim.check_start(z_hat, z_hat_dot, platform)?;
+        let phase = lim.resolve(z_hat, z_hat_dot, Phase::Hold, platform)?;
         self.active = true;
         self.z = z_hat;
         self.v = z_hat_dot;
@@ -835,7 +943,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         self.reference = Reference {
             z: z_hat,
             z_dot: z_hat_dot,
-            z_ddot: self.limits.accel_of(phase),
+            z_ddot: lim.accel_of(phase),
             phase,
         };
         Ok(self.reference)
@@ -871,10 +979,9 @@ impl<T: Real> TrajectoryGenerator<T> {
             };
             return Ok(self.reference);
         }
-        let now = self.limits.resolve(self.z, self.v, self.phase, platform)?;
-        let adv = self
-            .limits
-            .advance(self.z, self.v, now, platform, Some(dt))?;
+        let lim = self.limits.for_step(self.z, self.v, self.phase, platform);
+        let now = lim.resolve(self.z, self.v, self.phase, platform)?;
+        let adv = lim.advance(self.z, self.v, now, platform, Some(dt))?;
         let reference = if adv.phase == Phase::Landed {
             let m = platform.motion_at(dt);
             Reference {
@@ -887,7 +994,7 @@ impl<T: Real> TrajectoryGenerator<T> {
             Reference {
                 z: adv.z,
                 z_dot: adv.v,
-                z_ddot: self.limits.accel_of(adv.phase),
+                z_ddot: lim.accel_of(adv.phase),
                 phase: adv.phase,
             }
         };
@@ -928,6 +1035,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         }
         Ok(self
             .limits
+            .for_step(self.z, self.v, self.phase, platform)
             .plan_state(self.z, self.v, self.phase, platform)?)
     }
 
@@ -939,8 +1047,9 @@ impl<T: Real> TrajectoryGenerator<T> {
         z_dot: T,
         platform: &PlatformState<T>,
     ) -> Result<Plan<T>, GeneratorError> {
-        self.limits.check_start(z, z_dot, platform)?;
-        Ok(self.limits.plan_state(z, z_dot, Phase::Hold, platform)?)
+        let lim = self.limits.planning();
+        lim.check_start(z, z_dot, platform)?;
+        Ok(lim.plan_state(z, z_dot, Phase::Hold, platform)?)
     }
 
     /// The latest reference (the one returned by the last `start`/`step`).

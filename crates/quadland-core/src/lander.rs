@@ -263,8 +263,11 @@ impl From<InputError> for LanderError {
 pub struct LandingRecord<T> {
     /// Time of the trigger (entry into Landing), s since the Lander was created.
     pub started_at: T,
-    /// The generator's plan at the trigger.
+    /// The generator's plan at the trigger (to the flare point).
     pub plan: Plan<T>,
+    /// Planned duration from the trigger to contact: the plan's touchdown plus the flare
+    /// (`flare_height / flare_speed`), s.
+    pub planned_duration: T,
     /// Time of the detected contact, if any.
     pub contact_at: Option<T>,
 }
@@ -302,6 +305,8 @@ pub struct Lander<T: Real> {
     last_thrust: T,
     landing: Option<LandingRecord<T>>,
     change: Option<ModeChange>,
+    flare: Option<T>,
+    contact_elapsed: T,
 }
 
 impl<T: Real> Lander<T> {
@@ -343,6 +348,8 @@ impl<T: Real> Lander<T> {
             last_thrust: config.arc.mass * g,
             landing: None,
             change: None,
+            flare: None,
+            contact_elapsed: T::zero(),
         })
     }
 
@@ -490,7 +497,7 @@ impl<T: Real> Lander<T> {
                     reason = Some(Reason::MeasurementTimeout);
                 } else if self.nis.exceeds(self.config.nis_abort_threshold) {
                     reason = Some(Reason::NisInconsistent);
-                } else if self.contact(rel_distance, &estimate) {
+                } else if self.contact(dt, &estimate) {
                     reason = Some(Reason::Contact);
                 }
             }
@@ -534,16 +541,7 @@ impl<T: Real> Lander<T> {
 
         // 4. Advance the reference to t_k + dt with the platform estimate of t_k.
         match self.mode {
-            Mode::Landing => match self.generator.step(dt, &estimate.platform) {
-                Ok(r) => self.reference = r,
-                Err(GeneratorError::Infeasible { reason: r }) => {
-                    self.enter(Reason::Infeasible(r), &estimate);
-                }
-                Err(_) => self.enter(
-                    Reason::Infeasible(InfeasibleReason::NumericalFailure),
-                    &estimate,
-                ),
-            },
+            Mode::Landing => self.landing_step(dt, &estimate),
             Mode::Abort => self.climb_step(dt),
             _ => {}
         }
@@ -689,15 +687,21 @@ impl<T: Real> Lander<T> {
         if self.nis.exceeds(self.config.nis_abort_threshold) {
             return Err(Waiting::NotConsistent(NotConsistent::PlatformUncertain));
         }
-        match self.generator.start(est.z, est.z_dot, &est.platform) {
+        // The generator lands on the flare point, `flare_height` above the platform: it runs
+        // in a frame shifted down by that height.
+        let h_f = self.config.flare_height;
+        match self.generator.start(est.z - h_f, est.z_dot, &est.platform) {
             Ok(r) => {
                 let plan = self.generator.plan(&est.platform);
                 match plan {
                     Ok(plan) => {
-                        self.reference = r;
+                        self.reference = Reference { z: r.z + h_f, ..r };
+                        self.flare = None;
+                        self.contact_elapsed = T::zero();
                         self.landing = Some(LandingRecord {
                             started_at: self.time,
                             plan,
+                            planned_duration: plan.touchdown + h_f / self.config.flare_speed,
                             contact_at: None,
                         });
                         Ok(())
@@ -717,14 +721,86 @@ impl<T: Real> Lander<T> {
         }
     }
 
-    /// Contact: the relative distance is at most `contact_distance` and the estimated
-    /// relative velocity at most `contact_speed` in magnitude — or the distance says the
-    /// vehicle is at or below the deck, whatever the speed.
-    fn contact(&self, y: Option<T>, est: &MotionEstimate<T>) -> bool {
-        let Some(y) = y else { return false };
-        let rel_speed = (est.z_dot - est.zd_dot).abs();
-        (y <= self.config.contact_distance && rel_speed <= self.config.contact_speed)
-            || y <= T::zero()
+    /// Advances the landing reference to t_k + dt: the generator's (shifted up by the flare
+    /// height), then, once the generator has touched down on the flare point, the flare:
+    /// z_r = ẑ_d + h with h falling at `flare_speed` (down to −2·`flare_height`, so that a
+    /// platform estimated slightly low is still reached).
+    fn landing_step(&mut self, dt: T, est: &MotionEstimate<T>) {
+        let h_f = self.config.flare_height;
+        if let Some(h) = self.flare {
+            let v_f = self.config.flare_speed;
+            let floor = -lit::<T>(2.0) * h_f;
+            let (h_next, v_rel) = if h - v_f * dt > floor {
+                (h - v_f * dt, -v_f)
+            } else {
+                (floor, T::zero())
+            };
+            let m = est.platform.motion_at(dt);
+            self.flare = Some(h_next);
+            self.reference = Reference {
+                z: m.zd + h_next,
+                z_dot: m.zd_dot + v_rel,
+                z_ddot: m.zd_ddot,
+                phase: Phase::Flare,
+            };
+            return;
+        }
+        let in_decel = self.generator.phase() == Phase::Decelerate;
+        match self.generator.step(dt, &est.platform) {
+            Ok(r) => {
+                let landed = r.phase == Phase::Landed && h_f > T::zero();
+                if landed {
+                    self.flare = Some(h_f);
+                }
+                self.reference = Reference {
+                    z: r.z + h_f,
+                    phase: if landed { Phase::Flare } else { r.phase },
+                    ..r
+                };
+            }
+            // At the end of Ω3 an estimate change larger than the reserve can absorb leaves
+            // the generator unable to stop on the flare point; with a flare that is harmless
+            // (the flare point is `flare_height` above the deck): start the flare from the
+            // current height instead of going around.
+            Err(GeneratorError::Infeasible {
+                reason: InfeasibleReason::CannotStopAbovePlatform,
+            }) if in_decel && h_f > T::zero() => {
+                let h = (self.reference.z - est.platform.motion_at(dt).zd)
+                    .max(T::zero())
+                    .min(h_f);
+                self.flare = Some(h + self.config.flare_speed * dt);
+                self.landing_step(dt, est);
+            }
+            Err(GeneratorError::Infeasible { reason: r }) => self.enter(Reason::Infeasible(r), est),
+            Err(_) => self.enter(Reason::Infeasible(InfeasibleReason::NumericalFailure), est),
+        }
+    }
+
+    /// `true` once the reference has closed the planned gap: the flare reached the
+    /// estimated deck (h ≤ 0), or, without a flare, the generator touched down.
+    fn approach_done(&self) -> bool {
+        match self.flare {
+            Some(h) => h <= T::zero(),
+            None => self.config.flare_height <= T::zero() && self.generator.landed(),
+        }
+    }
+
+    /// Contact: once the approach is done ([`Self::approach_done`]), the estimated relative
+    /// distance ẑ − ẑ_d is at most `contact_distance` and the vehicle descends relative to
+    /// the deck slower than `contact_speed` (the deck has stopped it, while the flare
+    /// reference keeps descending), for `contact_time` in a row. Uses the filtered
+    /// distance and velocity, so that noisy samples cannot fake a contact.
+    fn contact(&mut self, dt: T, est: &MotionEstimate<T>) -> bool {
+        let rel_v = est.z_dot - est.zd_dot;
+        let resting = self.approach_done()
+            && est.relative_distance() <= self.config.contact_distance
+            && rel_v >= -self.config.contact_speed;
+        if resting {
+            self.contact_elapsed += dt;
+        } else {
+            self.contact_elapsed = T::zero();
+        }
+        self.contact_elapsed >= self.config.contact_time
     }
 
     /// Switches mode for `reason` and sets up the new mode.
@@ -756,6 +832,7 @@ impl<T: Real> Lander<T> {
             }
             Mode::Abort => {
                 self.generator.reset();
+                self.flare = None;
                 // Go-around from the current state (initial-condition matching).
                 self.reference = Reference {
                     z: est.z,

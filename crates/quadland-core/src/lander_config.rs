@@ -14,7 +14,7 @@ use crate::ukf::SigmaParams;
 ///
 /// | field | default | unit | why |
 /// |---|---|---|---|
-/// | `noise.accel` | 0.05 | m/s²/√Hz | a MEMS accelerometer at a few hundred µg/√Hz, with margin for vibration |
+/// | `noise.accel` | 0.01 | m/s²/√Hz | a MEMS accelerometer (≈ 100–400 µg/√Hz) with margin for vibration; larger values make ẑ follow the range noise
 /// | `noise.platform` | 0.01 | m/√s | slowly varying amplitude/phase of a real heave |
 /// | `noise.omega` | 0.005 | rad/s/√s | slowly drifting wave frequency |
 /// | `range_sigma` | 0.01 | m | vision/laser relative distance at 1 cm σ |
@@ -37,7 +37,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
     fn default() -> Self {
         Self {
             noise: NoiseDensities {
-                accel: lit(0.05),
+                accel: lit(0.01),
                 platform: lit(0.01),
                 omega: lit(0.005),
             },
@@ -57,7 +57,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | field | default | unit | why |
 /// |---|---|---|---|
 /// | `arc` | [`ArcParams::default`] | – | a 0.5 kg quadrotor (the paper's KMel Nano+ class) |
-/// | `limits` | v 1.5, a ∈ [−4, 4] | m/s, m/s² | a brisk but gentle descent: below half of g downwards, and 4 m/s² ≫ A·ω² = 0.36 m/s² of the paper's platform |
+/// | `limits` | v 2, a ∈ [−4, 4], reserve 0.2 | m/s, m/s², – | a brisk but gentle descent: below half of g downwards, and 4 m/s² ≫ A·ω² = 0.36 m/s² of the paper's platform; 20 % of a_max is held back in planning to absorb estimate changes during the final deceleration (see `generator`) |
 /// | `estimator` | [`EstimatorConfig::default`] | – | |
 /// | `trigger.window` | 1.0 | s | ẑ must stay in its band for one second (§VI-D) |
 /// | `trigger.z_band` | 0.05 | m | ±5 cm: hover holds height to a few cm |
@@ -67,8 +67,11 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs: attenuates a 0.3 Hz heave 40× |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
-/// | `contact_distance` | 0.02 | m | relative distance at which the gear touches |
-/// | `contact_speed` | 0.3 | m/s | relative speed below which contact counts as a landing |
+/// | `flare_height` | 0.02 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |
+/// | `flare_speed` | 0.05 | m/s | then the last `flare_height` is closed at this relative speed (0.4 s): the contact speed no longer depends on mm-level estimate errors |
+/// | `contact_distance` | 0.01 | m | estimated relative distance at most this… |
+/// | `contact_speed` | 0.03 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the flare descends at 0.05) |
+/// | `contact_time` | 0.1 | s | …for this long in a row, after the flare reached the estimated deck |
 /// | `touchdown_ramp` | 0.5 | s | thrust ramps to idle over half a second |
 /// | `idle_thrust` | 0 | N | motors off after the ramp |
 /// | `safe_height` | 2.0 | m | go-around height above the platform's mean |
@@ -95,10 +98,19 @@ pub struct LanderConfig<T> {
     pub nis_abort_threshold: T,
     /// Abort a landing when no relative distance arrived for this long, s.
     pub measurement_timeout: T,
+    /// Height above the platform of the generator's touchdown point (the flare point), m.
+    /// With estimated states the full-deceleration arrival of §IV reaches the deck at
+    /// ≈ √(2·a·δ) for an error δ (0.2 m/s for 5 mm at 4 m/s²); the flare closes the last
+    /// `flare_height` at `flare_speed` instead. 0 disables it.
+    pub flare_height: T,
+    /// Relative descent speed during the flare, m/s.
+    pub flare_speed: T,
     /// Contact when the relative distance is at most this, m.
     pub contact_distance: T,
-    /// ... and the estimated relative speed at most this, m/s.
+    /// ... and the estimated relative descent speed at most this, m/s.
     pub contact_speed: T,
+    /// ... for this long in a row, s.
+    pub contact_time: T,
     /// Time over which thrust ramps down to `idle_thrust` after contact, s.
     pub touchdown_ramp: T,
     /// Thrust after the ramp, N (0 = motors off).
@@ -117,7 +129,10 @@ impl<T: Real> Default for LanderConfig<T> {
     fn default() -> Self {
         Self {
             arc: ArcParams::default(),
-            limits: GeneratorLimits::new(lit(1.5), lit(-4.0), lit(4.0)),
+            limits: GeneratorLimits {
+                decel_reserve: lit(0.2),
+                ..GeneratorLimits::new(lit(2.0), lit(-4.0), lit(4.0))
+            },
             estimator: EstimatorConfig::default(),
             trigger: ConsistencyThresholds {
                 window: T::one(),
@@ -129,8 +144,11 @@ impl<T: Real> Default for LanderConfig<T> {
             hover_bandwidth: lit(0.3),
             nis_abort_threshold: lit(NIS_MEAN_THRESHOLD_999),
             measurement_timeout: lit(0.5),
-            contact_distance: lit(0.02),
-            contact_speed: lit(0.3),
+            flare_height: lit(0.015),
+            flare_speed: lit(0.03),
+            contact_distance: lit(0.01),
+            contact_speed: lit(0.02),
+            contact_time: lit(0.1),
             touchdown_ramp: lit(0.5),
             idle_thrust: T::zero(),
             safe_height: lit(2.0),
@@ -177,8 +195,18 @@ impl<T: Real> LanderConfig<T> {
             ));
         }
         check_positive("measurement_timeout", self.measurement_timeout)?;
+        check_non_negative("flare_height", self.flare_height)?;
+        check_positive("flare_speed", self.flare_speed)?;
+        if self.flare_speed > self.limits.v_max {
+            return Err(ConfigError::new(
+                "flare_speed",
+                self.flare_speed,
+                "<= limits.v_max",
+            ));
+        }
         check_non_negative("contact_distance", self.contact_distance)?;
         check_positive("contact_speed", self.contact_speed)?;
+        check_non_negative("contact_time", self.contact_time)?;
         check_positive("touchdown_ramp", self.touchdown_ramp)?;
         check_non_negative("idle_thrust", self.idle_thrust)?;
         if self.idle_thrust > self.arc.u_max {

@@ -16,6 +16,10 @@ pub enum Phase {
     Landed,
     /// Not landing: the supervisor holds a height (hover-and-estimate, go-around).
     Hold,
+    /// The supervisor's final descent: after the generator's touchdown on the flare point
+    /// (`flare_height` above the platform), the reference closes the last centimetres at a
+    /// constant relative speed until contact (see `lander`).
+    Flare,
 }
 
 impl Phase {
@@ -27,6 +31,7 @@ impl Phase {
             Self::Decelerate => "decelerate",
             Self::Landed => "landed",
             Self::Hold => "hold",
+            Self::Flare => "flare",
         }
     }
 }

@@ -201,5 +201,6 @@ fn phase_rank(p: Phase) -> u8 {
         Phase::Decelerate => 2,
         Phase::Landed => 3,
         Phase::Hold => 4,
+        Phase::Flare => 5,
     }
 }
