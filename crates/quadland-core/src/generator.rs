@@ -160,6 +160,8 @@ impl<T: Real> GeneratorLimits<T> {
     /// a_max leaves S < 0 the step uses a_max (the impact rule of `max_touchdown_speed`);
     /// when even the lower end leaves a gap S > 0 it uses the planning limits (the Ω3
     /// hysteresis then decides whether to leave Ω3).
+    // The negated comparisons send NaN to the safe branch on purpose.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn for_step(&self, z: T, v: T, phase: Phase, p: &PlatformState<T>) -> Self {
         let plan = self.planning();
         if self.decel_reserve <= T::zero() || !p.is_finite() {
