@@ -759,11 +759,12 @@ impl<T: Real> Lander<T> {
                 };
             }
             // At the end of Ω3 an estimate change larger than the reserve can absorb leaves
-            // the generator unable to stop on the flare point; with a flare that is harmless
+            // the generator unable to stop on (or already below) the flare point; with a
+            // flare that is harmless
             // (the flare point is `flare_height` above the deck): start the flare from the
             // current height instead of going around.
             Err(GeneratorError::Infeasible {
-                reason: InfeasibleReason::CannotStopAbovePlatform,
+                reason: InfeasibleReason::CannotStopAbovePlatform | InfeasibleReason::BelowPlatform,
             }) if in_decel && h_f > T::zero() => {
                 let h = (self.reference.z - est.platform.motion_at(dt).zd)
                     .max(T::zero())
