@@ -13,6 +13,30 @@
 //! Every algorithm is generic over the scalar type ([`Real`]: `f32` for firmware, `f64` for
 //! hosts). Nothing allocates and nothing panics: every failure is a typed error.
 //!
+//! ## The loop, as firmware runs it
+//!
+//! ```
+//! use quadland_core::lander::{Lander, Mode};
+//! use quadland_core::lander_config::LanderConfig;
+//!
+//! let mut lander = Lander::<f32>::new(LanderConfig::default())?;
+//! lander.request_landing(); // waits until the estimate is consistent (§VI-D)
+//! let dt = 0.01; // 100 Hz control
+//! for k in 0..200 {
+//!     let accel = 0.0; // vertical acceleration, gravity removed (m/s²)
+//!     // relative distance at 50 Hz; `None` in periods without a sample
+//!     let y = (k % 2 == 0).then_some(3.0);
+//!     let cmd = lander.step(dt, accel, y)?;
+//!     // apply cmd.thrust (N) to the motors; cmd.mode, cmd.change, cmd.waiting say why
+//!     assert!(cmd.thrust.is_finite());
+//!     assert_eq!(cmd.mode, Mode::Hover);
+//! }
+//! # Ok::<(), quadland_core::lander::LanderError>(())
+//! ```
+//!
+//! The pieces can be used alone: [`platform_model::PlatformUkf`] (§V),
+//! [`generator::TrajectoryGenerator`] (§IV), [`arc::ArcController`] (§III).
+//!
 //! ## Feature flags
 //! - `std` (default): links `std`; turn it off (`default-features = false`) for firmware.
 //! - `serde`: `Serialize`/`Deserialize` for configuration and output structs.
