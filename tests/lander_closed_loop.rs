@@ -153,3 +153,37 @@ fn measurement_loss_during_landing_aborts_and_climbs_away() {
         r.plant.min_clearance
     );
 }
+
+#[test]
+fn a_platform_that_changes_its_motion_restarts_the_estimator_in_hover() {
+    // Hover (no landing request) while the UKF converges, then the platform's frequency
+    // jumps from 0.3 to 0.15 Hz: the filter's innovations grow, the mean NIS exceeds its
+    // threshold and the supervisor re-initialises from a new hover window.
+    let mut r = Run::new(3, 3.0);
+    r.run(2000, |_| false); // 20 s
+    assert!(
+        r.lander.estimator_ready(),
+        "UKF started after the hover window"
+    );
+    r.plant.platform.freq_hz = 0.15;
+    r.plant.platform.amplitude = 0.3;
+    let mut restarted = false;
+    for _ in 0..1000 {
+        r.run(1, |_| false);
+        if !r.lander.estimator_ready() {
+            restarted = true;
+            break;
+        }
+    }
+    assert!(
+        restarted,
+        "the estimator kept running on a platform it no longer models"
+    );
+    // And it comes back on the new platform.
+    r.run(2000, |_| false);
+    assert!(r.lander.estimator_ready());
+    let est = r.lander.estimate();
+    let w = 2.0 * std::f64::consts::PI * 0.15;
+    println!("re-estimated ω = {:.4} rad/s (truth {w:.4})", est.omega);
+    assert!((est.omega - w).abs() < 0.05 * w, "ω̂ = {} vs {w}", est.omega);
+}

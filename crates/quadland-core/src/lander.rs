@@ -481,6 +481,12 @@ impl<T: Real> Lander<T> {
                     self.hold_z = Some(estimate.z);
                 }
                 self.reference = Reference::hold(self.hold_z.unwrap_or(estimate.z));
+                // An inconsistent filter while hovering (the platform changed its motion, or
+                // the NIS gate locked the filter out by rejecting every sample) is
+                // restarted from a fresh hover window.
+                if self.estimator_ready() && self.nis.exceeds(self.config.nis_abort_threshold) {
+                    self.restart_estimator();
+                }
                 if self.request {
                     match self.try_start(dt, &estimate) {
                         Ok(()) => reason = Some(Reason::LandingStarted),
