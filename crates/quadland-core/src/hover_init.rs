@@ -207,7 +207,7 @@ impl<T: Real> HoverFit<T> {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Sample<T> {
-    k: u64,
+    k: u32,
     y: Option<T>,
     dz: T,
 }
@@ -220,7 +220,7 @@ pub struct HoverInitializer<T: Real, const W: usize> {
     buf: [Sample<T>; W],
     head: usize,
     len: usize,
-    k: u64,
+    k: u32,
     dz: T,
     dv: T,
 }
