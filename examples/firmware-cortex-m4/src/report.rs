@@ -1,0 +1,167 @@
+//! A tiny, panic-free line formatter (no `core::fmt`: it keeps the firmware small and its
+//! panic-freedom provable). Floats are written as a rounded decimal *and* their exact bits,
+//! so the host/target comparison can be exact.
+
+use crate::scenario::Outcome;
+
+/// One output line (at most 160 bytes; longer input is cut).
+pub struct Line {
+    buf: [u8; 160],
+    len: usize,
+}
+
+impl Default for Line {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Line {
+    /// An empty line.
+    pub fn new() -> Self {
+        Self {
+            buf: [0; 160],
+            len: 0,
+        }
+    }
+
+    /// The bytes written so far.
+    pub fn as_bytes(&self) -> &[u8] {
+        self.buf.get(..self.len).unwrap_or(&[])
+    }
+
+    /// Appends one byte (dropped when full).
+    pub fn byte(&mut self, b: u8) -> &mut Self {
+        if let Some(slot) = self.buf.get_mut(self.len) {
+            *slot = b;
+            self.len += 1;
+        }
+        self
+    }
+
+    /// Appends a string.
+    pub fn str(&mut self, s: &str) -> &mut Self {
+        for &b in s.as_bytes() {
+            self.byte(b);
+        }
+        self
+    }
+
+    /// Appends an unsigned integer in decimal.
+    pub fn u64(&mut self, mut x: u64) -> &mut Self {
+        let mut digits = [0u8; 20];
+        let mut n = 0usize;
+        for d in digits.iter_mut() {
+            *d = b'0' + (x % 10) as u8;
+            x /= 10;
+            n += 1;
+            if x == 0 {
+                break;
+            }
+        }
+        for &d in digits.iter().take(n).rev() {
+            self.byte(d);
+        }
+        self
+    }
+
+    /// Appends `x` as a decimal with 6 fractional digits, then ` 0x` and its bits.
+    pub fn f32(&mut self, x: f32) -> &mut Self {
+        if x.is_nan() {
+            self.str("nan");
+        } else {
+            if x.is_sign_negative() {
+                self.byte(b'-');
+            }
+            let a = x.abs();
+            if a.is_infinite() || a >= 1.0e12 {
+                self.str("inf");
+            } else {
+                // Display only; the bits below are exact.
+                let int = a as u64;
+                let frac = ((a - int as f32) * 1.0e6 + 0.5) as u64;
+                let (int, frac) = if frac >= 1_000_000 {
+                    (int + 1, frac - 1_000_000)
+                } else {
+                    (int, frac)
+                };
+                self.u64(int).byte(b'.');
+                let mut scale = 100_000u64;
+                while scale > 0 {
+                    self.byte(b'0' + ((frac / scale) % 10) as u8);
+                    scale /= 10;
+                }
+            }
+        }
+        self.str(" 0x");
+        let bits = x.to_bits();
+        let mut shift = 32u32;
+        while shift > 0 {
+            shift -= 4;
+            let nib = ((bits >> shift) & 0xf) as u8;
+            self.byte(if nib < 10 { b'0' + nib } else { b'a' + nib - 10 });
+        }
+        self
+    }
+}
+
+/// Writes the scenario's report, one `key=value` line each, to `out`.
+pub fn write_report(o: &Outcome, out: &mut dyn FnMut(&[u8])) {
+    let mut emit = |f: &dyn Fn(&mut Line)| {
+        let mut l = Line::new();
+        f(&mut l);
+        l.byte(b'\n');
+        out(l.as_bytes());
+    };
+    emit(&|l| {
+        l.str("quadland: Lander<f32> landing from 3 m on z_d = 0.1 sin(2 pi 0.3 t), 100 Hz control, 50 Hz range");
+    });
+    emit(&|l| {
+        l.str("landed=").u64(o.landed as u64);
+    });
+    emit(&|l| {
+        l.str("final_mode=").str(o.final_mode.as_str());
+    });
+    emit(&|l| {
+        l.str("attempts=").u64(o.attempts as u64);
+    });
+    emit(&|l| {
+        l.str("trigger_time_s=").f32(o.trigger_time);
+    });
+    emit(&|l| {
+        l.str("planned_duration_s=").f32(o.planned_duration);
+    });
+    emit(&|l| {
+        l.str("landing_duration_s=").f32(o.landing_duration);
+    });
+    emit(&|l| {
+        l.str("impact_time_s=").f32(o.impact_time);
+    });
+    emit(&|l| {
+        l.str("impact_speed_mps=").f32(o.impact_speed);
+    });
+    emit(&|l| {
+        l.str("min_clearance_m=").f32(o.min_clearance);
+    });
+    emit(&|l| {
+        l.str("abort_min_clearance_m=").f32(o.abort_min_clearance);
+    });
+    emit(&|l| {
+        l.str("contacts=").u64(o.contacts as u64);
+    });
+    emit(&|l| {
+        l.str("go_arounds=").u64(o.go_arounds as u64);
+    });
+    emit(&|l| {
+        l.str("step_errors=").u64(o.step_errors as u64);
+    });
+    emit(&|l| {
+        l.str("steps=").u64(o.steps as u64);
+    });
+    emit(&|l| {
+        l.str("final_time_s=").f32(o.final_time);
+    });
+    emit(&|l| {
+        l.str("thrust_checksum=").f32(o.thrust_sum);
+    });
+}
