@@ -500,33 +500,16 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             .inverse()
             * sigma2;
         // x = G θ + const with G = rows [e1, e2, −e4, −e3, e5].
-        let g = PlatformMatrix::<T>::from_row_slice(&[
-            T::one(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::one(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            -T::one(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            -T::one(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-            T::one(),
-        ]);
+        // (`new` takes the 25 entries row by row: no slice, no length check to panic.)
+        let (o, z) = (T::one(), T::zero());
+        #[rustfmt::skip]
+        let g = PlatformMatrix::<T>::new(
+            o, z, z, z, z,
+            z, o, z, z, z,
+            z, z, z, -o, z,
+            z, z, -o, z, z,
+            z, z, z, z, o,
+        );
         let k2 = cfg.p0_inflation * cfg.p0_inflation;
         let mut p0 = g * cov * g.transpose() * k2;
         // Accelerometer noise integrated over the window (continuous white-noise

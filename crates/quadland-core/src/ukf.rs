@@ -196,9 +196,14 @@ impl<T: Real, const N: usize> SigmaPoints<T, N, N> {
     ) -> Result<Self, UkfError> {
         let chol = Cholesky::new(P * w.scale).ok_or(UkfError::NotPositiveDefinite)?;
         let L = chol.l();
-        // `from_fn` hands out i < N only, so `column(i)` is in range.
-        let plus = core::array::from_fn(|i| x + L.column(i));
-        let minus = core::array::from_fn(|i| x - L.column(i));
+        // Column iteration, not `column(i)`: no index, so no bounds check that a build at
+        // low optimisation might keep (the firmware's link-time no-panic proof).
+        let mut plus = [*x; N];
+        let mut minus = [*x; N];
+        for ((p, m), c) in plus.iter_mut().zip(minus.iter_mut()).zip(L.column_iter()) {
+            *p = x + c;
+            *m = x - c;
+        }
         Ok(Self {
             center: *x,
             plus,

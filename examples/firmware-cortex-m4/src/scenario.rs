@@ -156,7 +156,7 @@ pub fn run() -> Outcome {
     o.contacts = plant.contacts;
     if let Some(l) = lander.landing() {
         o.trigger_time = l.started_at;
-        o.planned_duration = l.plan.touchdown;
+        o.planned_duration = l.planned_duration;
         if let Some(c) = l.contact_at {
             o.landing_duration = c - l.started_at;
         }
