@@ -20,6 +20,18 @@ pub enum SimError {
         /// The plant's longest substep, s.
         max_substep: f64,
     },
+    /// A scenario file or `--set` override that is not valid (names the key and bound).
+    #[error("{0}")]
+    Scenario(String),
+    /// The core's Lander refused its configuration or an input.
+    #[error("lander: {0}")]
+    Lander(String),
+    /// The run was interrupted (Ctrl-C); the log was finished.
+    #[error("interrupted")]
+    Interrupted,
+    /// Plotting failed.
+    #[error("plot: {0}")]
+    Plot(String),
     /// The mcap crate failed to write or read a log.
     #[error("mcap: {0}")]
     Mcap(#[from] mcap::McapError),

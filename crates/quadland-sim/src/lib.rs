@@ -44,14 +44,22 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod baseline;
 pub mod error;
+pub mod figures;
 pub mod log;
 pub mod plant;
 pub mod platform;
+pub mod scenario;
 pub mod sensors;
+pub mod simulate;
+pub mod sweep;
 
 pub use error::{Result, SimError};
 pub use log::{LogMeta, Logger};
 pub use plant::{Contact, Plant, PlantParams, PlantState};
 pub use platform::{Platform, PlatformSpec, Sinusoid};
+pub use scenario::{Controller, Scenario, ScenarioError};
 pub use sensors::{SensorParams, SensorReading, Sensors};
+pub use simulate::{MODE_NAMES, PHASE_NAMES, SimResult, Summary, Trace, simulate, simulate_with};
+pub use sweep::{SweepRow, sweep};
