@@ -497,11 +497,10 @@ fn run_loop(
         }
     }
     let contact = plant.touchdown();
-    let (attempts, landing_time) = match &ctl {
-        Ctl::Proposed(l) => (u32::from(l.attempts()), ()),
-        Ctl::Divergence(_) => (u32::from(trigger.is_some()), ()),
+    let attempts = match &ctl {
+        Ctl::Proposed(l) => u32::from(l.attempts()),
+        Ctl::Divergence(_) => u32::from(trigger.is_some()),
     };
-    let _ = landing_time;
     let lt = match (contact, trigger) {
         (Some(c), Some(tg)) => c.t - tg,
         _ => f64::NAN,

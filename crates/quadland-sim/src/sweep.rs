@@ -212,6 +212,9 @@ pub fn percentile(values: &[f64], p: f64) -> f64 {
     v[k.min(v.len() - 1)]
 }
 
+/// A per-run number extracted from a summary.
+type Metric = fn(&Summary) -> f64;
+
 /// A printable summary table of a sweep.
 pub fn report(rows: &[SweepRow]) -> String {
     let n = rows.len();
@@ -234,7 +237,7 @@ pub fn report(rows: &[SweepRow]) -> String {
         "  {:<28} {:>9} {:>9} {:>9} {:>9}\n",
         "over landed runs", "p5", "p50", "p95", "max"
     );
-    let cols: [(&str, fn(&Summary) -> f64); 4] = [
+    let cols: [(&str, Metric); 4] = [
         ("landing time (s)", |x| x.landing_time),
         ("touchdown |v_rel| (m/s)", |x| x.touchdown_velocity.abs()),
         ("min clearance (m)", |x| x.min_clearance),

@@ -130,7 +130,7 @@ fn small_sweep_is_reproducible_across_thread_counts() {
     let s = Scenario::builtin("fig6-oscillating").unwrap();
     let a = sweep(&s, 8, 3, Some(1), false).unwrap();
     let b = sweep(&s, 8, 3, Some(2), false).unwrap();
-    let key = |r: &quadland_sim::SweepRow| format!("{}", r.csv_line());
+    let key = |r: &quadland_sim::SweepRow| r.csv_line();
     assert_eq!(
         a.iter().map(key).collect::<Vec<_>>(),
         b.iter().map(key).collect::<Vec<_>>()
