@@ -1,5 +1,5 @@
 //! The benchmark of §VI-B: the constant optical-flow-divergence landing of Herissé et al.
-//! 2012 (the paper's [1]).
+//! 2012 (the paper's ref. 1).
 //!
 //! The divergence of the optical flow is ż_rel/z_rel with z_rel = z − z_d the relative
 //! distance. Holding it at −c (c > 0) gives the reference velocity

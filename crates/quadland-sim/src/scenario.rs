@@ -20,7 +20,7 @@ pub enum Controller {
     /// The paper's structure: UKF + time-optimal generator + ARC, via `Lander::step`.
     #[default]
     Proposed,
-    /// The constant optical-flow-divergence landing of Herissé et al. 2012 (paper's [1]).
+    /// The constant optical-flow-divergence landing of Herissé et al. 2012 (paper's ref. 1).
     Divergence,
 }
 

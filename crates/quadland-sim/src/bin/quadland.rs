@@ -31,7 +31,7 @@ enum Cmd {
         /// Override a (nested) scenario key, e.g. `--set lander.limits.v_max=1.0`; repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// MCAP log path (default out/<scenario>-<seed>.mcap).
+        /// MCAP log path (default `out/<scenario>-<seed>.mcap`).
         #[arg(long, conflicts_with = "no_log")]
         log: Option<PathBuf>,
         /// Do not write a log.
@@ -57,7 +57,7 @@ enum Cmd {
         /// Override a scenario key before randomizing; repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// Per-run CSV (default out/sweep-<scenario>-<seed>.csv).
+        /// Per-run CSV (default `out/sweep-<scenario>-<seed>.csv`).
         #[arg(long)]
         csv: Option<PathBuf>,
     },
