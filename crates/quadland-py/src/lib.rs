@@ -1019,7 +1019,7 @@ fn config_from_py(obj: &Bound<'_, PyAny>) -> PyResult<core_::lander_config::Land
 /// values out of bounds raise ValueError/TypeError naming the key. to_dict() returns every
 /// parameter; common fields are readable as attributes.
 #[pyclass(frozen, module = "quadland._quadland")]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct LanderConfig {
     inner: core_::lander_config::LanderConfig<f64>,
 }

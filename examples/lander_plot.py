@@ -1,0 +1,85 @@
+"""Runs the quadland Lander from Python against a tiny point-mass plant above a heaving
+platform and plots height, platform, thrust and mode.
+
+    python examples/lander_plot.py [--out lander.png] [--seed 0]
+
+(The simulator's sweep is not bound yet; this script drives the core supervisor directly.)
+"""
+
+import argparse
+import math
+
+import numpy as np
+
+import quadland
+
+G = 9.81
+
+
+def run(seed=0, dt=0.01, t_max=30.0, amplitude=0.1, freq_hz=0.3, z0=3.0):
+    rng = np.random.default_rng(seed)
+    lander = quadland.Lander()
+    m = lander.config.mass
+    w = 2 * math.pi * freq_hz
+    zd = lambda t: amplitude * math.sin(w * t)  # noqa: E731
+    zd_dot = lambda t: amplitude * w * math.cos(w * t)  # noqa: E731
+    z, v, t, accel, contact = z0, 0.0, 0.0, 0.0, False
+    lander.request_landing()
+    rows = []
+    for k in range(int(t_max / dt)):
+        y = z - zd(t) + rng.normal(0, 0.005) if k % 2 == 0 else None  # 50 Hz range
+        cmd = lander.step(dt, accel + rng.normal(0, 0.02), y)
+        v0 = v
+        if contact:
+            t += dt
+            z, v = zd(t), zd_dot(t)
+        else:
+            a = cmd.thrust / m - G
+            z += v * dt + 0.5 * a * dt * dt
+            v += a * dt
+            t += dt
+            if z <= zd(t):
+                contact, z, v = True, zd(t), zd_dot(t)
+        accel = (v - v0) / dt
+        rows.append((t, z, zd(t), cmd.reference.z, cmd.estimate.zd, cmd.thrust, cmd.mode))
+        if cmd.change:
+            print(f"t = {t:6.2f} s: {cmd.change[0]} -> {cmd.change[1]} ({cmd.change[2]})")
+        if lander.mode == "off":
+            break
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="lander.png")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    rows = run(seed=args.seed)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t, z, zd, zr, zd_hat, u, mode = zip(*rows)
+    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    ax1.plot(t, z, label="UAV z")
+    ax1.plot(t, zr, "--", label="reference z_r")
+    ax1.plot(t, zd, label="platform z_d")
+    ax1.plot(t, zd_hat, ":", label="estimated z_d")
+    ax1.set_ylabel("height (m)")
+    ax1.legend()
+    ax2.plot(t, u, label="thrust")
+    ax2.set_ylabel("thrust (N)")
+    ax2.set_xlabel("time (s)")
+    for i in range(1, len(mode)):
+        if mode[i] != mode[i - 1]:
+            for ax in (ax1, ax2):
+                ax.axvline(t[i], color="gray", lw=0.5)
+            ax1.annotate(mode[i], (t[i], max(z)), fontsize=8, rotation=90, va="top")
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=120)
+    print(f"final mode {mode[-1]}, wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
