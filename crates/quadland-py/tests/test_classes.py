@@ -82,16 +82,17 @@ def test_arc_tracks_a_hold_reference():
 
 
 def test_lander_lands_on_a_heaving_platform():
-    # Noise-free sensors keep this test about the binding (a full loop driven from Python),
-    # not about the closed-loop statistics, which the Rust whole-system tests cover.
+    # The paper's platform (A = 0.1 m, 0.3 Hz), 100 Hz control, 50 Hz range with 1 cm noise,
+    # accelerometer noise 0.05 m/s² (seeded), as in the Rust whole-system test.
+    r = np.random.default_rng(1)
     cfg = quadland.LanderConfig()
     lander = quadland.Lander(cfg)
     plant = Plant(m=cfg.mass, z0=3.0, amplitude=0.1, freq_hz=0.3)
     lander.request_landing()
     dt, accel, changes = 0.01, 0.0, []
     for k in range(3000):
-        y = plant.gap() if k % 2 == 0 else None
-        cmd = lander.step(dt, accel, y)
+        y = plant.gap() + r.normal(0, 0.01) if k % 2 == 0 else None
+        cmd = lander.step(dt, accel + r.normal(0, 0.05), y)
         assert math.isfinite(cmd.thrust)
         if cmd.change is not None:
             changes.append(cmd.change)
@@ -101,7 +102,7 @@ def test_lander_lands_on_a_heaving_platform():
     assert lander.mode == "off", changes
     assert [c[1] for c in changes] == ["landing", "touchdown", "off"], changes
     assert plant.contact is not None
-    assert abs(plant.contact[1]) <= 0.2, plant.contact  # gentle touchdown
+    assert abs(plant.contact[1]) <= 0.1, plant.contact  # gentle touchdown
     assert plant.min_gap > 0.0
     assert cmd.estimator_ready and isinstance(cmd.estimate, quadland.MotionEstimate)
     assert cmd.thrust == cfg.to_dict()["idle_thrust"]
