@@ -236,9 +236,13 @@ impl PlatformState {
 #[pyclass(frozen, get_all, module = "quadland._quadland")]
 #[derive(Clone)]
 pub struct Innovation {
+    /// Residual y − ŷ, m.
     residual: f64,
+    /// Innovation variance S = P_yy + R, m².
     variance: f64,
+    /// Normalised innovation squared residual²/S.
     nis: f64,
+    /// False when the NIS gate rejected the measurement (state unchanged).
     accepted: bool,
 }
 
@@ -272,22 +276,39 @@ impl Innovation {
 #[pyclass(frozen, get_all, module = "quadland._quadland")]
 #[derive(Clone)]
 pub struct MotionEstimate {
+    /// UAV height ẑ, m.
     z: f64,
+    /// UAV velocity, m/s.
     z_dot: f64,
+    /// Platform height ẑ_d, m.
     zd: f64,
+    /// Platform velocity, m/s.
     zd_dot: f64,
+    /// Platform acceleration, m/s².
     zd_ddot: f64,
+    /// Platform amplitude A, m.
     amplitude: f64,
+    /// Platform phase ψ (z_d = A·sin ψ), rad.
     phase: f64,
+    /// Platform angular frequency ω, rad/s.
     omega: f64,
+    /// σ of z, m.
     sigma_z: f64,
+    /// σ of z_dot, m/s.
     sigma_z_dot: f64,
+    /// σ of zd, m.
     sigma_zd: f64,
+    /// σ of zd_dot (linearised), m/s.
     sigma_zd_dot: f64,
+    /// σ of zd_ddot (linearised), m/s².
     sigma_zd_ddot: f64,
+    /// σ of amplitude (linearised), m.
     sigma_amplitude: f64,
+    /// σ of phase (linearised), rad.
     sigma_phase: f64,
+    /// σ of omega, rad/s.
     sigma_omega: f64,
+    /// The platform state (s, c, omega).
     platform: PlatformState,
 }
 
@@ -392,9 +413,13 @@ impl Reference {
 #[pyclass(frozen, get_all, module = "quadland._quadland")]
 #[derive(Clone)]
 pub struct Plan {
+    /// The phase the state is in now.
     phase: &'static str,
+    /// Time until Ω1 (full downward acceleration) ends, s; 0 if not in Ω1.
     accel_end: f64,
+    /// Time until Ω3 (full deceleration) starts, s; 0 if already in Ω3.
     decel_start: f64,
+    /// Time until touchdown, s.
     touchdown: f64,
 }
 
@@ -425,15 +450,25 @@ impl Plan {
 #[pyclass(frozen, get_all, module = "quadland._quadland")]
 #[derive(Clone)]
 pub struct ArcOutput {
+    /// Thrust command (saturated), N.
     u: f64,
+    /// Thrust before saturation, N.
     u_unsaturated: f64,
+    /// Tracking error w1 = z − z_r, m.
     w1: f64,
+    /// w2 = ẇ1 + k1·w1, m/s.
     w2: f64,
+    /// Regressor φ̂ of eq. (9).
     phi_hat: f64,
+    /// θ̂ used in this step, kg.
     theta_hat: f64,
+    /// True when u hit a thrust limit.
     saturated: bool,
+    /// Model-compensation term, N.
     u_a: f64,
+    /// Stabilising feedback −k2·w2, N.
     u_s1: f64,
+    /// Robust term, N.
     u_s2: f64,
 }
 
@@ -507,7 +542,7 @@ fn gate_arg(gate: Option<f64>) -> PyResult<Option<f64>> {
 #[pymethods]
 impl PlatformUkf {
     #[new]
-    #[pyo3(signature = (x0, P0, Q, R, *, alpha = 1.0, beta = 2.0, kappa = 0.0, gate = Some(16.0)))]
+    #[pyo3(signature = (x0, P0, Q, R, *, alpha = 1.0, beta = 2.0, kappa = 0.0, gate = Some(16.0)), text_signature = "(x0, P0, Q, R, *, alpha=1.0, beta=2.0, kappa=0.0, gate=16.0)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         x0: &Bound<'_, PyAny>,
@@ -535,7 +570,7 @@ impl PlatformUkf {
     /// (accelerometer, m/s²/√Hz), `platform` (random walk of s and c, m/√s) and `omega`
     /// (random walk of ω, rad/s/√s). R is the relative-distance variance, m².
     #[classmethod]
-    #[pyo3(signature = (x0, P0, *, accel, platform, omega, R, alpha = 1.0, beta = 2.0, kappa = 0.0, gate = Some(16.0)))]
+    #[pyo3(signature = (x0, P0, *, accel, platform, omega, R, alpha = 1.0, beta = 2.0, kappa = 0.0, gate = Some(16.0)), text_signature = "(x0, P0, *, accel, platform, omega, R, alpha=1.0, beta=2.0, kappa=0.0, gate=16.0)")]
     #[allow(clippy::too_many_arguments)]
     fn from_noise_densities(
         _cls: &Bound<'_, PyType>,
@@ -1126,15 +1161,25 @@ impl LanderConfig {
 /// step's measurement (or None), nis_mean and the ARC internals `control` (or None).
 #[pyclass(frozen, get_all, module = "quadland._quadland")]
 pub struct Command {
+    /// Thrust command u, N.
     thrust: f64,
+    /// Mode after the step: 'hover', 'landing', 'touchdown', 'off' or 'abort'.
     mode: &'static str,
+    /// (from, to, reason) when the mode changed in this step, else None.
     change: Option<(&'static str, &'static str, &'static str)>,
+    /// Why a pending landing request waits (hover only), else None.
     waiting: Option<&'static str>,
+    /// The reference tracked in this step.
     reference: Reference,
+    /// The motion estimate (before the UKF runs: hover observer, no platform knowledge).
     estimate: MotionEstimate,
+    /// True once the UKF runs.
     estimator_ready: bool,
+    /// This step's innovation if a distance arrived and the UKF runs, else None.
     innovation: Option<Innovation>,
+    /// Mean NIS over the monitor window.
     nis_mean: f64,
+    /// The ARC internals when the ARC produced the thrust, else None.
     control: Option<ArcOutput>,
 }
 

@@ -165,7 +165,7 @@ class PlatformUkf:
         alpha: float = 1.0,
         beta: float = 2.0,
         kappa: float = 0.0,
-        gate: Optional[float] = ...,
+        gate: Optional[float] = 16.0,
     ) -> PlatformUkf: ...
     @classmethod
     def from_noise_densities(
@@ -180,7 +180,7 @@ class PlatformUkf:
         alpha: float = 1.0,
         beta: float = 2.0,
         kappa: float = 0.0,
-        gate: Optional[float] = ...,
+        gate: Optional[float] = 16.0,
     ) -> PlatformUkf: ...
     def predict(self, dt: float, accel: float) -> None: ...
     def update(self, rel_distance: float) -> Innovation: ...
