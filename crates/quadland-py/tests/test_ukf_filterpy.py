@@ -18,10 +18,9 @@ import math
 import numpy as np
 import pytest
 
-filterpy = pytest.importorskip("filterpy.kalman")
-from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter  # noqa: E402
+from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-import quadland  # noqa: E402
+import quadland
 
 
 def fx(x, dt, a):
