@@ -115,6 +115,11 @@ pub struct ArcParams<T> {
     pub theta_hat_init: Option<T>,
     /// `true`: adapt θ̂ by eq. (9). `false`: θ̂ held at its initial value.
     pub adapt: bool,
+    /// Relative uncertainty δ of `mass`, in [0, 0.9) (default 0, the paper's known mass):
+    /// the true mass lies in [(1 − δ)·m, (1 + δ)·m], so θ = m/k_G lies in
+    /// [(1 − δ)·m/k_Gmax, (1 + δ)·m] and the projection of eq. (9) uses those bounds — a
+    /// payload or battery that changes the mass stays inside the adaptation's reach.
+    pub mass_uncertainty: T,
 }
 
 impl<T: Real> Default for ArcParams<T> {
@@ -131,6 +136,7 @@ impl<T: Real> Default for ArcParams<T> {
             u_max: lit(2.0 * mass * GRAVITY),
             theta_hat_init: None,
             adapt: true,
+            mass_uncertainty: T::zero(),
         }
     }
 }
@@ -139,6 +145,16 @@ impl<T: Real> ArcParams<T> {
     /// Checks every field against its bound (see the field docs); the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_positive("mass", self.mass)?;
+        if !(self.mass_uncertainty.is_finite()
+            && self.mass_uncertainty >= T::zero()
+            && self.mass_uncertainty < lit(0.9))
+        {
+            return Err(ConfigError::new(
+                "mass_uncertainty",
+                self.mass_uncertainty,
+                "finite and within [0, 0.9)",
+            ));
+        }
         if !(self.k_g_max.is_finite() && self.k_g_max > T::one()) {
             return Err(ConfigError::new("k_g_max", self.k_g_max, "finite and > 1"));
         }
@@ -176,9 +192,13 @@ impl<T: Real> ArcParams<T> {
         Ok(())
     }
 
-    /// (θ_min, θ_max) = (m/k_Gmax, m), kg (eq. 9).
+    /// (θ_min, θ_max) = ((1 − δ)·m/k_Gmax, (1 + δ)·m), kg (eq. 9; δ = `mass_uncertainty`, 0 in the paper).
     pub fn theta_bounds(&self) -> (T, T) {
-        (self.mass / self.k_g_max, self.mass)
+        let d = self.mass_uncertainty;
+        (
+            self.mass * (T::one() - d) / self.k_g_max,
+            self.mass * (T::one() + d),
+        )
     }
 
     /// The initial θ̂: `theta_hat_init`, or θ_max = m when `None`.
@@ -337,7 +357,7 @@ impl<T: Real> ArcController<T> {
         &self.params
     }
 
-    /// (θ_min, θ_max) = (m/k_Gmax, m), kg (eq. 9).
+    /// (θ_min, θ_max) = ((1 − δ)·m/k_Gmax, (1 + δ)·m), kg (eq. 9; δ = `mass_uncertainty`, 0 in the paper).
     pub fn theta_bounds(&self) -> (T, T) {
         (self.theta_min, self.theta_max)
     }

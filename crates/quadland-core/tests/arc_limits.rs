@@ -160,6 +160,7 @@ proptest! {
             u_max: twr * mass * quadland_core::scalar::GRAVITY,
             theta_hat_init: Some(lo + init * (mass - lo)),
             adapt: true,
+            mass_uncertainty: 0.0,
         };
         let mut ctl = ArcController::new(p).unwrap();
         let (tlo, thi) = ctl.theta_bounds();

@@ -851,6 +851,7 @@ impl ArcController {
                 None => None,
             },
             adapt,
+            mass_uncertainty: 0.0,
         };
         let inner = core_::arc::ArcController::new(params).map_err(config_err)?;
         Ok(Self { inner, last: None })

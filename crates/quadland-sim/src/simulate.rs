@@ -84,7 +84,7 @@ trace!(
 /// `mode` column integer → name (index).
 pub const MODE_NAMES: [&str; 5] = ["hover", "landing", "touchdown", "off", "abort"];
 /// `phase` column integer → name (index).
-pub const PHASE_NAMES: [&str; 5] = ["accelerate", "coast", "decelerate", "landed", "hold"];
+pub const PHASE_NAMES: [&str; 6] = ["accelerate", "coast", "decelerate", "landed", "hold", "flare"];
 
 fn mode_index(m: Mode) -> usize {
     match m {
@@ -103,6 +103,7 @@ fn phase_index(p: Phase) -> usize {
         Phase::Decelerate => 2,
         Phase::Landed => 3,
         Phase::Hold => 4,
+        Phase::Flare => 5,
     }
 }
 
@@ -298,7 +299,7 @@ fn run_loop(
                     if c.to == Mode::Landing {
                         trigger = Some(t);
                         if let Some(rec) = l.landing() {
-                            planned = rec.plan.touchdown;
+                            planned = rec.planned_duration;
                         }
                     }
                     if c.to == Mode::Abort {
