@@ -1,0 +1,96 @@
+//! Deterministic probes (no criterion):
+//!
+//! * `probe lander <f32|f64> <hover|landing> <N>` — records the closed-loop trace, replays
+//!   it into a fresh Lander up to the segment (Hover with the UKF running, or Landing), then
+//!   replays `N` more steps of that segment (capped at its length). Run under callgrind with
+//!   N and with 0: the difference over N is instructions per `Lander::step`
+//!   (benches/callgrind.sh does this).
+//! * `probe ukf <N>` — wall-clock ns per UKF predict+update (f64 and f32), best of 5 runs of
+//!   `N` steps, for benches/ukf_vs_filterpy.py.
+//!
+//! Without arguments (as under `cargo test --benches`) it runs a short smoke of both.
+
+mod common;
+
+use common::DT;
+use quadland::core::Real;
+use quadland::core::scalar::lit;
+use std::hint::black_box;
+use std::time::Instant;
+
+const HOVER_STEPS: usize = 6_000;
+const LANDING_STEPS: usize = 3_000;
+
+fn lander<T: Real>(mode: &str, n: usize) {
+    let trace = match mode {
+        "hover" => common::hover_trace::<T>(HOVER_STEPS),
+        "landing" => common::landing_trace::<T>(LANDING_STEPS),
+        _ => panic!("mode must be hover or landing"),
+    };
+    let seg = if mode == "hover" {
+        trace.hover_ukf()
+    } else {
+        trace.landing()
+    };
+    let mut l = trace.lander_at(seg.start);
+    let n = n.min(seg.len());
+    run_steps(&mut l, &trace.steps[seg.start..seg.start + n]);
+    println!(
+        "lander {mode}: segment {}..{} ({} steps), replayed {n}, mode now {}",
+        seg.start,
+        seg.end,
+        seg.len(),
+        l.mode()
+    );
+}
+
+#[inline(never)]
+fn run_steps<T: Real>(l: &mut quadland::core::lander::Lander<T>, steps: &[common::Step<T>]) {
+    for s in steps {
+        let _ = black_box(l.step(black_box(s.dt), black_box(s.accel), black_box(s.y)));
+    }
+}
+
+fn ukf<T: Real>(ty: &str, n: usize) {
+    let dt: T = lit(DT);
+    let ys = common::synthetic_y::<T>();
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let mut u = common::platform_ukf::<T>();
+        let t0 = Instant::now();
+        for k in 0..n {
+            let _ = u.predict(black_box(dt), black_box(T::zero()));
+            let _ = black_box(u.update(black_box(ys[k % ys.len()])));
+        }
+        best = best.min(t0.elapsed().as_secs_f64() * 1e9 / n as f64);
+    }
+    println!("ukf_predict_update {ty} ns_per_step={best:.1} (best of 5 x {n} steps)");
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let arg = |i: usize| args.get(i).map(String::as_str);
+    match arg(0) {
+        Some("lander") => {
+            let n = arg(3).and_then(|s| s.parse().ok()).unwrap_or(1000);
+            let mode = arg(2).unwrap_or("hover");
+            match arg(1) {
+                Some("f32") => lander::<f32>(mode, n),
+                _ => lander::<f64>(mode, n),
+            }
+        }
+        Some("ukf") => {
+            let n = arg(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
+            ukf::<f64>("f64", n);
+            ukf::<f32>("f32", n);
+        }
+        _ => {
+            lander::<f64>("hover", 10);
+            lander::<f32>("landing", 10);
+            ukf::<f64>("f64", 1_000);
+        }
+    }
+}

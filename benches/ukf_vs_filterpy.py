@@ -1,0 +1,185 @@
+#!/usr/bin/env python3
+"""Time quadland's UKF predict+update against filterpy 2.0's on the same 5-state model.
+
+Model (quadland_core::platform_model, eq. 18): x = [z, z_dot, s, c, omega], exact
+discretisation with the measured acceleration held over dt; y = z - s. Merwe sigma points
+alpha = 1, beta = 2, kappa = 0; R = 0.01^2; Q(dt) from the Lander's default noise densities
+(q_a = 0.05, q_p = 0.01, q_omega = 0.005). Data: a hover at 3 m over the paper's platform,
+y_k = 3 - 0.1 sin(2 pi 0.3 k dt) + N(0, 0.01^2), accel = 0, dt = 0.01 s.
+
+In the same run it times:
+  1. filterpy 2.0 UnscentedKalmanFilter (pure Python + NumPy);
+  2. the Rust step: `cargo bench --bench probe -- ukf N` (best of 5, plain timer, f64);
+  3. quadland's Python binding `quadland.PlatformUkf`, when the installed `quadland`
+     module has it (branch `py`); otherwise this part is reported as skipped.
+and prints the ratios. Usage (from the repository root):
+  /tmp/venvtest/bin/python benches/ukf_vs_filterpy.py [--steps N] [--rust-steps M]
+"""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+DT = 0.01
+W = 2 * np.pi * 0.3
+X0 = np.array([3.0, 0.0, 0.0, 0.1, W])
+P0 = np.eye(5) * 1e-3
+R = 0.01**2
+QA, QP, QW = 0.05, 0.01, 0.005
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def process_noise(dt):
+    q = np.zeros((5, 5))
+    qa = QA * QA
+    q[0, 0] = qa * dt**3 / 3
+    q[0, 1] = q[1, 0] = qa * dt**2 / 2
+    q[1, 1] = qa * dt
+    q[2, 2] = q[3, 3] = QP * QP * dt
+    q[4, 4] = QW * QW * dt
+    return q
+
+
+def fx(x, dt, u=0.0):
+    sn, cs = np.sin(x[4] * dt), np.cos(x[4] * dt)
+    return np.array(
+        [
+            x[0] + x[1] * dt + 0.5 * u * dt * dt,
+            x[1] + u * dt,
+            cs * x[2] + sn * x[3],
+            -sn * x[2] + cs * x[3],
+            x[4],
+        ]
+    )
+
+
+def hx(x):
+    return np.array([x[0] - x[2]])
+
+
+def measurements(n, seed=11):
+    rng = np.random.default_rng(seed)
+    k = np.arange(n)
+    return 3.0 - 0.1 * np.sin(W * k * DT) + rng.normal(0.0, 0.01, n)
+
+
+def best_of(fn, repeats):
+    best = float("inf")
+    out = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def time_filterpy(ys, repeats):
+    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+
+    def run():
+        pts = MerweScaledSigmaPoints(5, alpha=1.0, beta=2.0, kappa=0.0)
+        f = UnscentedKalmanFilter(dim_x=5, dim_z=1, dt=DT, fx=fx, hx=hx, points=pts)
+        f.x = X0.copy()
+        f.P = P0.copy()
+        f.R = np.array([[R]])
+        f.Q = process_noise(DT)
+        for y in ys:
+            f.predict(u=0.0)
+            f.update(np.array([y]))
+        return f.x.copy()
+
+    t, x = best_of(run, repeats)
+    return t / len(ys) * 1e9, x
+
+
+def time_rust(steps):
+    cmd = ["cargo", "bench", "-q", "--bench", "probe", "--", "ukf", str(steps)]
+    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    m = re.search(r"ukf_predict_update f64 ns_per_step=([0-9.]+)", out)
+    if not m:
+        raise RuntimeError("probe output not understood:\n" + out)
+    return float(m.group(1))
+
+
+def make_binding_ukf():
+    """quadland.PlatformUkf through the bindings, or (None, reason)."""
+    try:
+        import quadland
+    except ImportError as e:
+        return None, f"import quadland failed: {e}"
+    cls = getattr(quadland, "PlatformUkf", None)
+    if cls is None:
+        return None, f"quadland {getattr(quadland, '__version__', '?')} has no PlatformUkf"
+    dens = dict(accel=QA, platform=QP, omega=QW)
+    attempts = [
+        lambda: cls.from_noise_densities(X0, P0, dens, R),
+        lambda: cls.from_noise_densities(X0, P0, QA, QP, QW, R),
+        lambda: cls.from_noise_densities(x0=X0, P0=P0, accel=QA, platform=QP, omega=QW, R=R),
+        lambda: cls(X0, P0, process_noise(DT), R),
+        lambda: cls(x0=X0, P0=P0, Q=process_noise(DT), R=R),
+        lambda: cls(),
+    ]
+    errors = []
+    for make in attempts:
+        try:
+            return make(), None
+        except Exception as e:  # noqa: BLE001 - we report every failed signature
+            errors.append(repr(e))
+    sig = getattr(cls, "__text_signature__", None)
+    return None, f"could not construct quadland.PlatformUkf{sig or ''}: {errors}"
+
+
+def time_binding(ys, repeats):
+    f, why = make_binding_ukf()
+    if f is None:
+        return None, why, None
+
+    def run():
+        g, _ = make_binding_ukf()
+        for y in ys:
+            g.predict(DT, 0.0)
+            g.update(float(y))
+        x = getattr(g, "x", None)
+        return np.asarray(x() if callable(x) else x, dtype=float) if x is not None else None
+
+    t, x = best_of(run, repeats)
+    return t / len(ys) * 1e9, None, x
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=5000, help="Python steps per run")
+    ap.add_argument("--rust-steps", type=int, default=200000, help="Rust steps per run")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", action="store_true", help="also print a JSON summary line")
+    a = ap.parse_args()
+
+    ys = measurements(a.steps)
+    fp_ns, fp_x = time_filterpy(ys, a.repeats)
+    print(f"filterpy 2.0 UKF predict+update: {fp_ns / 1e3:10.2f} us/step ({a.steps} steps, best of {a.repeats})")
+
+    rust_ns = time_rust(a.rust_steps)
+    print(f"quadland Rust (f64)            : {rust_ns / 1e3:10.4f} us/step ({a.rust_steps} steps, best of 5)")
+    print(f"ratio filterpy / Rust          : {fp_ns / rust_ns:10.0f}x  (target >= 100x)")
+
+    b_ns, why, b_x = time_binding(ys, a.repeats)
+    if b_ns is None:
+        print(f"quadland Python binding        :   skipped ({why})")
+    else:
+        print(f"quadland Python binding        : {b_ns / 1e3:10.2f} us/step ({a.steps} steps, best of {a.repeats})")
+        print(f"ratio filterpy / binding       : {fp_ns / b_ns:10.1f}x")
+        if b_x is not None and b_x.shape == fp_x.shape:
+            print(f"max |x_binding - x_filterpy|   : {np.max(np.abs(b_x - fp_x)):.3e}")
+    if a.json:
+        print(json.dumps(dict(filterpy_ns=fp_ns, rust_ns=rust_ns, binding_ns=b_ns, binding_skipped=why)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
