@@ -51,6 +51,17 @@
 //!   platform; the snap is the residual gap 0 ≤ S ≤ tol (rounding-level with an exact
 //!   estimate), reported in [`Touchdown`] with ż_a, which is zero by construction of t_s.
 //!
+//! ## Deceleration reserve
+//! Bang-bang arrival at full deceleration is unforgiving of estimate changes: an estimate
+//! that moves the platform up by δ during Ω3 leaves S = −δ < 0, and the full-deceleration
+//! arc then meets the platform at ≈ √(2·a_max·δ) — 0.1 m/s for δ = 1.25 mm at 4 m/s².
+//! With [`GeneratorLimits::decel_reserve`] r > 0 the landing is planned with
+//! a_plan = (1 − r)·a_max, and in Ω3 the deceleration is re-solved every step within
+//! [(1 − r)·a_plan, a_max] so that S = 0 for the current estimate: the reference then still
+//! touches down with zero relative velocity. At remaining height h, changes up to about
+//! r·h (platform closer) or r·h (farther) are absorbed; larger ones fall back to the rules
+//! above. The landing is time-optimal for a_plan; r = 0 is the paper's generator.
+//!
 //! After touchdown the reference follows the predicted platform (z_r = ẑ_d, ż_r = ż̂_d,
 //! z̈_r = z̈̂_d of the current estimate); |z̈̂_d| ≤ A·ω² may then exceed |a_min|, the bounds of
 //! criterion 3 apply on [t0, t_f] only.
@@ -75,6 +86,8 @@ pub const DEFAULT_MAX_TOUCHDOWN_SPEED: f64 = 0.1;
 const MAX_TS_ITER: usize = 64;
 /// Iteration cap of the Ω1/Ω2→Ω3 switching-instant solver.
 const MAX_SWITCH_ITER: usize = 96;
+/// Evaluations of S when marching an Ω1/Ω2 segment (the floor step seg/256 needs ≤ 257).
+const MAX_MARCH: usize = 260;
 /// Phase segments per call (Ω1, Ω2, Ω3, touchdown need at most 4).
 const MAX_SEGMENTS: usize = 8;
 
@@ -107,6 +120,14 @@ pub struct GeneratorLimits<T> {
     /// Beyond it the estimate is [`InfeasibleReason::CannotStopAbovePlatform`]. With an exact
     /// estimate S never goes below the rounding floor and the touchdown speed is ~0.
     pub max_touchdown_speed: T,
+    /// Deceleration reserve r ∈ [0, 0.5), default 0 (the paper's pure bang-bang): the
+    /// landing is planned with the Ω3 deceleration (1 − r)·a_max, and while in Ω3 the
+    /// deceleration is re-solved every step within [(1 − r)²·a_max, a_max] so that the
+    /// current estimate's S = z_a(t_s) is exactly zero (see the module docs, "deceleration
+    /// reserve"). Estimate changes in Ω3 of up to ≈ r times the remaining height are then
+    /// absorbed with zero relative touchdown velocity, at the price of a landing planned
+    /// for (1 − r)·a_max (time-optimal for that bound).
+    pub decel_reserve: T,
 }
 
 impl<T: Real> GeneratorLimits<T> {
@@ -119,7 +140,88 @@ impl<T: Real> GeneratorLimits<T> {
             accel_margin: lit(DEFAULT_ACCEL_MARGIN),
             touchdown_tolerance: lit(DEFAULT_TOUCHDOWN_TOLERANCE),
             max_touchdown_speed: lit(DEFAULT_MAX_TOUCHDOWN_SPEED),
+            decel_reserve: T::zero(),
         }
+    }
+
+    /// The limits the landing is planned with: a_max reduced to (1 − r)·a_max.
+    fn planning(&self) -> Self {
+        Self {
+            a_max: self.a_max * (T::one() - self.decel_reserve),
+            ..*self
+        }
+    }
+
+    /// The limits for one step from (z, v) in `phase` over the platform `p`: the planning
+    /// limits, except in Ω3 with a reserve, where a_max is the deceleration a3 ∈
+    /// [(1 − r)·a_plan, a_max] that makes S = 0 for the current estimate. S is increasing in
+    /// the deceleration a (envelope theorem: dS/da = ½·t_s² ≥ 0), so a3 is found by
+    /// safeguarded Newton on that bracket, at most [`MAX_TS_ITER`] iterations. When even
+    /// a_max leaves S < 0 the step uses a_max (the impact rule of `max_touchdown_speed`);
+    /// when even the lower end leaves a gap S > 0 it uses the planning limits (the Ω3
+    /// hysteresis then decides whether to leave Ω3).
+    // The negated comparisons send NaN to the safe branch on purpose.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn for_step(&self, z: T, v: T, phase: Phase, p: &PlatformState<T>) -> Self {
+        let plan = self.planning();
+        if self.decel_reserve <= T::zero() || !p.is_finite() {
+            return plan;
+        }
+        // Outside Ω3 the reserve is only drawn on when an estimate change has already left
+        // S < 0 at the start of the step (the planned switch was missed).
+        if phase != Phase::Decelerate && !(plan.switching(z, v, p).1 < T::zero()) {
+            return plan;
+        }
+        let with = |a: T| Self { a_max: a, ..plan };
+        let floor_acc = self.accel_margin * p.peak_acceleration();
+        let lo = fmax(
+            plan.a_max * (T::one() - self.decel_reserve),
+            floor_acc * lit(1.0001),
+        );
+        let hi = self.a_max;
+        if !(lo < hi) {
+            return plan;
+        }
+        let (_, s_hi) = with(hi).switching(z, v, p);
+        if !(s_hi >= T::zero()) {
+            return with(hi);
+        }
+        let (_, s_lo) = with(lo).switching(z, v, p);
+        if !(s_lo <= T::zero()) {
+            return plan;
+        }
+        let (mut a_lo, mut a_hi) = (lo, hi);
+        let mut a = fmin(fmax(plan.a_max, lo), hi);
+        let half: T = lit(0.5);
+        let eps = lit::<T>(4.0) * T::default_epsilon() * hi;
+        for _ in 0..MAX_TS_ITER {
+            let (ts, sa) = with(a).switching(z, v, p);
+            if sa == T::zero() {
+                break;
+            }
+            if sa < T::zero() {
+                a_lo = a;
+            } else {
+                a_hi = a;
+            }
+            let d = half * ts * ts;
+            let mut next = if d > T::zero() {
+                a - sa / d
+            } else {
+                half * (a_lo + a_hi)
+            };
+            if !(next > a_lo && next < a_hi) {
+                next = half * (a_lo + a_hi);
+            }
+            let done = (next - a).abs() <= eps || a_hi - a_lo <= eps;
+            a = next;
+            if done {
+                break;
+            }
+        }
+        // Converged to rounding: |S(a3)| is at the rounding floor, which `resolve` treats as
+        // zero (a residual S < 0 beyond it would go through the impact rule).
+        with(a)
     }
 
     /// Checks every field: finite; `v_max` > 0; −g < `a_min` < 0; `a_max` > 0;
@@ -144,6 +246,16 @@ impl<T: Real> GeneratorLimits<T> {
         }
         crate::error::check_non_negative("touchdown_tolerance", self.touchdown_tolerance)?;
         crate::error::check_non_negative("max_touchdown_speed", self.max_touchdown_speed)?;
+        if !(self.decel_reserve.is_finite()
+            && self.decel_reserve >= T::zero()
+            && self.decel_reserve < lit(0.5))
+        {
+            return Err(ConfigError::new(
+                "decel_reserve",
+                self.decel_reserve,
+                "finite and within [0, 0.5)",
+            ));
+        }
         Ok(())
     }
 
@@ -496,6 +608,62 @@ impl<T: Real> GeneratorLimits<T> {
         best
     }
 
+    /// The first instant in [0, seg] where S reaches 0 along the Ω1/Ω2 segment with absolute
+    /// acceleration `a` from (z, v) and the platform `p0.advanced(t0)`, if any.
+    ///
+    /// S is not monotone over long segments (while ż_a ≥ 0, S = z_a can grow, and an
+    /// oscillating platform can pass through a coasting trajectory and fall away again), so
+    /// the end point alone is not enough. While ż_a < 0, |dS/dt| = (a_max − a)·t_s ≤ L with
+    /// L = (a_max − a)·(v_max + A|ω|)/(a_max − A·ω²), so S cannot reach 0 within S/L: the
+    /// segment is marched in steps max(S/L, seg/256) (≤ 257 evaluations; the seg/256 floor
+    /// could miss an S ≤ 0 excursion shorter than seg/256 that starts within L·seg/256 of
+    /// zero), and the bracketed instant is refined by [`Self::switch_instant`].
+    fn first_crossing(
+        &self,
+        z: T,
+        v: T,
+        a: T,
+        p0: &PlatformState<T>,
+        t0: T,
+        seg: T,
+    ) -> Result<Option<T>, InfeasibleReason> {
+        let p = p0.advanced(t0);
+        let (_, mut s_prev) = self.switching(z, v, &p);
+        if !s_prev.is_finite() {
+            return Err(InfeasibleReason::NumericalFailure);
+        }
+        if s_prev <= T::zero() {
+            return Ok(Some(T::zero()));
+        }
+        let lip =
+            (self.a_max - a) * (self.v_max + p.peak_speed()) / (self.a_max - p.peak_acceleration());
+        let floor = seg / lit::<T>(256.0);
+        let mut x = T::zero();
+        for _ in 0..MAX_MARCH {
+            if x >= seg {
+                return Ok(None);
+            }
+            let xn = fmin(x + fmax(s_prev / lip, floor), seg);
+            let (zn, vn) = kin(z, v, a, xn);
+            let (_, s) = self.switching(zn, vn, &p0.advanced(t0 + xn));
+            if !s.is_finite() {
+                return Err(InfeasibleReason::NumericalFailure);
+            }
+            if s <= T::zero() {
+                let (zx, vx) = kin(z, v, a, x);
+                let off = self.switch_instant(zx, vx, a, p0, t0 + x, xn - x, s_prev, s);
+                return Ok(Some(x + off));
+            }
+            x = xn;
+            s_prev = s;
+        }
+        if x >= seg {
+            Ok(None)
+        } else {
+            Err(InfeasibleReason::NumericalFailure)
+        }
+    }
+
     /// The phase at the start of a step (or of a plan) from the state and the current
     /// estimate, with the Ω3 hysteresis of the module docs, and the feasibility checks.
     /// `phase` = [`Phase::Hold`] means "not started yet" (start, plan_from).
@@ -597,17 +765,8 @@ impl<T: Real> GeneratorLimits<T> {
                         _ => (limit, to_vlimit, false),
                     };
                     let (ze, ve) = kin(z, v, a, seg);
-                    let (_, s_end) = self.switching(ze, ve, &p0.advanced(t + seg));
-                    if !s_end.is_finite() {
-                        return Err(InfeasibleReason::NumericalFailure);
-                    }
-                    if s_end <= T::zero() {
-                        let (_, s0) = self.switching(z, v, &p0.advanced(t));
-                        let x = if s0 > T::zero() {
-                            self.switch_instant(z, v, a, p0, t, seg, s0, s_end)
-                        } else {
-                            T::zero()
-                        };
+                    let crossing = self.first_crossing(z, v, a, p0, t, seg)?;
+                    if let Some(x) = crossing {
                         let (zx, vx) = kin(z, v, a, x);
                         z = zx;
                         v = fmax(vx, -self.v_max);
@@ -659,7 +818,7 @@ impl<T: Real> GeneratorLimits<T> {
                         }
                     }
                 }
-                Phase::Landed | Phase::Hold => {
+                Phase::Landed | Phase::Hold | Phase::Flare => {
                     finished = true;
                     break;
                 }
@@ -740,8 +899,9 @@ pub fn plan_landing<T: Real>(
     platform: &PlatformState<T>,
 ) -> Result<Plan<T>, GeneratorError> {
     limits.validate().map_err(GeneratorError::Config)?;
-    limits.check_start(z, z_dot, platform)?;
-    Ok(limits.plan_state(z, z_dot, Phase::Hold, platform)?)
+    let lim = limits.planning();
+    lim.check_start(z, z_dot, platform)?;
+    Ok(lim.plan_state(z, z_dot, Phase::Hold, platform)?)
 }
 
 impl<T: Real> TrajectoryGenerator<T> {
@@ -773,10 +933,9 @@ impl<T: Real> TrajectoryGenerator<T> {
         z_hat_dot: T,
         platform: &PlatformState<T>,
     ) -> Result<Reference<T>, GeneratorError> {
-        self.limits.check_start(z_hat, z_hat_dot, platform)?;
-        let phase = self
-            .limits
-            .resolve(z_hat, z_hat_dot, Phase::Hold, platform)?;
+        let lim = self.limits.planning();
+        lim.check_start(z_hat, z_hat_dot, platform)?;
+        let phase = lim.resolve(z_hat, z_hat_dot, Phase::Hold, platform)?;
         self.active = true;
         self.z = z_hat;
         self.v = z_hat_dot;
@@ -786,7 +945,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         self.reference = Reference {
             z: z_hat,
             z_dot: z_hat_dot,
-            z_ddot: self.limits.accel_of(phase),
+            z_ddot: lim.accel_of(phase),
             phase,
         };
         Ok(self.reference)
@@ -822,10 +981,9 @@ impl<T: Real> TrajectoryGenerator<T> {
             };
             return Ok(self.reference);
         }
-        let now = self.limits.resolve(self.z, self.v, self.phase, platform)?;
-        let adv = self
-            .limits
-            .advance(self.z, self.v, now, platform, Some(dt))?;
+        let lim = self.limits.for_step(self.z, self.v, self.phase, platform);
+        let now = lim.resolve(self.z, self.v, self.phase, platform)?;
+        let adv = lim.advance(self.z, self.v, now, platform, Some(dt))?;
         let reference = if adv.phase == Phase::Landed {
             let m = platform.motion_at(dt);
             Reference {
@@ -838,7 +996,7 @@ impl<T: Real> TrajectoryGenerator<T> {
             Reference {
                 z: adv.z,
                 z_dot: adv.v,
-                z_ddot: self.limits.accel_of(adv.phase),
+                z_ddot: lim.accel_of(adv.phase),
                 phase: adv.phase,
             }
         };
@@ -879,6 +1037,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         }
         Ok(self
             .limits
+            .for_step(self.z, self.v, self.phase, platform)
             .plan_state(self.z, self.v, self.phase, platform)?)
     }
 
@@ -890,8 +1049,9 @@ impl<T: Real> TrajectoryGenerator<T> {
         z_dot: T,
         platform: &PlatformState<T>,
     ) -> Result<Plan<T>, GeneratorError> {
-        self.limits.check_start(z, z_dot, platform)?;
-        Ok(self.limits.plan_state(z, z_dot, Phase::Hold, platform)?)
+        let lim = self.limits.planning();
+        lim.check_start(z, z_dot, platform)?;
+        Ok(lim.plan_state(z, z_dot, Phase::Hold, platform)?)
     }
 
     /// The latest reference (the one returned by the last `start`/`step`).
