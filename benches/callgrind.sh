@@ -19,7 +19,7 @@ for l in sys.stdin:
 
 ir() { # total Ir of one run
     valgrind --tool=callgrind --callgrind-out-file="$1" "${@:2}" >/dev/null 2>&1
-    callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",","",$1); print $1; exit}'
+    callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ && !d {gsub(",","",$1); print $1; d = 1}'
 }
 
 printf '%-6s %-8s %8s %14s\n' type mode steps Ir/step
@@ -31,8 +31,11 @@ for ty in f64 f32; do
         full=$(ir "$OUT/$ty-$mode-$steps.out" "$BIN" lander "$ty" "$mode" "$steps")
         printf '%-6s %-8s %8d %14.0f\n' "$ty" "$mode" "$steps" "$(echo "($full - $base) / $steps" | bc -l)"
         if [[ "${ANNOTATE:-0}" == 1 && $ty == f64 ]]; then
-            echo "--- top inclusive functions, $ty $mode, N=$steps (includes the untimed replay) ---"
-            callgrind_annotate --inclusive=yes "$OUT/$ty-$mode-$steps.out" 2>/dev/null | sed -n '1,40p' | grep -v '^--' | tail -25
+            # Collect only inside run_steps (the replayed steps), for a clean profile.
+            valgrind --tool=callgrind --toggle-collect='*run_steps*' \
+                --callgrind-out-file="$OUT/$ty-$mode-only.out" "$BIN" lander "$ty" "$mode" "$steps" >/dev/null 2>&1
+            echo "--- top functions (inclusive), $ty $mode, $steps steps only ---"
+            callgrind_annotate --inclusive=yes "$OUT/$ty-$mode-only.out" 2>/dev/null | grep -E '^ *[0-9,]+ ' | sed -n '1,25p'
         fi
     done
 done
