@@ -5,7 +5,10 @@
 //! [`ConsistencyMonitor`] makes that test explicit: ẑ must stay within ±`z_band` of an anchor
 //! value for `window` seconds (the anchor restarts whenever ẑ leaves the band), and the
 //! standard deviations of the platform states x3, x4 (m) and x5 (rad/s) must be below their
-//! thresholds. O(1) memory, no buffer.
+//! thresholds. The frequency matters only through the platform's predicted motion: an error
+//! σ_ω moves the predicted platform by about A·σ_ω·τ after τ seconds, so σ_ω may exceed
+//! `sigma_omega_max` when A·σ_ω·`horizon` ≤ `sigma_sc_max` (a nearly still platform, whose
+//! frequency the filter cannot and need not know). O(1) memory, no buffer.
 
 use crate::scalar::Real;
 
@@ -42,8 +45,10 @@ pub struct ConsistencyThresholds<T> {
     pub z_band: T,
     /// Largest σ of x3 and x4, m.
     pub sigma_sc_max: T,
-    /// Largest σ of x5, rad/s.
+    /// Largest σ of x5, rad/s (unless A·σ_ω·`horizon` ≤ `sigma_sc_max`).
     pub sigma_omega_max: T,
+    /// Prediction horizon for the frequency's effect, s (about one landing).
+    pub horizon: T,
 }
 
 /// Tracks how long ẑ has stayed inside its band.
@@ -90,6 +95,7 @@ impl<T: Real> ConsistencyMonitor<T> {
         sigma_s: T,
         sigma_c: T,
         sigma_omega: T,
+        amplitude: T,
     ) -> Result<(), NotConsistent> {
         match self.anchor {
             Some(a) if (z_hat - a).abs() <= th.z_band => self.elapsed += dt,
@@ -98,7 +104,9 @@ impl<T: Real> ConsistencyMonitor<T> {
                 self.elapsed = T::zero();
             }
         }
-        if !(sigma_omega <= th.sigma_omega_max) {
+        if !(sigma_omega <= th.sigma_omega_max
+            || amplitude * sigma_omega * th.horizon <= th.sigma_sc_max)
+        {
             return Err(NotConsistent::FrequencyUncertain);
         }
         if !(sigma_s <= th.sigma_sc_max && sigma_c <= th.sigma_sc_max) {

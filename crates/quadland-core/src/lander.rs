@@ -627,12 +627,46 @@ impl<T: Real> Lander<T> {
         if self.init_collected < self.config.init_window {
             return;
         }
-        match self.init.fit() {
-            Ok(fit) => {
+        let start = match self.init.fit() {
+            Ok(fit) => Ok((fit.x0, fit.p0)),
+            // No significant sinusoid in a full window (or only at a band edge): the
+            // platform is (nearly) still.
+            // Start with A = 0: height and velocity from the hover observer, (s, c) known to
+            // the range noise, ω unknown (the geometric mean of the band, σ = half of it) —
+            // with A ≈ 0 the frequency does not matter (see `consistency`). If the platform
+            // does move, the innovations say so and the NIS monitor restarts the estimator.
+            // (A still platform's best "peak" often sits on a band edge: same treatment.)
+            Err(HoverInitError::NoClearPeak { .. } | HoverInitError::PeakAtBandEdge { .. }) => {
+                let r = self.config.estimator.range_sigma;
+                let f = self.init.config();
+                let w0 = T::two_pi() * (f.f_min * f.f_max).sqrt();
+                let x0 = PlatformVector::<T>::new(
+                    self.observer.z(),
+                    self.observer.z_dot(),
+                    T::zero(),
+                    T::zero(),
+                    w0,
+                );
+                let sz = lit::<T>(2.0) * r;
+                let sv: T = lit(0.05);
+                let sw = w0 * lit(0.5);
+                let p0 = PlatformMatrix::<T>::from_diagonal(&PlatformVector::<T>::new(
+                    sz * sz,
+                    sv * sv,
+                    r * r,
+                    r * r,
+                    sw * sw,
+                ));
+                Ok((x0, p0))
+            }
+            Err(e) => Err(e),
+        };
+        match start {
+            Ok((x0, p0)) => {
                 let e = &self.config.estimator;
                 match PlatformUkf::from_noise_densities(
-                    fit.x0,
-                    fit.p0,
+                    x0,
+                    p0,
                     e.noise,
                     e.range_sigma * e.range_sigma,
                     e.sigma,
@@ -679,9 +713,15 @@ impl<T: Real> Lander<T> {
         };
         let d = ukf.P().diagonal();
         let sd = |v: T| v.max(T::zero()).sqrt();
-        let ok =
-            self.consistency
-                .update(&self.config.trigger, dt, est.z, sd(d.z), sd(d.w), sd(d.a));
+        let ok = self.consistency.update(
+            &self.config.trigger,
+            dt,
+            est.z,
+            sd(d.z),
+            sd(d.w),
+            sd(d.a),
+            est.amplitude,
+        );
         if self.since_measurement > self.config.measurement_timeout {
             return Err(Waiting::NoMeasurements);
         }
@@ -690,7 +730,8 @@ impl<T: Real> Lander<T> {
 
     fn try_start(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<(), Waiting> {
         self.consistency_check(dt, est)?;
-        if self.nis.exceeds(self.config.nis_abort_threshold) {
+        // The innovations must have been seen, and be consistent, over a full NIS window.
+        if !self.nis.is_full() || self.nis.exceeds(self.config.nis_abort_threshold) {
             return Err(Waiting::NotConsistent(NotConsistent::PlatformUncertain));
         }
         // The generator lands on the flare point, `flare_height` above the platform: it runs

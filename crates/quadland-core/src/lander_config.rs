@@ -56,13 +56,14 @@ impl<T: Real> Default for EstimatorConfig<T> {
 ///
 /// | field | default | unit | why |
 /// |---|---|---|---|
-/// | `arc` | [`ArcParams::default`] | – | a 0.5 kg quadrotor (the paper's KMel Nano+ class) |
-/// | `limits` | v 2, a ∈ [−4, 4], reserve 0.2 | m/s, m/s², – | a brisk but gentle descent: below half of g downwards, and 4 m/s² ≫ A·ω² = 0.36 m/s² of the paper's platform; 20 % of a_max is held back in planning to absorb estimate changes during the final deceleration (see `generator`) |
+/// | `arc` | [`ArcParams::default`], mass ±20 % | – | a 0.5 kg quadrotor (the paper's KMel Nano+ class) whose payload/battery may change its mass by ±20 % |
+/// | `limits` | v 2, a ∈ [−4, 5.5], reserve 0.2 | m/s, m/s², – | a brisk descent: below half of g downwards; the planned deceleration 0.8·5.5 = 4.4 m/s² is ≫ A·ω² = 0.36 m/s² of the paper's platform and still 1.2× the 3.7 m/s² of a 0.4 m, 0.48 Hz heave, and needs 0.5·(9.81 + 5.5) = 7.7 N of the 9.81 N thrust; 20 % of a_max is held back in planning to absorb estimate changes during the final deceleration (see `generator`) |
 /// | `estimator` | [`EstimatorConfig::default`] | – | |
 /// | `trigger.window` | 1.0 | s | ẑ must stay in its band for one second (§VI-D) |
 /// | `trigger.z_band` | 0.05 | m | ±5 cm: hover holds height to a few cm |
 /// | `trigger.sigma_sc_max` | 0.02 | m | platform height known to 2 cm (1σ) |
-/// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s |
+/// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s… |
+/// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
 /// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 12.8 s: the window's capacity) |
 /// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs: attenuates a 0.3 Hz heave 40× |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
@@ -128,10 +129,13 @@ pub struct LanderConfig<T> {
 impl<T: Real> Default for LanderConfig<T> {
     fn default() -> Self {
         Self {
-            arc: ArcParams::default(),
+            arc: ArcParams {
+                mass_uncertainty: lit(0.2),
+                ..ArcParams::default()
+            },
             limits: GeneratorLimits {
                 decel_reserve: lit(0.2),
-                ..GeneratorLimits::new(lit(2.0), lit(-4.0), lit(4.0))
+                ..GeneratorLimits::new(lit(2.0), lit(-4.0), lit(5.5))
             },
             estimator: EstimatorConfig::default(),
             trigger: ConsistencyThresholds {
@@ -139,6 +143,7 @@ impl<T: Real> Default for LanderConfig<T> {
                 z_band: lit(0.05),
                 sigma_sc_max: lit(0.02),
                 sigma_omega_max: lit(0.05),
+                horizon: lit(3.0),
             },
             init_window: lit(12.5),
             hover_bandwidth: lit(0.3),
@@ -175,6 +180,7 @@ impl<T: Real> LanderConfig<T> {
         check_positive("trigger.z_band", self.trigger.z_band)?;
         check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
         check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;
+        check_positive("trigger.horizon", self.trigger.horizon)?;
         let cap: T = lit(crate::lander::HOVER_INIT_CAPACITY as f64 * crate::lander::HOVER_INIT_DT);
         if !(self.init_window.is_finite()
             && self.init_window >= lit(1.0)

@@ -84,7 +84,14 @@ trace!(
 /// `mode` column integer → name (index).
 pub const MODE_NAMES: [&str; 5] = ["hover", "landing", "touchdown", "off", "abort"];
 /// `phase` column integer → name (index).
-pub const PHASE_NAMES: [&str; 6] = ["accelerate", "coast", "decelerate", "landed", "hold", "flare"];
+pub const PHASE_NAMES: [&str; 6] = [
+    "accelerate",
+    "coast",
+    "decelerate",
+    "landed",
+    "hold",
+    "flare",
+];
 
 fn mode_index(m: Mode) -> usize {
     match m {
