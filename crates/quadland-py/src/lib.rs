@@ -15,6 +15,8 @@ use quadland_core as core_;
 use quadland_core::platform_model::{PlatformMatrix, PlatformVector};
 use quadland_core::ukf::SigmaParams;
 
+mod sim;
+
 pyo3::create_exception!(
     quadland,
     InfeasibleError,
@@ -1316,6 +1318,9 @@ mod _quadland {
         ArcController, ArcOutput, Command, Innovation, Lander, LanderConfig, MotionEstimate, Plan,
         PlatformState, PlatformUkf, Reference, TrajectoryGenerator,
     };
+
+    #[pymodule_export]
+    use super::sim::{SimResult, log_info, read_log, scenario_toml, scenarios, simulate, sweep};
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

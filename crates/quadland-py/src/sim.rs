@@ -1,0 +1,710 @@
+//! Bindings of `quadland-sim`: `simulate`, `sweep`, `scenarios`, `scenario_toml`,
+//! `read_log`, `log_info` and the `SimResult` class.
+//!
+//! Every Rust run happens with the GIL released (`Python::detach`) and inside
+//! `catch_unwind`, so a bug in the simulator surfaces as a `RuntimeError`, never as a
+//! panic reaching Python.
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::{
+    PyAttributeError, PyImportError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError,
+};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use quadland_sim::{MODE_NAMES, PHASE_NAMES, Scenario, ScenarioError, SimError, Summary};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+// ---------------------------------------------------------------------------------------
+// errors and arguments
+// ---------------------------------------------------------------------------------------
+
+/// Maps a simulator error to a Python exception (the message is the Rust error text,
+/// which names the key and the bound for configuration errors).
+fn sim_err(e: SimError) -> PyErr {
+    match e {
+        SimError::Io(io) => PyErr::from(io),
+        SimError::Config(_)
+        | SimError::Input(_)
+        | SimError::Scenario(_)
+        | SimError::Lander(_)
+        | SimError::TooManySubsteps { .. }
+        | SimError::Mcap(_)
+        | SimError::Json(_)
+        | SimError::Log(_) => PyValueError::new_err(e.to_string()),
+        SimError::Interrupted | SimError::Plot(_) => PyRuntimeError::new_err(e.to_string()),
+        // `SimError` is not `#[non_exhaustive]` today; keep a fallback anyway.
+        #[allow(unreachable_patterns)]
+        _ => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn scenario_err(e: ScenarioError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Runs `f` without the GIL; a panic becomes a `RuntimeError`.
+fn run_detached<T: Send>(
+    py: Python<'_>,
+    what: &str,
+    f: impl FnOnce() -> Result<T, SimError> + Send,
+) -> PyResult<T> {
+    let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
+    match r {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(sim_err(e)),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_string());
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in {what} (please report): {msg}"
+            )))
+        }
+    }
+}
+
+/// A non-negative int argument (not a bool), else `TypeError`/`ValueError` naming it.
+fn u64_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+    if obj.is_instance_of::<PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "`{name}` must be an int, not bool"
+        )));
+    }
+    let i = obj
+        .call_method0("__index__")
+        .map_err(|_| {
+            PyTypeError::new_err(format!("`{name}` must be an int (got {})", type_name(obj)))
+        })?
+        .extract::<i128>()
+        .map_err(|_| PyValueError::new_err(format!("`{name}` is out of range")))?;
+    u64::try_from(i)
+        .map_err(|_| PyValueError::new_err(format!("`{name}` must be in 0..=2**64-1 (got {i})")))
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".to_string())
+}
+
+/// A `str` or `os.PathLike` argument as a path.
+fn path_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+    let os = obj.py().import("os")?;
+    let p = os.getattr("fspath")?.call1((obj,)).map_err(|_| {
+        PyTypeError::new_err(format!(
+            "`{name}` must be a str or os.PathLike (got {})",
+            type_name(obj)
+        ))
+    })?;
+    let s: String = p
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("`{name}` must be a str path, not bytes")))?;
+    Ok(PathBuf::from(s))
+}
+
+/// The scenario argument: a built-in name, or a TOML file (a path ending in `.toml`, an
+/// existing file, or any `os.PathLike`).
+fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+    let as_file = if let Ok(s) = obj.cast::<PyString>() {
+        let s = s.to_cow()?;
+        let s: &str = &s;
+        if s.ends_with(".toml") || std::path::Path::new(s).is_file() {
+            Some(PathBuf::from(s))
+        } else {
+            return Scenario::builtin(s).map_err(|e| {
+                PyValueError::new_err(format!(
+                    "{e}; built-in scenarios: {}",
+                    Scenario::builtin_names().join(", ")
+                ))
+            });
+        }
+    } else if obj.hasattr("__fspath__")? {
+        Some(path_arg("scenario", obj)?)
+    } else {
+        return Err(PyTypeError::new_err(format!(
+            "`scenario` must be a built-in scenario name or a path to a TOML file (got {})",
+            type_name(obj)
+        )));
+    };
+    let path = as_file.unwrap_or_default();
+    let text = std::fs::read_to_string(&path).map_err(PyErr::from)?;
+    Scenario::from_toml_str(&text)
+        .map_err(|e| PyValueError::new_err(format!("scenario file {}: {e}", path.display())))
+}
+
+/// A Python value as TOML text for `Scenario::set` (bool, int, float, str, list/tuple,
+/// dict as an inline table); `key` names the override in errors.
+fn to_toml_text(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(if v.extract::<bool>()? {
+            "true"
+        } else {
+            "false"
+        }
+        .to_string());
+    }
+    if v.is_instance_of::<PyInt>() {
+        let i: i128 = v
+            .extract()
+            .map_err(|_| PyValueError::new_err(format!("override `{key}`: int out of range")))?;
+        return Ok(i.to_string());
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return float_text(key, v.extract()?);
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        return serde_json::to_string(&*s.to_cow()?)
+            .map_err(|e| PyValueError::new_err(format!("override `{key}`: {e}")));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let mut parts = Vec::new();
+        for x in v.try_iter()? {
+            parts.push(to_toml_text(key, &x?)?);
+        }
+        return Ok(format!("[{}]", parts.join(", ")));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut parts = Vec::new();
+        for (k, x) in d.iter() {
+            let k: String = k.extract().map_err(|_| {
+                PyTypeError::new_err(format!("override `{key}`: dict keys must be str"))
+            })?;
+            let kq = serde_json::to_string(&k)
+                .map_err(|e| PyValueError::new_err(format!("override `{key}`: {e}")))?;
+            parts.push(format!("{kq} = {}", to_toml_text(key, &x)?));
+        }
+        return Ok(format!("{{ {} }}", parts.join(", ")));
+    }
+    // numpy scalars and other numbers: integers via __index__, else __float__.
+    if v.hasattr("__index__")? {
+        let i: i128 = v.call_method0("__index__")?.extract()?;
+        return Ok(i.to_string());
+    }
+    if v.hasattr("__float__")? {
+        return float_text(key, v.call_method0("__float__")?.extract()?);
+    }
+    Err(PyTypeError::new_err(format!(
+        "override `{key}`: value must be bool, int, float, str or a list of them (got {})",
+        type_name(v)
+    )))
+}
+
+fn float_text(key: &str, x: f64) -> PyResult<String> {
+    if !x.is_finite() {
+        return Err(PyValueError::new_err(format!(
+            "override `{key}`: value must be finite (got {x})"
+        )));
+    }
+    // Debug prints `1.0`, `1e-7`: both valid TOML floats, shortest round trip.
+    Ok(format!("{x:?}"))
+}
+
+fn apply_overrides(sc: &mut Scenario, overrides: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    let Some(o) = overrides else { return Ok(()) };
+    if o.is_none() {
+        return Ok(());
+    }
+    let d = o.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "`overrides` must be a dict {{\"dotted.key\": value}} (got {})",
+            type_name(o)
+        ))
+    })?;
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err("keys of `overrides` must be str"))?;
+        let text = to_toml_text(&key, &v)?;
+        sc.set(&key, &text).map_err(|e| match e {
+            ScenarioError::Parse(m) => PyTypeError::new_err(format!("override `{key}`: {m}")),
+            e => PyValueError::new_err(format!("override `{key}`: {e}")),
+        })?;
+    }
+    Ok(())
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("landed", s.landed)?;
+    d.set_item("landing_time", s.landing_time)?;
+    d.set_item("planned_landing_time", s.planned_landing_time)?;
+    d.set_item("trigger_time", s.trigger_time)?;
+    d.set_item("touchdown_velocity", s.touchdown_velocity)?;
+    d.set_item("min_clearance", s.min_clearance)?;
+    d.set_item("max_tracking_error", s.max_tracking_error)?;
+    d.set_item("final_tracking_error", s.final_tracking_error)?;
+    d.set_item("zd_error_rms", s.zd_error_rms)?;
+    d.set_item("zd_error_max", s.zd_error_max)?;
+    d.set_item("attempts", s.attempts)?;
+    d.set_item("aborts", s.aborts)?;
+    d.set_item("abort_reasons", PyList::new(py, &s.abort_reasons)?)?;
+    d.set_item("final_mode", &s.final_mode)?;
+    d.set_item("sim_time", s.sim_time)?;
+    d.set_item("interrupted", s.interrupted)?;
+    Ok(d)
+}
+
+fn object_array<'py>(
+    py: Python<'py>,
+    items: Vec<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let np = py.import("numpy")?;
+    let arr = np.getattr("empty")?.call1((items.len(), "object"))?;
+    for (i, x) in items.into_iter().enumerate() {
+        arr.set_item(i, x)?;
+    }
+    Ok(arr)
+}
+
+fn name_map<'py>(py: Python<'py>, names: &[&str]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (i, n) in names.iter().enumerate() {
+        d.set_item(i, *n)?;
+    }
+    Ok(d)
+}
+
+// ---------------------------------------------------------------------------------------
+// SimResult
+// ---------------------------------------------------------------------------------------
+
+/// The result of `simulate()`: one float64 numpy array per signal, at the control rate.
+///
+/// Signals (see `signals`) are attributes (`r.z`, `r.u`) and items (`r["z"]`): t, z,
+/// z_dot, zd, zd_dot, z_hat, z_dot_hat, zd_hat, zd_dot_hat, omega_hat, z_ref, z_ref_dot,
+/// z_ref_ddot, u, theta_hat, w1, w2, nis, mode, phase, rel_distance, accel_meas (NaN
+/// where a value does not exist, e.g. estimates before the UKF runs). `mode` and `phase`
+/// hold integers; `mode_names` / `phase_names` map them to names. `summary` is a dict of
+/// the numbers the run is judged by; `to_pandas()` returns a DataFrame.
+#[pyclass(frozen, module = "quadland._quadland")]
+pub struct SimResult {
+    columns: Vec<(&'static str, Py<PyArray1<f64>>)>,
+    summary: Py<PyDict>,
+    scenario: String,
+    seed: u64,
+    len: usize,
+}
+
+impl SimResult {
+    fn column(&self, py: Python<'_>, name: &str) -> Option<Py<PyArray1<f64>>> {
+        self.columns
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, a)| a.clone_ref(py))
+    }
+}
+
+#[pymethods]
+impl SimResult {
+    /// Names of the signals, in a fixed order.
+    #[getter]
+    fn signals(&self) -> Vec<&'static str> {
+        self.columns.iter().map(|(n, _)| *n).collect()
+    }
+
+    /// The run's summary: landed, landing_time, planned_landing_time, trigger_time,
+    /// touchdown_velocity, min_clearance, max_tracking_error, final_tracking_error,
+    /// zd_error_rms, zd_error_max, attempts, aborts, abort_reasons, final_mode, sim_time,
+    /// interrupted (a fresh copy on every access).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.summary.bind(py).copy()
+    }
+
+    /// `mode` column integer → mode name.
+    #[getter]
+    fn mode_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        name_map(py, &MODE_NAMES)
+    }
+
+    /// `phase` column integer → reference phase name.
+    #[getter]
+    fn phase_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        name_map(py, &PHASE_NAMES)
+    }
+
+    /// Name of the scenario that was run.
+    #[getter]
+    fn scenario(&self) -> &str {
+        &self.scenario
+    }
+
+    /// Seed of the run.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The signals as a pandas DataFrame (one column per signal), plus the string
+    /// columns `mode_name` and `phase_name`. Needs pandas.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = py.import("pandas").map_err(|e| {
+            PyImportError::new_err(format!(
+                "SimResult.to_pandas() needs pandas (pip install pandas): {e}"
+            ))
+        })?;
+        let d = PyDict::new(py);
+        for (n, a) in &self.columns {
+            d.set_item(*n, a.bind(py))?;
+        }
+        let maps: [(&str, &[&str], &str); 2] = [
+            ("mode", &MODE_NAMES, "mode_name"),
+            ("phase", &PHASE_NAMES, "phase_name"),
+        ];
+        for (col, names, out) in maps {
+            if let Some(a) = self.column(py, col) {
+                let v: Vec<f64> = a.bind(py).to_vec()?;
+                let items = v
+                    .iter()
+                    .map(|x| {
+                        let i = *x as usize;
+                        let s = if x.is_finite() && *x >= 0.0 {
+                            names.get(i).copied().unwrap_or("?")
+                        } else {
+                            "?"
+                        };
+                        PyString::new(py, s).into_any()
+                    })
+                    .collect();
+                d.set_item(out, object_array(py, items)?)?;
+            }
+        }
+        pd.getattr("DataFrame")?.call1((d,))
+    }
+
+    fn __getitem__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyArray1<f64>>> {
+        self.column(py, name).ok_or_else(|| {
+            PyKeyError::new_err(format!(
+                "no signal {name:?} (signals: {})",
+                self.signals().join(", ")
+            ))
+        })
+    }
+
+    fn __getattr__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyArray1<f64>>> {
+        self.column(py, name).ok_or_else(|| {
+            PyAttributeError::new_err(format!("'SimResult' object has no attribute {name:?}"))
+        })
+    }
+
+    fn __contains__(&self, name: &str) -> bool {
+        self.columns.iter().any(|(n, _)| *n == name)
+    }
+
+    fn __len__(&self) -> usize {
+        self.len
+    }
+
+    fn __dir__(slf: &Bound<'_, Self>) -> PyResult<Vec<String>> {
+        let mut names: Vec<String> = slf
+            .get_type()
+            .dir()?
+            .iter()
+            .filter_map(|x| x.extract::<String>().ok())
+            .collect();
+        names.extend(slf.get().columns.iter().map(|(n, _)| n.to_string()));
+        Ok(names)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let s = self.summary.bind(py);
+        let get = |k: &str| {
+            s.get_item(k)
+                .ok()
+                .flatten()
+                .and_then(|v| v.repr().ok().map(|r| r.to_string()))
+                .unwrap_or_default()
+        };
+        format!(
+            "SimResult(scenario={:?}, seed={}, samples={}, landed={}, landing_time={}, touchdown_velocity={})",
+            self.scenario,
+            self.seed,
+            self.__len__(),
+            get("landed"),
+            get("landing_time"),
+            get("touchdown_velocity")
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// functions
+// ---------------------------------------------------------------------------------------
+
+/// Runs one closed-loop simulation (sensors → Lander → plant) of `scenario`: a built-in
+/// name (see `scenarios()`) or a path to a TOML scenario file (a str ending in `.toml`,
+/// an existing file, or an os.PathLike). `overrides` is a dict {"dotted.key": value}
+/// applied like the CLI's `--set` (e.g. {"lander.limits.v_max": 1.0}); values may be
+/// bool, int, float, str or lists of them. `log` is a path where an MCAP log of the run
+/// is written (None: no log). The run releases the GIL.
+///
+/// Raises ValueError for an unknown scenario, an unknown override key or a value out of
+/// its bound (the message names the key), TypeError for arguments of the wrong type,
+/// OSError when a file cannot be read or written.
+#[pyfunction]
+#[pyo3(
+    signature = (scenario = None, *, seed = None, log = None, overrides = None),
+    text_signature = "(scenario='fig6-oscillating', *, seed=0, log=None, overrides=None)"
+)]
+pub fn simulate(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    log: Option<&Bound<'_, PyAny>>,
+    overrides: Option<&Bound<'_, PyAny>>,
+) -> PyResult<SimResult> {
+    let mut sc = match scenario {
+        Some(s) => load_scenario(s)?,
+        None => {
+            Scenario::builtin(quadland_sim::scenario::DEFAULT_SCENARIO).map_err(scenario_err)?
+        }
+    };
+    let seed = match seed {
+        Some(s) => u64_arg("seed", s)?,
+        None => 0,
+    };
+    apply_overrides(&mut sc, overrides)?;
+    let log = match log {
+        Some(l) if !l.is_none() => Some(path_arg("log", l)?),
+        _ => None,
+    };
+    let sc2 = sc.clone();
+    let res = run_detached(py, "simulate", move || {
+        quadland_sim::simulate(&sc2, seed, log.as_deref())
+    })?;
+    let columns = res
+        .trace
+        .columns()
+        .into_iter()
+        .map(|(n, v)| (n, PyArray1::from_slice(py, v).unbind()))
+        .collect();
+    Ok(SimResult {
+        columns,
+        summary: summary_dict(py, &res.summary)?.unbind(),
+        scenario: sc.name,
+        seed,
+        len: res.trace.len(),
+    })
+}
+
+/// Monte Carlo: `n` randomized copies of `scenario` (platform amplitude ~ U(0, 0.4) m,
+/// frequency ~ U(0.1, 0.5) Hz, phase, plant mass ×U(0.8, 1.2), rotor radius ×U(0.7, 1.3);
+/// per-run seeds derived from `seed`, so the result does not depend on `threads`). Runs in
+/// parallel in Rust (rayon; `threads` sets the size of a local pool, None: one per core)
+/// with the GIL released. Returns one array per column, in run order: the inputs (index,
+/// seed, amplitude, freq_hz, phase, mass, rotor_radius, infeasible_by_rule) and the
+/// summary (landed, landing_time, ..., attempts, aborts, sim_time, final_mode,
+/// interrupted). Floats are float64, counters int64, `seed` uint64, flags bool,
+/// `final_mode` an object array of str.
+#[pyfunction]
+#[pyo3(
+    signature = (scenario, n, *, seed = None, threads = None),
+    text_signature = "(scenario, n, *, seed=0, threads=None)"
+)]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    n: &Bound<'py, PyAny>,
+    seed: Option<&Bound<'py, PyAny>>,
+    threads: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let sc = load_scenario(scenario)?;
+    let n = u64_arg("n", n)?;
+    if n == 0 {
+        return Err(PyValueError::new_err("`n` must be >= 1 (got 0)"));
+    }
+    let n = usize::try_from(n).map_err(|_| PyValueError::new_err("`n` is too large"))?;
+    let seed = match seed {
+        Some(s) => u64_arg("seed", s)?,
+        None => 0,
+    };
+    let threads = match threads {
+        Some(t) if !t.is_none() => {
+            let t = u64_arg("threads", t)?;
+            if t == 0 || t > 4096 {
+                return Err(PyValueError::new_err(format!(
+                    "`threads` must be in 1..=4096 or None (got {t})"
+                )));
+            }
+            Some(t as usize)
+        }
+        _ => None,
+    };
+    let rows = run_detached(py, "sweep", move || {
+        quadland_sim::sweep(&sc, n, seed, threads, false)
+    })?;
+    let d = PyDict::new(py);
+    let f =
+        |g: &dyn Fn(&quadland_sim::SweepRow) -> f64| -> Vec<f64> { rows.iter().map(g).collect() };
+    let b =
+        |g: &dyn Fn(&quadland_sim::SweepRow) -> bool| -> Vec<bool> { rows.iter().map(g).collect() };
+    let i =
+        |g: &dyn Fn(&quadland_sim::SweepRow) -> i64| -> Vec<i64> { rows.iter().map(g).collect() };
+    d.set_item("index", PyArray1::from_vec(py, i(&|r| r.index as i64)))?;
+    d.set_item(
+        "seed",
+        PyArray1::from_vec(py, rows.iter().map(|r| r.seed).collect::<Vec<u64>>()),
+    )?;
+    d.set_item("amplitude", PyArray1::from_vec(py, f(&|r| r.amplitude)))?;
+    d.set_item("freq_hz", PyArray1::from_vec(py, f(&|r| r.freq_hz)))?;
+    d.set_item("phase", PyArray1::from_vec(py, f(&|r| r.phase)))?;
+    d.set_item("mass", PyArray1::from_vec(py, f(&|r| r.mass)))?;
+    d.set_item(
+        "rotor_radius",
+        PyArray1::from_vec(py, f(&|r| r.rotor_radius)),
+    )?;
+    d.set_item(
+        "infeasible_by_rule",
+        PyArray1::from_vec(py, b(&|r| r.infeasible_by_rule)),
+    )?;
+    d.set_item("landed", PyArray1::from_vec(py, b(&|r| r.summary.landed)))?;
+    type Col = (&'static str, fn(&Summary) -> f64);
+    let floats: [Col; 10] = [
+        ("landing_time", |s| s.landing_time),
+        ("planned_landing_time", |s| s.planned_landing_time),
+        ("trigger_time", |s| s.trigger_time),
+        ("touchdown_velocity", |s| s.touchdown_velocity),
+        ("min_clearance", |s| s.min_clearance),
+        ("max_tracking_error", |s| s.max_tracking_error),
+        ("final_tracking_error", |s| s.final_tracking_error),
+        ("zd_error_rms", |s| s.zd_error_rms),
+        ("zd_error_max", |s| s.zd_error_max),
+        ("sim_time", |s| s.sim_time),
+    ];
+    for (name, g) in floats {
+        d.set_item(name, PyArray1::from_vec(py, f(&|r| g(&r.summary))))?;
+    }
+    d.set_item(
+        "attempts",
+        PyArray1::from_vec(py, i(&|r| i64::from(r.summary.attempts))),
+    )?;
+    d.set_item(
+        "aborts",
+        PyArray1::from_vec(py, i(&|r| i64::from(r.summary.aborts))),
+    )?;
+    d.set_item(
+        "interrupted",
+        PyArray1::from_vec(py, b(&|r| r.summary.interrupted)),
+    )?;
+    let modes = rows
+        .iter()
+        .map(|r| PyString::new(py, &r.summary.final_mode).into_any())
+        .collect();
+    d.set_item("final_mode", object_array(py, modes)?)?;
+    Ok(d)
+}
+
+/// The names of the built-in scenarios (the first is the
+/// default of `simulate()`).
+#[pyfunction]
+pub fn scenarios() -> Vec<&'static str> {
+    let mut names = Scenario::builtin_names();
+    let def = quadland_sim::scenario::DEFAULT_SCENARIO;
+    if let Some(p) = names.iter().position(|n| *n == def) {
+        let d = names.remove(p);
+        names.insert(0, d);
+    }
+    names
+}
+
+/// The complete TOML text (every key, defaults filled in) of
+/// a built-in scenario or a scenario file; a starting point for a file of your own.
+/// Raises ValueError for an unknown scenario.
+#[pyfunction]
+pub fn scenario_toml(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
+    load_scenario(scenario)?
+        .to_toml_string()
+        .map_err(scenario_err)
+}
+
+/// One JSON column as a numpy array: numbers/nulls → float64 (null → NaN), bools → bool,
+/// fixed-length number arrays → 2-D float64, anything else (strings) → object array.
+fn column_to_py<'py>(py: Python<'py>, col: &[serde_json::Value]) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value as V;
+    if col.iter().all(|v| v.is_number() || v.is_null()) {
+        let v: Vec<f64> = col.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect();
+        return Ok(PyArray1::from_vec(py, v).into_any());
+    }
+    if col.iter().all(V::is_boolean) {
+        let v: Vec<bool> = col.iter().map(|v| v.as_bool().unwrap_or(false)).collect();
+        return Ok(PyArray1::from_vec(py, v).into_any());
+    }
+    let rows: Option<Vec<Vec<f64>>> = col
+        .iter()
+        .map(|v| {
+            v.as_array().and_then(|a| {
+                a.iter()
+                    .map(|x| match x {
+                        V::Null => Some(f64::NAN),
+                        x => x.as_f64(),
+                    })
+                    .collect()
+            })
+        })
+        .collect();
+    if let Some(rows) = rows {
+        if let Ok(a) = PyArray2::from_vec2(py, &rows) {
+            return Ok(a.into_any());
+        }
+    }
+    let items = col
+        .iter()
+        .map(|v| match v {
+            V::String(s) => Ok(PyString::new(py, s).into_any()),
+            v => crate::json_to_py(py, v),
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    object_array(py, items)
+}
+
+/// Reads a quadland MCAP log (as written by `simulate(log=...)` or the CLI): topic →
+/// field → array, one element per message in file order. Numbers are float64 (JSON null,
+/// i.e. NaN or a missing sample, → NaN), booleans bool, the 5-vectors `x` / `p_diag` of
+/// /estimate are (n, 5) float64, strings (phase, mode, reason) object arrays of str.
+/// Raises OSError when the file cannot be read, ValueError when it is not a finished
+/// MCAP log of JSON messages.
+#[pyfunction]
+pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let path = path_arg("path", path)?;
+    let cols = run_detached(py, "read_log", move || {
+        let topics = quadland_sim::log::read_log(&path)?;
+        Ok(quadland_sim::log::to_columns(&topics))
+    })?;
+    let out = PyDict::new(py);
+    for (topic, fields) in &cols {
+        let d = PyDict::new(py);
+        for (field, col) in fields {
+            d.set_item(field, column_to_py(py, col)?)?;
+        }
+        out.set_item(topic, d)?;
+    }
+    Ok(out)
+}
+
+/// The metadata and attachments of a quadland MCAP log:
+/// {"metadata": {scenario, seed, version, controller, ...} (str → str),
+/// "attachments": {name: bytes} (the scenario is "scenario.toml")}.
+#[pyfunction]
+pub fn log_info<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let path = path_arg("path", path)?;
+    let info = run_detached(py, "log_info", move || {
+        quadland_sim::log::read_log_info(&path)
+    })?;
+    let out = PyDict::new(py);
+    let meta: BTreeMap<&str, &str> = info
+        .metadata
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    out.set_item("metadata", meta)?;
+    let att = PyDict::new(py);
+    for (k, v) in &info.attachments {
+        att.set_item(k, PyBytes::new(py, v))?;
+    }
+    out.set_item("attachments", att)?;
+    Ok(out)
+}
