@@ -1,7 +1,34 @@
 """quadland: fast, safe and precise quadrotor landing on a heaving platform.
 
-The algorithms are Rust (``quadland-core``); this package is a thin pyo3 binding.
+The algorithms are Rust (``quadland-core``, ``quadland-sim``); this package is a thin pyo3
+binding: the core classes (``Lander``, ``PlatformUkf``, ``TrajectoryGenerator``,
+``ArcController``, ...) and the simulator (``simulate``, ``sweep``, ``scenarios``,
+``scenario_toml``, ``read_log``, ``log_info``).
 """
 
 from ._quadland import *  # noqa: F401,F403
 from ._quadland import __version__  # noqa: F401
+
+__all__ = [
+    "ArcController",
+    "ArcOutput",
+    "Command",
+    "InfeasibleError",
+    "Innovation",
+    "Lander",
+    "LanderConfig",
+    "MotionEstimate",
+    "Plan",
+    "PlatformState",
+    "PlatformUkf",
+    "Reference",
+    "SimResult",
+    "TrajectoryGenerator",
+    "__version__",
+    "log_info",
+    "read_log",
+    "scenario_toml",
+    "scenarios",
+    "simulate",
+    "sweep",
+]

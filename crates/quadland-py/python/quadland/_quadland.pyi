@@ -1,6 +1,7 @@
 """Type stubs for the native module quadland._quadland (pyo3)."""
 
-from typing import Any, Optional, Tuple, Union, final
+import os
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -18,8 +19,15 @@ __all__ = [
     "PlatformState",
     "PlatformUkf",
     "Reference",
+    "SimResult",
     "TrajectoryGenerator",
     "__version__",
+    "log_info",
+    "read_log",
+    "scenario_toml",
+    "scenarios",
+    "simulate",
+    "sweep",
 ]
 
 __version__: str
@@ -324,3 +332,52 @@ class Lander:
     @property
     def landing_requested(self) -> bool: ...
     def estimate(self) -> MotionEstimate: ...
+
+# ---------------------------------------------------------------------------------------
+# simulator (quadland-sim)
+# ---------------------------------------------------------------------------------------
+
+_Scenario = Union[str, "os.PathLike[str]"]
+_OverrideValue = Union[bool, int, float, str, List[Any], Tuple[Any, ...], Dict[str, Any]]
+
+@final
+class SimResult:
+    """One run of simulate(): a float64 array per signal, the summary, name maps."""
+
+    @property
+    def signals(self) -> List[str]: ...
+    @property
+    def summary(self) -> Dict[str, Any]: ...
+    @property
+    def mode_names(self) -> Dict[int, str]: ...
+    @property
+    def phase_names(self) -> Dict[int, str]: ...
+    @property
+    def scenario(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
+    def to_pandas(self) -> Any: ...
+    def __getitem__(self, key: str, /) -> _F64: ...
+    def __getattr__(self, name: str) -> _F64: ...
+    def __contains__(self, key: str, /) -> bool: ...
+    def __len__(self) -> int: ...
+    def __dir__(self) -> List[str]: ...
+
+def simulate(
+    scenario: Optional[_Scenario] = "fig6-oscillating",
+    *,
+    seed: Optional[int] = 0,
+    log: Optional[_Scenario] = None,
+    overrides: Optional[Mapping[str, _OverrideValue]] = None,
+) -> SimResult: ...
+def sweep(
+    scenario: _Scenario,
+    n: int,
+    *,
+    seed: Optional[int] = 0,
+    threads: Optional[int] = None,
+) -> Dict[str, npt.NDArray[Any]]: ...
+def scenarios() -> List[str]: ...
+def scenario_toml(scenario: _Scenario) -> str: ...
+def read_log(path: _Scenario) -> Dict[str, Dict[str, npt.NDArray[Any]]]: ...
+def log_info(path: _Scenario) -> Dict[str, Dict[str, Any]]: ...
