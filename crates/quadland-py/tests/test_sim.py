@@ -1,0 +1,248 @@
+"""The simulator bindings: simulate, sweep, scenarios, read_log (+ the mcap package)."""
+
+import json
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+import quadland
+
+TOPICS = {"/truth", "/sensors", "/estimate", "/reference", "/control", "/mode"}
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    return quadland.simulate()
+
+
+def test_scenarios():
+    names = quadland.scenarios()
+    assert names[0] == "fig6-oscillating"
+    assert {"fig3-divergence", "fig4-ground-effect", "fig5-estimation", "ship-heave"} <= set(names)
+    text = quadland.scenario_toml("fig6-oscillating")
+    assert 'name = "fig6-oscillating"' in text and "[lander.limits]" in text
+
+
+def test_default_scenario_lands(default_run):
+    r = default_run
+    s = r.summary
+    assert s["landed"] is True
+    assert abs(s["touchdown_velocity"]) <= 0.1
+    assert s["final_mode"] in ("touchdown", "off")
+    assert r.scenario == "fig6-oscillating" and r.seed == 0
+    assert isinstance(s["abort_reasons"], list)
+
+
+def test_result_signals(default_run):
+    r = default_run
+    for name in ("t", "z", "zd", "z_hat", "zd_hat", "z_ref", "u", "theta_hat", "mode", "phase"):
+        assert name in r.signals
+        a = r[name]
+        assert isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == (len(r),)
+        np.testing.assert_array_equal(getattr(r, name), a)
+    assert np.all(np.diff(r.t) > 0)
+    assert set(np.unique(r.mode).astype(int)) <= set(r.mode_names)
+    assert r.mode_names[0] == "hover" and r.phase_names[0] == "accelerate"
+    assert r.mode_names[int(r.mode[-1])] == r.summary["final_mode"]
+    with pytest.raises(KeyError, match="no signal"):
+        r["nope"]
+    with pytest.raises(AttributeError):
+        r.nope
+    assert "z_ref" in dir(r)
+    # summary is a copy
+    r.summary["landed"] = None
+    assert r.summary["landed"] is True
+    assert "landed=True" in repr(r)
+
+
+def test_to_pandas(default_run):
+    pd = pytest.importorskip("pandas")
+    df = default_run.to_pandas()
+    assert isinstance(df, pd.DataFrame)
+    assert len(df) == len(default_run)
+    assert set(default_run.signals) <= set(df.columns)
+    assert df["mode_name"].iloc[0] == "hover"
+
+
+def test_reproducible_and_seed_matters():
+    a = quadland.simulate("fig5-estimation", seed=3)
+    b = quadland.simulate("fig5-estimation", seed=3)
+    c = quadland.simulate("fig5-estimation", seed=4)
+    np.testing.assert_array_equal(a.z_hat, b.z_hat)
+    assert not np.array_equal(a.rel_distance, c.rel_distance, equal_nan=True)
+
+
+def test_overrides_change_landing_time(default_run):
+    slow = quadland.simulate(overrides={"lander.limits.v_max": 0.5})
+    assert slow.summary["landed"]
+    assert slow.summary["landing_time"] > default_run.summary["landing_time"] + 0.5
+
+
+def test_bad_overrides():
+    with pytest.raises(ValueError, match="lander.limits.nope"):
+        quadland.simulate(overrides={"lander.limits.nope": 1.0})
+    with pytest.raises(ValueError, match="lander.limits.v_max"):
+        quadland.simulate(overrides={"lander.limits.v_max": -1.0})
+    with pytest.raises(ValueError, match="lander.limits.v_max"):
+        quadland.simulate(overrides={"lander.limits.v_max": math.nan})
+    with pytest.raises(TypeError, match="lander.limits.v_max"):
+        quadland.simulate(overrides={"lander.limits.v_max": object()})
+    with pytest.raises(TypeError, match="lander.limits.v_max"):
+        quadland.simulate(overrides={"lander.limits.v_max": "fast"})
+    with pytest.raises(TypeError):
+        quadland.simulate(overrides=[("lander.limits.v_max", 1.0)])
+    with pytest.raises(TypeError):
+        quadland.simulate(overrides={1: 1.0})
+
+
+def test_bad_arguments(tmp_path):
+    with pytest.raises(ValueError, match="no-such-scenario"):
+        quadland.simulate("no-such-scenario")
+    with pytest.raises(FileNotFoundError):
+        quadland.simulate(str(tmp_path / "missing.toml"))
+    with pytest.raises(TypeError):
+        quadland.simulate(42)
+    with pytest.raises(TypeError, match="seed"):
+        quadland.simulate(seed=1.5)
+    with pytest.raises(TypeError, match="seed"):
+        quadland.simulate(seed=True)
+    with pytest.raises(ValueError, match="seed"):
+        quadland.simulate(seed=-1)
+    with pytest.raises(TypeError, match="log"):
+        quadland.simulate(log=3)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = 'x'\n[lander.limits]\nv_max = -2.0\n")
+    with pytest.raises(ValueError, match="lander.limits.v_max"):
+        quadland.simulate(bad)
+    with pytest.raises(ValueError, match="n"):
+        quadland.sweep("fig6-oscillating", 0)
+    with pytest.raises(ValueError, match="n"):
+        quadland.sweep("fig6-oscillating", -3)
+    with pytest.raises(TypeError, match="n"):
+        quadland.sweep("fig6-oscillating", 2.0)
+    with pytest.raises(ValueError, match="threads"):
+        quadland.sweep("fig6-oscillating", 2, threads=0)
+    with pytest.raises(ValueError, match="nope"):
+        quadland.sweep("nope", 2)
+    with pytest.raises(FileNotFoundError):
+        quadland.read_log(tmp_path / "missing.mcap")
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"not an mcap file at all")
+    with pytest.raises(ValueError):
+        quadland.read_log(junk)
+
+
+def test_scenario_file_roundtrip(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text(quadland.scenario_toml("fig5-estimation"))
+    a = quadland.simulate(path, seed=2)
+    b = quadland.simulate(str(path), seed=2)
+    c = quadland.simulate("fig5-estimation", seed=2)
+    np.testing.assert_array_equal(a.z, b.z)
+    np.testing.assert_array_equal(a.z, c.z)
+
+
+@pytest.fixture(scope="module")
+def logged(tmp_path_factory):
+    path = tmp_path_factory.mktemp("log") / "run.mcap"
+    r = quadland.simulate(seed=5, log=path)
+    return r, path
+
+
+def test_read_log_roundtrip(logged):
+    r, path = logged
+    topics = quadland.read_log(path)
+    assert TOPICS <= set(topics)
+    n = len(r)
+    truth = topics["/truth"]
+    assert len(truth["t"]) == n
+    np.testing.assert_array_equal(truth["z"], r.z)
+    np.testing.assert_array_equal(truth["t"], r.t)
+    assert truth["contact"].dtype == bool
+    for topic in ("/sensors", "/estimate", "/reference", "/control"):
+        cols = topics[topic]
+        lengths = {len(v) for v in cols.values()}
+        assert len(lengths) == 1, topic
+        assert 0 < lengths.pop() <= n, topic
+        assert cols["t"].dtype == np.float64
+    sensors = topics["/sensors"]
+    assert len(sensors["t"]) == n
+    np.testing.assert_array_equal(sensors["rel_distance"], r.rel_distance)
+    est = topics["/estimate"]
+    assert est["x"].ndim == 2 and est["x"].shape[1] == 5
+    assert topics["/reference"]["phase"].dtype == object
+    mode = topics["/mode"]
+    assert set(mode) == {"t", "mode", "reason"}
+    assert mode["mode"][-1] == r.summary["final_mode"]
+    assert all(isinstance(m, str) for m in mode["reason"])
+
+
+def test_log_info(logged):
+    r, path = logged
+    info = quadland.log_info(str(path))
+    assert info["metadata"]["scenario"] == "fig6-oscillating"
+    assert info["metadata"]["seed"] == "5"
+    toml_text = info["attachments"]["scenario.toml"].decode()
+    assert 'name = "fig6-oscillating"' in toml_text
+
+
+def test_log_with_mcap_package(logged):
+    reader_mod = pytest.importorskip("mcap.reader")
+    r, path = logged
+    with open(path, "rb") as f:
+        reader = reader_mod.make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None
+        assert {c.topic for c in summary.channels.values()} == TOPICS
+        for ch in summary.channels.values():
+            assert ch.message_encoding == "json"
+            assert summary.schemas[ch.schema_id].encoding == "jsonschema"
+            json.loads(summary.schemas[ch.schema_id].data)
+        meta = [m for m in reader.iter_metadata() if m.name == "quadland"]
+        assert len(meta) == 1
+        assert meta[0].metadata["scenario"] == "fig6-oscillating"
+        assert meta[0].metadata["seed"] == "5"
+        atts = {a.name: a for a in reader.iter_attachments()}
+        assert "scenario.toml" in atts
+        assert b"fig6-oscillating" in bytes(atts["scenario.toml"].data)
+        count = 0
+        last_t = {}
+        for schema, channel, message in reader.iter_messages(topics=["/truth"]):
+            msg = json.loads(message.data)
+            assert message.log_time == round(msg["t"] * 1e9)
+            last_t[channel.topic] = msg["t"]
+            count += 1
+        assert count == len(r)
+        assert last_t["/truth"] == r.t[-1]
+
+
+def test_log_path_types(tmp_path):
+    p = tmp_path / "sub" / "dir" / "a.mcap"
+    quadland.simulate("fig5-estimation", log=str(p), overrides={"duration": 2.0})
+    assert p.is_file()
+    assert len(quadland.read_log(pathlib.Path(p))["/truth"]["t"]) == 200
+
+
+def test_sweep_small():
+    a = quadland.sweep("fig6-oscillating", 4, seed=7, threads=2)
+    b = quadland.sweep("fig6-oscillating", 4, seed=7, threads=1)
+    for key in ("amplitude", "freq_hz", "landed", "landing_time", "touchdown_velocity",
+                "infeasible_by_rule", "seed", "final_mode", "attempts"):
+        assert key in a
+        assert len(a[key]) == 4
+    assert a["landed"].dtype == bool and a["amplitude"].dtype == np.float64
+    np.testing.assert_array_equal(a["index"], np.arange(4))
+    for key in a:
+        if a[key].dtype == object:
+            assert list(a[key]) == list(b[key])
+        else:
+            np.testing.assert_array_equal(a[key], b[key])
+    assert np.all((0 <= a["amplitude"]) & (a["amplitude"] < 0.4))
+    assert np.all((0.1 <= a["freq_hz"]) & (a["freq_hz"] < 0.5))
+    c = quadland.sweep("fig6-oscillating", 4, seed=8)
+    assert not np.array_equal(a["amplitude"], c["amplitude"])
+    landed = a["landed"]
+    assert np.all(np.isfinite(a["touchdown_velocity"][landed]))
+    assert landed.any()
