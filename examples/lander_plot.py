@@ -3,7 +3,8 @@ platform and plots height, platform, thrust and mode.
 
     python examples/lander_plot.py [--out lander.png] [--seed 0]
 
-(The simulator's sweep is not bound yet; this script drives the core supervisor directly.)
+(This script drives the core supervisor directly; `quadland.simulate()` runs the full
+simulator, see examples/sweep_plot.py for its Monte Carlo sweep.)
 """
 
 import argparse
