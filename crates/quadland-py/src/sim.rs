@@ -220,7 +220,11 @@ fn apply_overrides(sc: &mut Scenario, overrides: Option<&Bound<'_, PyAny>>) -> P
             .map_err(|_| PyTypeError::new_err("keys of `overrides` must be str"))?;
         let text = to_toml_text(&key, &v)?;
         sc.set(&key, &text).map_err(|e| match e {
-            ScenarioError::Parse(m) => PyTypeError::new_err(format!("override `{key}`: {m}")),
+            // A value of the wrong type is a TypeError; serde also reports unknown keys
+            // of `deny_unknown_fields` tables as Parse errors: those stay ValueErrors.
+            ScenarioError::Parse(m) if m.contains("invalid type") => {
+                PyTypeError::new_err(format!("override `{key}`: {m}"))
+            }
             e => PyValueError::new_err(format!("override `{key}`: {e}")),
         })?;
     }
