@@ -246,3 +246,40 @@ def test_sweep_small():
     landed = a["landed"]
     assert np.all(np.isfinite(a["touchdown_velocity"][landed]))
     assert landed.any()
+
+
+def test_to_pandas_without_pandas(default_run, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ImportError, match="needs pandas"):
+        default_run.to_pandas()
+
+
+def test_override_value_types():
+    r = quadland.simulate(
+        "fig5-estimation",
+        overrides={"duration": 1, "sensors.distance.noise_std": np.float64(0.01)},
+    )
+    assert len(r) == 100
+    with pytest.raises(ValueError, match="sensors.range_noise_std"):
+        quadland.simulate(overrides={"sensors.range_noise_std": 0.01})
+
+
+def test_gil_released_during_sweep():
+    import threading
+
+    done = threading.Event()
+
+    def work():
+        quadland.sweep("fig6-oscillating", 24, seed=1, threads=1)
+        done.set()
+
+    th = threading.Thread(target=work)
+    th.start()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+    th.join()
+    # With the GIL held for the whole sweep this loop could only run a handful of times.
+    assert ticks > 1000
