@@ -7,7 +7,7 @@
 # qemu-system-arm (apt), a Python venv in .venv with maturin and the test packages of
 # requirements-dev.txt. Then: fmt, clippy, cargo test (workspace), the no_std gate, the
 # benches in criterion's test mode, the Python wheel (maturin) + pytest + stubtest, and the
-# Cortex-M4 firmware under QEMU.
+# Cortex-M4 firmware under QEMU (with its link-time no-panic proof).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -34,8 +34,11 @@ cargo fmt --all -- --check
 step "cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 
-step "cargo test --workspace"
-cargo test --workspace
+step "cargo test --workspace --all-targets (unit, integration, and the benches once in criterion's test mode)"
+cargo test --workspace --all-targets
+
+step "cargo test --workspace --doc"
+cargo test --workspace --doc
 
 step "no_std gate: quadland-core for thumbv7em-none-eabihf (built alone, no feature unification)"
 cargo build -p quadland-core --no-default-features --target thumbv7em-none-eabihf
