@@ -86,7 +86,7 @@ impl<T: Real> ConsistencyMonitor<T> {
     /// Feeds one period of length `dt` with the height estimate `z_hat` and the standard
     /// deviations of x3, x4, x5; returns `Ok(())` when consistent. A NaN σ counts as
     /// inconsistent (hence the negated comparisons).
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
     pub fn update(
         &mut self,
         th: &ConsistencyThresholds<T>,
