@@ -13,7 +13,7 @@ In the same run it times:
   3. quadland's Python binding `quadland.PlatformUkf`, when the installed `quadland`
      module has it (branch `py`); otherwise this part is reported as skipped.
 and prints the ratios. Usage (from the repository root):
-  /tmp/venvtest/bin/python benches/ukf_vs_filterpy.py [--steps N] [--rust-steps M]
+  .venv/bin/python benches/ukf_vs_filterpy.py [--steps N] [--rust-steps M]
 """
 
 import argparse
