@@ -6,8 +6,8 @@
 //!
 //! Standard deviations: σ of z, ż, z_d and ω are the square roots of the diagonal of P.
 //! σ of ż_d, z̈_d, A and ψ are first-order (linearised) propagations σ_g² = ∇gᵀ P ∇g with
-//! ∇(x4x5) = [0,0,0,x5,x4], ∇(−x3x5²) = [0,0,−x5²,0,−2x3x5], ∇A = [0,0,x3/A,x4/A,0],
-//! ∇ψ = [0,0,x4/A²,−x3/A²,0]. At A = 0 the amplitude and phase gradients are undefined:
+//! ∇(x4x5) = `[0, 0, 0, x5, x4]`, ∇(−x3x5²) = `[0, 0, −x5², 0, −2x3x5]`,
+//! ∇A = `[0, 0, x3/A, x4/A, 0]`, ∇ψ = `[0, 0, x4/A², −x3/A², 0]`. At A = 0 the amplitude and phase gradients are undefined:
 //! then σ_A = √max(P33, P44) and σ_ψ = π/√3 (the σ of a uniformly unknown phase).
 
 use crate::platform::PlatformState;

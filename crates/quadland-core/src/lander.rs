@@ -17,9 +17,18 @@
 //!   landing request waits until the estimate passes the consistency test
 //!   ([`crate::consistency`]) and the generator finds the landing feasible; the
 //!   [`Command::waiting`] field says why it waits.
-//! * **Landing**: the generator's reference, tracked by the ARC.
-//! * **Touchdown**: contact detected from the relative distance and the estimated relative
-//!   velocity; thrust ramps down to idle.
+//!   If the hover fit finds no sinusoid (a still deck), the UKF starts with A = 0; an
+//!   inconsistent filter (mean NIS over its threshold) is restarted from a new window.
+//! * **Landing**: the generator's reference, tracked by the ARC. The generator lands on the
+//!   *flare point*, `flare_height` above the estimated deck, with zero relative velocity;
+//!   the flare then closes that gap at `flare_speed` (phase [`Phase::Flare`]). With
+//!   estimated states a full-deceleration arrival meets the deck at ≈ √(2·a·δ) for an
+//!   error δ; the flare makes the contact speed ≈ `flare_speed` instead. An estimate change
+//!   the generator's deceleration reserve cannot absorb at the end of Ω3 starts the flare
+//!   early instead of going around.
+//! * **Touchdown**: once the flare has reached the estimated deck, contact is declared when
+//!   the filtered relative distance is ≤ `contact_distance` and the relative descent is
+//!   slower than `contact_speed` for `contact_time`; thrust ramps down to idle.
 //! * **Abort** (go-around): climb to `safe_height`, then back to Hover, re-estimating; a
 //!   pending request is retried up to `max_attempts` times.
 //!
