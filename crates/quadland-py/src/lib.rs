@@ -697,8 +697,10 @@ impl PlatformUkf {
 /// The time-optimal landing reference of §IV.
 ///
 /// TrajectoryGenerator(v_max, a_min, a_max, *, accel_margin=1.2, touchdown_tolerance=1e-3,
-/// max_touchdown_speed=0.1): speed limit v_max (m/s), acceleration bounds a_min < 0 < a_max
-/// (m/s², a_min > −g). Call start(z, z_dot, platform) once, then step(dt, platform) every
+/// max_touchdown_speed=0.1, decel_reserve=0.0): speed limit v_max (m/s), acceleration bounds
+/// a_min < 0 < a_max (m/s², a_min > −g); decel_reserve in [0, 0.5) plans with
+/// (1 − decel_reserve)·a_max and re-solves the final deceleration every step (the Lander
+/// uses 0.2). Call start(z, z_dot, platform) once, then step(dt, platform) every
 /// period with the platform estimate valid at the start of the step; step returns the
 /// reference at the end of the step. Infeasible landings raise InfeasibleError.
 #[pyclass(module = "quadland._quadland")]
@@ -709,7 +711,7 @@ pub struct TrajectoryGenerator {
 #[pymethods]
 impl TrajectoryGenerator {
     #[new]
-    #[pyo3(signature = (v_max, a_min, a_max, *, accel_margin = 1.2, touchdown_tolerance = 1e-3, max_touchdown_speed = 0.1))]
+    #[pyo3(signature = (v_max, a_min, a_max, *, accel_margin = 1.2, touchdown_tolerance = 1e-3, max_touchdown_speed = 0.1, decel_reserve = 0.0))]
     fn new(
         v_max: f64,
         a_min: f64,
@@ -717,6 +719,7 @@ impl TrajectoryGenerator {
         accel_margin: f64,
         touchdown_tolerance: f64,
         max_touchdown_speed: f64,
+        decel_reserve: f64,
     ) -> PyResult<Self> {
         let mut limits = core_::generator::GeneratorLimits::new(
             finite("v_max", v_max)?,
@@ -726,6 +729,7 @@ impl TrajectoryGenerator {
         limits.accel_margin = finite("accel_margin", accel_margin)?;
         limits.touchdown_tolerance = finite("touchdown_tolerance", touchdown_tolerance)?;
         limits.max_touchdown_speed = finite("max_touchdown_speed", max_touchdown_speed)?;
+        limits.decel_reserve = finite("decel_reserve", decel_reserve)?;
         let inner = core_::generator::TrajectoryGenerator::new(limits).map_err(config_err)?;
         Ok(Self { inner })
     }

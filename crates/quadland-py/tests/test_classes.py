@@ -51,6 +51,26 @@ def test_generator_bounds_lands_and_matches_plan():
     assert r.z == pytest.approx(platform_at((n + 1) * dt).zd, abs=1e-9)
 
 
+def test_generator_decel_reserve_plans_with_the_reduced_deceleration():
+    # With a reserve r the landing is planned with (1 - r)·a_max: it takes longer than the
+    # pure bang-bang plan, and still keeps z_ddot within [a_min, a_max] and lands softly.
+    p0 = platform_at(0.0)
+    plain = quadland.TrajectoryGenerator(1.5, -4.0, 4.0)
+    plain.start(2.0, 0.0, p0)
+    reserved = quadland.TrajectoryGenerator(1.5, -4.0, 4.0, decel_reserve=0.2)
+    reserved.start(2.0, 0.0, p0)
+    assert reserved.plan(p0).touchdown > plain.plan(p0).touchdown
+    n = 0
+    while not reserved.landed and n < 2000:
+        r = reserved.step(0.01, platform_at(n * 0.01))
+        n += 1
+        assert -4.0 - 1e-9 <= r.z_ddot <= 4.0 + 1e-9
+    assert reserved.landed
+    assert abs(reserved.touchdown[2]) < 1e-6
+    with pytest.raises(ValueError, match="decel_reserve"):
+        quadland.TrajectoryGenerator(1.5, -4.0, 4.0, decel_reserve=0.7)
+
+
 def test_generator_infeasible_and_not_started():
     gen = quadland.TrajectoryGenerator(1.5, -4.0, 4.0)
     with pytest.raises(RuntimeError, match="start"):
