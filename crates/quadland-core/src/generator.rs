@@ -162,14 +162,22 @@ impl<T: Real> GeneratorLimits<T> {
     /// hysteresis then decides whether to leave Ω3).
     // The negated comparisons send NaN to the safe branch on purpose.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    fn for_step(&self, z: T, v: T, phase: Phase, p: &PlatformState<T>) -> Self {
+    fn for_step(
+        &self,
+        z: T,
+        v: T,
+        phase: Phase,
+        p: &PlatformState<T>,
+        hint: T,
+        force: bool,
+    ) -> Self {
         let plan = self.planning();
         if self.decel_reserve <= T::zero() || !p.is_finite() {
             return plan;
         }
-        // Outside Ω3 the reserve is only drawn on when an estimate change has already left
-        // S < 0 at the start of the step (the planned switch was missed).
-        if phase != Phase::Decelerate && !(plan.switching(z, v, p).1 < T::zero()) {
+        // Outside Ω3 the reserve is only drawn on when the caller forces it: an estimate
+        // change has left S ≤ 0 at the start of the step (see `TrajectoryGenerator::step`).
+        if phase != Phase::Decelerate && !force {
             return plan;
         }
         let with = |a: T| Self { a_max: a, ..plan };
@@ -182,21 +190,29 @@ impl<T: Real> GeneratorLimits<T> {
         if !(lo < hi) {
             return plan;
         }
-        let (_, s_hi) = with(hi).switching(z, v, p);
-        if !(s_hi >= T::zero()) {
-            return with(hi);
-        }
-        let (_, s_lo) = with(lo).switching(z, v, p);
-        if !(s_lo <= T::zero()) {
-            return plan;
-        }
+        // Safeguarded Newton on S(a) = 0 over [lo, hi], warm-started from `hint` (the last
+        // step's deceleration: estimate changes between steps are small, so one or two
+        // evaluations usually suffice). The bracket ends are evaluated only when Newton
+        // reaches them: S(hi) < 0 means not even a_max stops above the platform (use a_max,
+        // the impact rule decides); S(lo) > 0 means a gap even at the softest deceleration
+        // (use the planning limits, the Ω3 hysteresis decides).
         let (mut a_lo, mut a_hi) = (lo, hi);
-        let mut a = fmin(fmax(plan.a_max, lo), hi);
+        let mut a = fmin(fmax(hint, lo), hi);
         let half: T = lit(0.5);
         let eps = lit::<T>(4.0) * T::default_epsilon() * hi;
+        let converged = Self::floor(z, p);
         for _ in 0..MAX_TS_ITER {
             let (ts, sa) = with(a).switching(z, v, p);
-            if sa == T::zero() {
+            if !sa.is_finite() {
+                return plan;
+            }
+            if a >= hi && sa < T::zero() {
+                return with(hi);
+            }
+            if a <= lo && sa > T::zero() {
+                return plan;
+            }
+            if sa.abs() <= converged {
                 break;
             }
             if sa < T::zero() {
@@ -211,7 +227,15 @@ impl<T: Real> GeneratorLimits<T> {
                 half * (a_lo + a_hi)
             };
             if !(next > a_lo && next < a_hi) {
-                next = half * (a_lo + a_hi);
+                // Outside the bracket: try the bracket's end (still unevaluated while it is
+                // the original end), else bisect.
+                next = if next >= a_hi && a_hi == hi {
+                    hi
+                } else if next <= a_lo && a_lo == lo {
+                    lo
+                } else {
+                    half * (a_lo + a_hi)
+                };
             }
             let done = (next - a).abs() <= eps || a_hi - a_lo <= eps;
             a = next;
@@ -403,6 +427,8 @@ pub struct TrajectoryGenerator<T> {
     reference: Reference<T>,
     elapsed: T,
     touchdown: Option<Touchdown<T>>,
+    /// The Ω3 deceleration of the last step (warm start of the reserve's solve).
+    decel: T,
 }
 
 /// Outcome of running the phase logic over a horizon.
@@ -917,6 +943,7 @@ impl<T: Real> TrajectoryGenerator<T> {
             reference: Reference::hold(T::zero()),
             elapsed: T::zero(),
             touchdown: None,
+            decel: limits.planning().a_max,
         })
     }
 
@@ -942,6 +969,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         self.phase = phase;
         self.elapsed = T::zero();
         self.touchdown = None;
+        self.decel = lim.a_max;
         self.reference = Reference {
             z: z_hat,
             z_dot: z_hat_dot,
@@ -981,8 +1009,25 @@ impl<T: Real> TrajectoryGenerator<T> {
             };
             return Ok(self.reference);
         }
-        let lim = self.limits.for_step(self.z, self.v, self.phase, platform);
-        let now = lim.resolve(self.z, self.v, self.phase, platform)?;
+        let mut lim = self
+            .limits
+            .for_step(self.z, self.v, self.phase, platform, self.decel, false);
+        let mut now = lim.resolve(self.z, self.v, self.phase, platform);
+        // Entering Ω3 at the start of a step (an estimate change moved the switch before
+        // it), or refused for S < 0 outside Ω3: draw on the reserve, as in Ω3.
+        if self.limits.decel_reserve > T::zero()
+            && self.phase != Phase::Decelerate
+            && matches!(
+                now,
+                Ok(Phase::Decelerate) | Err(InfeasibleReason::CannotStopAbovePlatform)
+            )
+        {
+            lim = self
+                .limits
+                .for_step(self.z, self.v, self.phase, platform, self.decel, true);
+            now = lim.resolve(self.z, self.v, Phase::Decelerate, platform);
+        }
+        let now = now?;
         let adv = lim.advance(self.z, self.v, now, platform, Some(dt))?;
         let reference = if adv.phase == Phase::Landed {
             let m = platform.motion_at(dt);
@@ -1016,6 +1061,9 @@ impl<T: Real> TrajectoryGenerator<T> {
         self.phase = adv.phase;
         self.elapsed += dt;
         self.reference = reference;
+        if adv.phase == Phase::Decelerate {
+            self.decel = lim.a_max;
+        }
         Ok(reference)
     }
 
@@ -1037,7 +1085,7 @@ impl<T: Real> TrajectoryGenerator<T> {
         }
         Ok(self
             .limits
-            .for_step(self.z, self.v, self.phase, platform)
+            .for_step(self.z, self.v, self.phase, platform, self.decel, false)
             .plan_state(self.z, self.v, self.phase, platform)?)
     }
 
@@ -1096,6 +1144,7 @@ impl<T: Real> TrajectoryGenerator<T> {
             reference: Reference::hold(T::zero()),
             elapsed: T::zero(),
             touchdown: None,
+            decel: limits.planning().a_max,
         };
     }
 }
