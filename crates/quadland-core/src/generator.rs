@@ -644,6 +644,7 @@ impl<T: Real> GeneratorLimits<T> {
     /// segment is marched in steps max(S/L, seg/256) (≤ 257 evaluations; the seg/256 floor
     /// could miss an S ≤ 0 excursion shorter than seg/256 that starts within L·seg/256 of
     /// zero), and the bracketed instant is refined by [`Self::switch_instant`].
+    #[allow(clippy::too_many_arguments)]
     fn first_crossing(
         &self,
         z: T,
@@ -652,9 +653,14 @@ impl<T: Real> GeneratorLimits<T> {
         p0: &PlatformState<T>,
         t0: T,
         seg: T,
+        s_start: Option<T>,
     ) -> Result<Option<T>, InfeasibleReason> {
         let p = p0.advanced(t0);
-        let (_, mut s_prev) = self.switching(z, v, &p);
+        // `s_start`: S at (z, v) with this platform, when the caller already has it.
+        let mut s_prev = match s_start {
+            Some(s) => s,
+            None => self.switching(z, v, &p).1,
+        };
         if !s_prev.is_finite() {
             return Err(InfeasibleReason::NumericalFailure);
         }
@@ -692,14 +698,15 @@ impl<T: Real> GeneratorLimits<T> {
 
     /// The phase at the start of a step (or of a plan) from the state and the current
     /// estimate, with the Ω3 hysteresis of the module docs, and the feasibility checks.
-    /// `phase` = [`Phase::Hold`] means "not started yet" (start, plan_from).
+    /// `phase` = [`Phase::Hold`] means "not started yet" (start, plan_from). Also returns
+    /// S = z_a(t_s) at this state, which [`Self::advance`] reuses.
     fn resolve(
         &self,
         z: T,
         v: T,
         phase: Phase,
         p: &PlatformState<T>,
-    ) -> Result<Phase, InfeasibleReason> {
+    ) -> Result<(Phase, T), InfeasibleReason> {
         self.check_platform(p)?;
         let tol = self.tol(z, p);
         if z - p.zd() < -tol {
@@ -725,7 +732,7 @@ impl<T: Real> GeneratorLimits<T> {
         } else {
             Phase::Coast
         };
-        Ok(match phase {
+        let next = match phase {
             Phase::Decelerate => {
                 if s > tol {
                     free
@@ -740,11 +747,13 @@ impl<T: Real> GeneratorLimits<T> {
                     free
                 }
             }
-        })
+        };
+        Ok((next, s))
     }
 
     /// Runs the exact phase logic from (z, v, phase) with the platform `p0` now, for
-    /// `horizon` seconds (`None`: until touchdown).
+    /// `horizon` seconds (`None`: until touchdown). `s0` is S at (z, v, `p0`) as
+    /// [`Self::resolve`] computed it (saves evaluating it again for the first segment).
     fn advance(
         &self,
         mut z: T,
@@ -752,6 +761,7 @@ impl<T: Real> GeneratorLimits<T> {
         mut phase: Phase,
         p0: &PlatformState<T>,
         horizon: Option<T>,
+        s0: T,
     ) -> Result<Advance<T>, InfeasibleReason> {
         let mut out = Advance {
             z,
@@ -763,6 +773,9 @@ impl<T: Real> GeneratorLimits<T> {
         };
         let mut t = T::zero();
         let mut finished = false;
+        // S at the start of the horizon, valid for the first segment only (t = 0, where
+        // p0.advanced(0) = p0 exactly: sin 0 = 0, cos 0 = 1).
+        let mut s_start = Some(s0);
         for _ in 0..MAX_SEGMENTS {
             let rem = horizon.map(|h| h - t);
             if let Some(r) = rem {
@@ -791,7 +804,7 @@ impl<T: Real> GeneratorLimits<T> {
                         _ => (limit, to_vlimit, false),
                     };
                     let (ze, ve) = kin(z, v, a, seg);
-                    let crossing = self.first_crossing(z, v, a, p0, t, seg)?;
+                    let crossing = self.first_crossing(z, v, a, p0, t, seg, s_start.take())?;
                     if let Some(x) = crossing {
                         let (zx, vx) = kin(z, v, a, x);
                         z = zx;
@@ -871,8 +884,8 @@ impl<T: Real> GeneratorLimits<T> {
         phase: Phase,
         p: &PlatformState<T>,
     ) -> Result<Plan<T>, InfeasibleReason> {
-        let now = self.resolve(z, v, phase, p)?;
-        let adv = self.advance(z, v, now, p, None)?;
+        let (now, s) = self.resolve(z, v, phase, p)?;
+        let adv = self.advance(z, v, now, p, None, s)?;
         let touchdown = adv
             .touchdown
             .map(|x| x.0)
@@ -962,7 +975,7 @@ impl<T: Real> TrajectoryGenerator<T> {
     ) -> Result<Reference<T>, GeneratorError> {
         let lim = self.limits.planning();
         lim.check_start(z_hat, z_hat_dot, platform)?;
-        let phase = lim.resolve(z_hat, z_hat_dot, Phase::Hold, platform)?;
+        let (phase, _) = lim.resolve(z_hat, z_hat_dot, Phase::Hold, platform)?;
         self.active = true;
         self.z = z_hat;
         self.v = z_hat_dot;
@@ -1019,7 +1032,7 @@ impl<T: Real> TrajectoryGenerator<T> {
             && self.phase != Phase::Decelerate
             && matches!(
                 now,
-                Ok(Phase::Decelerate) | Err(InfeasibleReason::CannotStopAbovePlatform)
+                Ok((Phase::Decelerate, _)) | Err(InfeasibleReason::CannotStopAbovePlatform)
             )
         {
             lim = self
@@ -1027,8 +1040,8 @@ impl<T: Real> TrajectoryGenerator<T> {
                 .for_step(self.z, self.v, self.phase, platform, self.decel, true);
             now = lim.resolve(self.z, self.v, Phase::Decelerate, platform);
         }
-        let now = now?;
-        let adv = lim.advance(self.z, self.v, now, platform, Some(dt))?;
+        let (now, s) = now?;
+        let adv = lim.advance(self.z, self.v, now, platform, Some(dt), s)?;
         let reference = if adv.phase == Phase::Landed {
             let m = platform.motion_at(dt);
             Reference {
