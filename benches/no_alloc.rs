@@ -8,9 +8,9 @@
 
 mod common;
 
+use quadland::core::LanderConfig;
 use quadland::core::Real;
-use quadland::core::lander::{Lander, Mode};
-use quadland::core::lander_config::LanderConfig;
+use quadland::core::{Lander, Mode};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use std::alloc::System;
 use std::hint::black_box;

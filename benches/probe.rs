@@ -45,7 +45,7 @@ fn lander<T: Real>(mode: &str, n: usize) {
 }
 
 #[inline(never)]
-fn run_steps<T: Real>(l: &mut quadland::core::lander::Lander<T>, steps: &[common::Step<T>]) {
+fn run_steps<T: Real>(l: &mut quadland::core::Lander<T>, steps: &[common::Step<T>]) {
     for s in steps {
         let _ = black_box(l.step(black_box(s.dt), black_box(s.accel), black_box(s.y)));
     }

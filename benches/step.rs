@@ -8,10 +8,10 @@ mod common;
 
 use common::{DT, Trace};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
-use quadland::core::arc::ArcController;
-use quadland::core::generator::TrajectoryGenerator;
-use quadland::core::lander::Lander;
-use quadland::core::lander_config::LanderConfig;
+use quadland::core::ArcController;
+use quadland::core::Lander;
+use quadland::core::LanderConfig;
+use quadland::core::TrajectoryGenerator;
 use quadland::core::scalar::lit;
 use quadland::core::{Phase, PlatformState, Real, Reference};
 use std::hint::black_box;

@@ -2,7 +2,7 @@
 //! not a timing, so it is asserted: the whole loop state must fit comfortably in the RAM
 //! of a small Cortex-M4 (64 KiB parts are common; we allow 16 KiB for the Lander).
 
-use quadland::core::lander::Lander;
+use quadland::core::Lander;
 
 #[test]
 fn lander_fits_a_small_microcontroller() {

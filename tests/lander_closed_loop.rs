@@ -5,8 +5,8 @@
 mod common_plant;
 
 use common_plant::{Plant, Platform, Sensors};
-use quadland::core::lander::{Lander, Mode, Reason};
-use quadland::core::lander_config::LanderConfig;
+use quadland::core::LanderConfig;
+use quadland::core::{Lander, Mode, Reason};
 
 const DT: f64 = 0.01; // 100 Hz control
 const RANGE_EVERY: usize = 2; // relative distance at 50 Hz (the paper's rate)

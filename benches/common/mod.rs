@@ -4,12 +4,12 @@
 //! times only the steps of the segment it measures.
 #![allow(dead_code, missing_docs)]
 
+use quadland::core::LanderConfig;
 use quadland::core::Real;
-use quadland::core::lander::{Lander, Mode};
-use quadland::core::lander_config::LanderConfig;
-use quadland::core::platform_model::{NoiseDensities, PlatformMatrix, PlatformUkf, PlatformVector};
+use quadland::core::SigmaConfig;
 use quadland::core::scalar::{lit, to_f64};
-use quadland::core::ukf::SigmaParams;
+use quadland::core::{Lander, Mode};
+use quadland::core::{NoiseDensities, PlatformMatrix, PlatformUkf, PlatformVector};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal};
@@ -179,7 +179,7 @@ pub fn platform_ukf<T: Real>() -> PlatformUkf<T> {
             omega: lit(0.005),
         },
         lit(1e-4),
-        SigmaParams::default(),
+        SigmaConfig::default(),
         PlatformUkf::<T>::default_gate(),
     )
     .expect("valid filter")

@@ -16,8 +16,8 @@
 //! ## The loop, as firmware runs it
 //!
 //! ```
-//! use quadland_core::lander::{Lander, Mode};
-//! use quadland_core::lander_config::LanderConfig;
+//! use quadland_core::{Lander, Mode};
+//! use quadland_core::LanderConfig;
 //!
 //! let mut lander = Lander::<f32>::new(LanderConfig::default())?;
 //! lander.request_landing(); // waits until the estimate is consistent (§VI-D)
@@ -31,7 +31,7 @@
 //!     assert!(cmd.thrust.is_finite());
 //!     assert_eq!(cmd.mode, Mode::Hover);
 //! }
-//! # Ok::<(), quadland_core::lander::LanderError>(())
+//! # Ok::<(), quadland_core::LanderError>(())
 //! ```
 //!
 //! The pieces can be used alone: [`platform_model::PlatformUkf`] (§V),
@@ -57,23 +57,16 @@
 #[cfg(feature = "std")]
 extern crate std;
 
-pub mod arc;
-pub mod consistency;
+pub mod control;
 pub mod error;
-pub mod estimate;
-pub mod generator;
-pub mod hover_init;
-pub mod hover_observer;
-pub mod lander;
-pub mod lander_config;
-pub mod nis_monitor;
-pub mod platform;
-pub mod platform_model;
+pub mod estimation;
 pub mod reference;
 pub mod scalar;
-pub mod ukf;
+pub mod supervisor;
 
+pub use control::*;
 pub use error::{ConfigError, InputError};
-pub use platform::{PlatformMotion, PlatformState};
-pub use reference::{Phase, Reference};
+pub use estimation::*;
+pub use reference::*;
 pub use scalar::Real;
+pub use supervisor::*;

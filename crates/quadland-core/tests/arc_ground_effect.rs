@@ -4,7 +4,7 @@
 mod arc_common;
 
 use arc_common::{BangCoastBang, GroundEffect, Plant, rms};
-use quadland_core::arc::{ArcController, ArcParams};
+use quadland_core::{ArcConfig, ArcController};
 
 /// Rotor constant R of eq. (2) for the test plant, m. Chosen (large for a 0.5 kg vehicle)
 /// so that k_G rises over the last ~0.3 m like in Fig. 4: k_G(0.3 m) = 1.13,
@@ -23,15 +23,15 @@ struct Landing {
 
 fn land(adapt: bool, rate_hz: f64) -> Landing {
     land_with(
-        ArcParams::<f64> {
+        ArcConfig::<f64> {
             adapt,
-            ..ArcParams::default()
+            ..ArcConfig::default()
         },
         rate_hz,
     )
 }
 
-fn land_with(params: ArcParams<f64>, rate_hz: f64) -> Landing {
+fn land_with(params: ArcConfig<f64>, rate_hz: f64) -> Landing {
     let mut ctl = ArcController::new(params).unwrap();
     let (lo, hi) = ctl.theta_bounds();
     let mut plant = Plant {
@@ -124,19 +124,19 @@ fn adaptation_reduces_landing_error_at_1_khz() {
 /// everywhere (margin 1.5 on the worst corner).
 #[test]
 fn adaptation_helps_across_gain_grid() {
-    let base = ArcParams::<f64>::default();
+    let base = ArcConfig::<f64>::default();
     let mut worst = f64::INFINITY;
     for gs in [0.5, 1.0, 2.0] {
         for ks in [0.5, 1.0, 2.0] {
             for es in [0.5, 1.0, 2.0] {
-                let p = ArcParams {
+                let p = ArcConfig {
                     gamma: base.gamma * gs,
                     k2: base.k2 * ks,
                     epsilon: base.epsilon * es,
                     ..base
                 };
                 let with = land_with(p, 50.0);
-                let without = land_with(ArcParams { adapt: false, ..p }, 50.0);
+                let without = land_with(ArcConfig { adapt: false, ..p }, 50.0);
                 let ratio = without.rms_last / with.rms_last;
                 eprintln!("gamma x{gs} k2 x{ks} eps x{es}: ratio {ratio:.2}");
                 worst = worst.min(ratio);

@@ -5,7 +5,7 @@ mod arc_common;
 
 use arc_common::{BangCoastBang, GroundEffect, Plant};
 use proptest::prelude::*;
-use quadland_core::arc::{ArcController, ArcParams};
+use quadland_core::{ArcConfig, ArcController};
 use quadland_core::{InputError, Reference};
 
 fn in_bounds(c: &ArcController<f64>) -> bool {
@@ -18,7 +18,7 @@ fn in_bounds(c: &ArcController<f64>) -> bool {
 /// never leaves its bounds.
 #[test]
 fn hard_saturation_freezes_adaptation_and_keeps_bounds() {
-    let p = ArcParams::<f64>::default();
+    let p = ArcConfig::<f64>::default();
     let mut ctl = ArcController::new(p).unwrap();
     let mut pl = Plant {
         z: 0.5,
@@ -64,7 +64,7 @@ fn hard_saturation_freezes_adaptation_and_keeps_bounds() {
 /// A reference accelerating down faster than g (z̈_r = −20 m/s²) asks for negative thrust.
 #[test]
 fn downward_acceleration_beyond_g_saturates_low() {
-    let mut ctl = ArcController::new(ArcParams::<f64>::default()).unwrap();
+    let mut ctl = ArcController::new(ArcConfig::<f64>::default()).unwrap();
     let r = Reference {
         z: 1.0,
         z_dot: 0.0,
@@ -80,7 +80,7 @@ fn downward_acceleration_beyond_g_saturates_low() {
 /// below θ_min and the projection (clamp) holds it exactly at θ_min.
 #[test]
 fn projection_holds_theta_at_its_bound() {
-    let p = ArcParams::<f64>::default();
+    let p = ArcConfig::<f64>::default();
     let mut ctl = ArcController::new(p).unwrap();
     let mut pl = Plant {
         z: 1.0,
@@ -104,9 +104,9 @@ fn projection_holds_theta_at_its_bound() {
 /// bounds hold throughout a full landing including ground contact.
 #[test]
 fn bounds_hold_through_landing_from_theta_min() {
-    let p = ArcParams::<f64> {
+    let p = ArcConfig::<f64> {
         theta_hat_init: Some(0.25),
-        ..ArcParams::default()
+        ..ArcConfig::default()
     };
     let mut ctl = ArcController::new(p).unwrap();
     let mut pl = Plant {
@@ -154,7 +154,7 @@ proptest! {
         ),
     ) {
         let lo = mass / k_g_max;
-        let p = ArcParams {
+        let p = ArcConfig {
             mass, k_g_max, k1, k2, gamma, epsilon,
             u_min: 0.0,
             u_max: twr * mass * quadland_core::scalar::GRAVITY,
@@ -187,7 +187,7 @@ proptest! {
 /// Bad input: error, and the controller (θ̂, adaptation) unchanged.
 #[test]
 fn bad_inputs_are_refused_and_leave_state_unchanged() {
-    let mut ctl = ArcController::new(ArcParams::<f64>::default()).unwrap();
+    let mut ctl = ArcController::new(ArcConfig::<f64>::default()).unwrap();
     // Move θ̂ away from its initial value first, so "unchanged" is not "reset".
     for _ in 0..50 {
         ctl.step(0.01, &Reference::hold(1.0), 1.05, 0.0).unwrap();
@@ -279,33 +279,33 @@ fn bad_inputs_are_refused_and_leave_state_unchanged() {
 /// validate() names the field and the bound; new() refuses what validate() refuses.
 #[test]
 fn validation_names_field_and_bound() {
-    let d = ArcParams::<f64>::default();
+    let d = ArcConfig::<f64>::default();
     assert_eq!(d.validate(), Ok(()));
-    let cases: [(ArcParams<f64>, &str); 13] = [
-        (ArcParams { mass: 0.0, ..d }, "mass"),
+    let cases: [(ArcConfig<f64>, &str); 13] = [
+        (ArcConfig { mass: 0.0, ..d }, "mass"),
         (
-            ArcParams {
+            ArcConfig {
                 mass: f64::NAN,
                 ..d
             },
             "mass",
         ),
-        (ArcParams { k_g_max: 1.0, ..d }, "k_g_max"),
+        (ArcConfig { k_g_max: 1.0, ..d }, "k_g_max"),
         (
-            ArcParams {
+            ArcConfig {
                 k_g_max: f64::INFINITY,
                 ..d
             },
             "k_g_max",
         ),
-        (ArcParams { k1: -1.0, ..d }, "k1"),
-        (ArcParams { k2: 0.0, ..d }, "k2"),
-        (ArcParams { gamma: 0.0, ..d }, "gamma"),
-        (ArcParams { epsilon: 0.0, ..d }, "epsilon"),
-        (ArcParams { u_min: -0.1, ..d }, "u_min"),
-        (ArcParams { u_max: 4.0, ..d }, "u_max"), // < m·g = 4.905 N
+        (ArcConfig { k1: -1.0, ..d }, "k1"),
+        (ArcConfig { k2: 0.0, ..d }, "k2"),
+        (ArcConfig { gamma: 0.0, ..d }, "gamma"),
+        (ArcConfig { epsilon: 0.0, ..d }, "epsilon"),
+        (ArcConfig { u_min: -0.1, ..d }, "u_min"),
+        (ArcConfig { u_max: 4.0, ..d }, "u_max"), // < m·g = 4.905 N
         (
-            ArcParams {
+            ArcConfig {
                 u_min: 8.0,
                 u_max: 7.0,
                 ..d
@@ -313,14 +313,14 @@ fn validation_names_field_and_bound() {
             "u_max",
         ),
         (
-            ArcParams {
+            ArcConfig {
                 theta_hat_init: Some(0.6),
                 ..d
             },
             "theta_hat_init",
         ),
         (
-            ArcParams {
+            ArcConfig {
                 theta_hat_init: Some(0.2),
                 ..d
             },
@@ -334,14 +334,14 @@ fn validation_names_field_and_bound() {
         let e2 = ArcController::new(p).unwrap_err();
         assert_eq!((e2.field, e2.bound), (e.field, e.bound));
     }
-    let e = ArcParams { u_max: 4.0, ..d }.validate().unwrap_err();
+    let e = ArcConfig { u_max: 4.0, ..d }.validate().unwrap_err();
     assert!(e.to_string().contains("mass * g"), "{e}");
 }
 
 /// The defaults: θ bounds [m/k_Gmax, m], θ̂(0) = m, adaptation on.
 #[test]
 fn defaults_and_small_api() {
-    let p = ArcParams::<f64>::default();
+    let p = ArcConfig::<f64>::default();
     let mut ctl = ArcController::new(p).unwrap();
     assert_eq!(ctl.theta_bounds(), (0.25, 0.5));
     assert_eq!(ctl.theta_hat(), 0.5);
@@ -370,9 +370,9 @@ fn defaults_and_small_api() {
 #[test]
 fn f32_controller_lands_and_matches_f64() {
     let run = |use_f32: bool| -> (f64, f64) {
-        let p64 = ArcParams::<f64>::default();
+        let p64 = ArcConfig::<f64>::default();
         let mut c64 = ArcController::new(p64).unwrap();
-        let mut c32 = ArcController::new(ArcParams::<f32>::default()).unwrap();
+        let mut c32 = ArcController::new(ArcConfig::<f32>::default()).unwrap();
         let mut pl = Plant {
             z: 2.0,
             v: 0.0,

@@ -4,15 +4,15 @@
 mod arc_common;
 
 use arc_common::{GroundEffect, Plant};
-use quadland_core::arc::{ArcController, ArcParams};
 use quadland_core::scalar::GRAVITY;
+use quadland_core::{ArcConfig, ArcController};
 use quadland_core::{Phase, Reference};
 
 /// The constant "unknown" ground-effect gain of these tests: θ = m/1.4, inside
 /// [m/k_Gmax, m] = [m/2, m].
 const K_G: f64 = 1.4;
 
-fn plant(params: &ArcParams<f64>, z0: f64) -> Plant {
+fn plant(params: &ArcConfig<f64>, z0: f64) -> Plant {
     Plant {
         z: z0,
         v: 0.0,
@@ -44,7 +44,7 @@ fn sine_ref(t: f64, a: f64, w: f64) -> Reference<f64> {
 ///
 /// Characteristic polynomial (s + k1)·(θ·s² + K·s + γ·g²): σ = min(k1, σ2) with σ2 the
 /// slower real part of the quadratic's roots.
-fn slowest_rate(p: &ArcParams<f64>, theta: f64) -> (f64, f64) {
+fn slowest_rate(p: &ArcConfig<f64>, theta: f64) -> (f64, f64) {
     let (lo, hi) = p.theta_bounds();
     let g = GRAVITY;
     let h = g * (hi - lo);
@@ -60,7 +60,7 @@ fn slowest_rate(p: &ArcParams<f64>, theta: f64) -> (f64, f64) {
 
 /// Runs the loop at `rate_hz` for `t_end` s with perfect state; returns (t, w1, |u̇|) samples.
 fn run_perfect(
-    params: ArcParams<f64>,
+    params: ArcConfig<f64>,
     rate_hz: f64,
     t_end: f64,
     z0: f64,
@@ -94,7 +94,7 @@ fn run_perfect(
 /// the same fixed point and the bound applies at 50 Hz as well as at 1 kHz.
 #[test]
 fn w1_converges_to_zero_on_hold_with_unknown_theta() {
-    let p = ArcParams::<f64>::default();
+    let p = ArcConfig::<f64>::default();
     let theta = p.mass / K_G;
     let (sigma, k) = slowest_rate(&p, theta);
     let w1_0: f64 = 0.2;
@@ -129,7 +129,7 @@ fn w1_converges_to_zero_on_hold_with_unknown_theta() {
 /// at t_s = ln(C·e0/1e-5)/σ as in the hold test.
 #[test]
 fn w1_converges_on_sine_reference() {
-    let p = ArcParams::<f64>::default();
+    let p = ArcConfig::<f64>::default();
     let theta = p.mass / K_G;
     let (sigma, k) = slowest_rate(&p, theta);
     let w1_0: f64 = 0.2;
@@ -201,7 +201,7 @@ impl EstError {
 /// the paper's proof takes θ = m (V_s uses m, the dynamics θ); with k_G = 1 it is exact.
 #[test]
 fn lyapunov_bound_eq13_holds_with_estimation_error() {
-    let p = ArcParams::<f64>::default();
+    let p = ArcConfig::<f64>::default();
     let theta = p.mass / K_G;
     let (lo, hi) = p.theta_bounds();
     let lambda = 2.0 * p.k2 / hi;

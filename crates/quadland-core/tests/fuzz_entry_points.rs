@@ -18,16 +18,16 @@
 use nalgebra::{SMatrix, SVector};
 use proptest::prelude::*;
 use proptest::test_runner::Config;
+use quadland_core::Lander;
+use quadland_core::LanderConfig;
+use quadland_core::PlatformState;
 use quadland_core::Real;
-use quadland_core::arc::{ArcController, ArcParams};
-use quadland_core::generator::{GeneratorLimits, TrajectoryGenerator};
-use quadland_core::lander::Lander;
-use quadland_core::lander_config::LanderConfig;
-use quadland_core::platform::PlatformState;
-use quadland_core::platform_model::{NoiseDensities, PlatformUkf};
-use quadland_core::reference::{Phase, Reference};
+use quadland_core::SigmaConfig;
 use quadland_core::scalar::lit;
-use quadland_core::ukf::SigmaParams;
+use quadland_core::{ArcConfig, ArcController};
+use quadland_core::{GeneratorConfig, TrajectoryGenerator};
+use quadland_core::{NoiseDensities, PlatformUkf};
+use quadland_core::{Phase, Reference};
 
 fn cases(default: u32) -> u32 {
     if let Some(n) = std::env::var("PROPTEST_CASES")
@@ -135,7 +135,7 @@ fn new_ukf<T: Real>() -> PlatformUkf<T> {
         p0,
         noise,
         lit(1e-4),
-        SigmaParams::default(),
+        SigmaConfig::default(),
         Some(lit(16.0)),
     )
     .expect("valid filter")
@@ -196,7 +196,7 @@ fn finite_ref<T: Real>(r: &Reference<T>) -> bool {
 
 fn check_generator<T: Real>(ops: &[GenOp<T>]) -> Result<(), TestCaseError> {
     let mut g =
-        TrajectoryGenerator::new(GeneratorLimits::new(lit(1.5), lit(-4.0), lit(4.0))).unwrap();
+        TrajectoryGenerator::new(GeneratorConfig::new(lit(1.5), lit(-4.0), lit(4.0))).unwrap();
     for (k, op) in ops.iter().enumerate() {
         let before = g;
         match *op {
@@ -229,7 +229,7 @@ fn check_generator<T: Real>(ops: &[GenOp<T>]) -> Result<(), TestCaseError> {
 // ---------------------------------------------------------------- ARC
 
 fn check_arc<T: Real>(ops: &[[T; 6]]) -> Result<(), TestCaseError> {
-    let params = ArcParams::<T>::default();
+    let params = ArcConfig::<T>::default();
     let mut c = ArcController::new(params).unwrap();
     let (lo, hi) = c.theta_bounds();
     for (k, &[dt, z, zd, zdd, zh, zhd]) in ops.iter().enumerate() {

@@ -1,13 +1,13 @@
 //! Configuration, input and feasibility errors, state-unchanged guarantees, the life cycle
 //! (start/step/landed/reset) and the Ω3 behaviour under a changing platform estimate.
 
-use quadland_core::generator::{
-    GeneratorError, GeneratorLimits, InfeasibleReason, TrajectoryGenerator, plan_landing,
+use quadland_core::{
+    GeneratorConfig, GeneratorError, InfeasibleReason, TrajectoryGenerator, plan_landing,
 };
 use quadland_core::{InputError, Phase, PlatformState};
 
-fn limits() -> GeneratorLimits<f64> {
-    GeneratorLimits::new(1.0, -2.0, 3.0)
+fn limits() -> GeneratorConfig<f64> {
+    GeneratorConfig::new(1.0, -2.0, 3.0)
 }
 
 fn infeasible(reason: InfeasibleReason) -> GeneratorError {
@@ -18,70 +18,70 @@ fn infeasible(reason: InfeasibleReason) -> GeneratorError {
 fn validate_names_the_field() {
     let bad = [
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 v_max: 0.0,
                 ..limits()
             },
             "v_max",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 v_max: f64::NAN,
                 ..limits()
             },
             "v_max",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 a_min: 0.0,
                 ..limits()
             },
             "a_min",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 a_min: -9.81,
                 ..limits()
             },
             "a_min",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 a_min: -20.0,
                 ..limits()
             },
             "a_min",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 a_max: -1.0,
                 ..limits()
             },
             "a_max",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 a_max: f64::INFINITY,
                 ..limits()
             },
             "a_max",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 accel_margin: 0.9,
                 ..limits()
             },
             "accel_margin",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 touchdown_tolerance: -1e-3,
                 ..limits()
             },
             "touchdown_tolerance",
         ),
         (
-            GeneratorLimits {
+            GeneratorConfig {
                 max_touchdown_speed: f64::NAN,
                 ..limits()
             },
@@ -157,7 +157,7 @@ fn infeasible_estimates_are_typed_and_leave_state_unchanged() {
         Err(infeasible(InfeasibleReason::DecelerationTooLow))
     );
     // Peak speed A w = 0.5 * 2.5 = 1.25 >= v_max, A w^2 = 3.1 ... use larger a_max.
-    let mut g2 = TrajectoryGenerator::new(GeneratorLimits { a_max: 9.0, ..l }).unwrap();
+    let mut g2 = TrajectoryGenerator::new(GeneratorConfig { a_max: 9.0, ..l }).unwrap();
     let fast = PlatformState::new(0.0, 0.5, 2.5);
     assert_eq!(
         g2.start(5.0, 0.0, &fast),
@@ -211,7 +211,7 @@ fn infeasible_estimates_are_typed_and_leave_state_unchanged() {
 /// number of phase changes small (no per-sample chatter).
 #[test]
 fn changing_estimate_does_not_chatter() {
-    let l = GeneratorLimits::new(1.5, -3.0, 6.0);
+    let l = GeneratorConfig::new(1.5, -3.0, 6.0);
     let (a, w, dt) = (0.3, 2.0, 0.005);
     let mut worst_changes = 0;
     let mut worst_impact = 0.0f64;

@@ -1,7 +1,7 @@
 //! The generator in `f32` (firmware scalar): seeded moving-platform landings keep the bounds,
 //! stay above the platform up to f32 rounding and touch down gently.
 
-use quadland_core::generator::{GeneratorError, GeneratorLimits, TrajectoryGenerator};
+use quadland_core::{GeneratorConfig, GeneratorError, TrajectoryGenerator};
 use quadland_core::{Phase, PlatformState};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -28,7 +28,7 @@ fn f32_landings() {
             let th = w * t + ph;
             PlatformState::new((amp * th.sin()) as f32, (amp * th.cos()) as f32, w as f32)
         };
-        let l = GeneratorLimits::new(v_max as f32, a_min as f32, a_max as f32);
+        let l = GeneratorConfig::new(v_max as f32, a_min as f32, a_max as f32);
         let mut g = TrajectoryGenerator::new(l).unwrap();
         match g.start((zd(0.0) + gap0) as f32, v0 as f32, &plat(0.0)) {
             Ok(_) => {}

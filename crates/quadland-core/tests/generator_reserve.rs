@@ -1,12 +1,10 @@
-//! The deceleration reserve (`GeneratorLimits::decel_reserve`): the generator stepped with a
+//! The deceleration reserve (`GeneratorConfig::decel_reserve`): the generator stepped with a
 //! platform estimate that jitters every step, as a UKF's does. Without a reserve, a jitter
 //! of a millimetre during Ω3 leaves S < 0 and the full-deceleration arc meets the platform
 //! at ≈ √(2·a_max·δ); with it, the Ω3 deceleration is re-solved each step and the reference
 //! still touches down with zero relative velocity.
 
-use quadland_core::generator::{
-    GeneratorError, GeneratorLimits, InfeasibleReason, TrajectoryGenerator,
-};
+use quadland_core::{GeneratorConfig, GeneratorError, InfeasibleReason, TrajectoryGenerator};
 use quadland_core::{Phase, PlatformState};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -26,9 +24,9 @@ struct Outcome {
 /// Lands from 3 m on A = 0.1 m, f = 0.3 Hz with the estimate's (s, c) perturbed by white
 /// noise of σ = `jitter` (m) every 10 ms step, and the truth used to measure the gap.
 fn land(reserve: f64, jitter: f64, seed: u64) -> Outcome {
-    let limits = GeneratorLimits {
+    let limits = GeneratorConfig {
         decel_reserve: reserve,
-        ..GeneratorLimits::new(2.0, -4.0, 4.0)
+        ..GeneratorConfig::new(2.0, -4.0, 4.0)
     };
     let mut g = TrajectoryGenerator::new(limits).unwrap();
     let w = 2.0 * std::f64::consts::PI * 0.3;

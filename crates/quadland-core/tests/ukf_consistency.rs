@@ -4,8 +4,8 @@
 //! the same Q(dt) (from the same noise densities), the same R, and an initial state drawn
 //! from N(x̂0, P0): the only setting in which "NEES ~ χ²(5)" is a meaningful claim.
 use nalgebra::{Cholesky, SMatrix, SVector};
-use quadland_core::platform_model::{NoiseDensities, PlatformModel, PlatformUkf};
-use quadland_core::ukf::{Model, SigmaParams};
+use quadland_core::{Model, SigmaConfig};
+use quadland_core::{NoiseDensities, PlatformModel, PlatformUkf};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -53,7 +53,7 @@ fn nees_runs(runs: usize, seed_base: u64) -> Vec<Vec<f64>> {
             P0,
             dens,
             SIGMA_Y * SIGMA_Y,
-            SigmaParams::default(),
+            SigmaConfig::default(),
             None,
         )
         .expect("ukf");

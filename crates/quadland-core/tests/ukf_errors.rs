@@ -2,8 +2,8 @@
 //! is validated; no NaN ever enters the state.
 use nalgebra::{SMatrix, SVector};
 use quadland_core::error::InputError;
-use quadland_core::platform_model::{NoiseDensities, PlatformUkf};
-use quadland_core::ukf::{Model, SigmaParams, Ukf, UkfError};
+use quadland_core::{Model, SigmaConfig, Ukf, UkfError};
+use quadland_core::{NoiseDensities, PlatformUkf};
 
 type V5 = SVector<f64, 5>;
 type M5 = SMatrix<f64, 5, 5>;
@@ -36,12 +36,12 @@ fn filters() -> Vec<PlatformUkf<f64>> {
         p0(),
         q.process_noise(0.02),
         1e-4,
-        SigmaParams::default(),
+        SigmaConfig::default(),
         Some(16.0),
     )
     .unwrap();
     let dens =
-        PlatformUkf::from_noise_densities(x0(), p0(), q, 1e-4, SigmaParams::default(), Some(16.0))
+        PlatformUkf::from_noise_densities(x0(), p0(), q, 1e-4, SigmaConfig::default(), Some(16.0))
             .unwrap();
     let mut v = vec![fixed, dens];
     for f in &mut v {
@@ -197,7 +197,7 @@ fn cholesky_failure_in_predict_leaves_state_bit_identical() {
         SMatrix::<f64, 2, 2>::identity(),
         SMatrix::<f64, 2, 2>::zeros(),
         SMatrix::<f64, 1, 1>::new(1.0),
-        SigmaParams::default(),
+        SigmaConfig::default(),
         None,
     )
     .unwrap();
@@ -215,7 +215,7 @@ fn non_finite_model_results_leave_state_bit_identical() {
             SMatrix::<f64, 2, 2>::identity() * 0.01,
             SMatrix::<f64, 2, 2>::identity() * 0.01,
             SMatrix::<f64, 1, 1>::new(1.0),
-            SigmaParams::default(),
+            SigmaConfig::default(),
             None,
         )
         .unwrap()
@@ -241,7 +241,7 @@ fn singular_innovation_leaves_state_bit_identical() {
         SMatrix::<f64, 1, 1>::new(1.0),
         SMatrix::<f64, 1, 1>::zeros(),
         SMatrix::<f64, 1, 1>::new(1.0),
-        SigmaParams {
+        SigmaConfig {
             alpha: 1.0,
             beta: -5.0,
             kappa: 0.0,
@@ -257,12 +257,12 @@ fn singular_innovation_leaves_state_bit_identical() {
 #[test]
 fn configuration_is_validated() {
     let q = M5::identity() * 1e-6;
-    let ok = |x: V5, p: M5, q: M5, r: f64, s: SigmaParams<f64>, g: Option<f64>| {
+    let ok = |x: V5, p: M5, q: M5, r: f64, s: SigmaConfig<f64>, g: Option<f64>| {
         PlatformUkf::new(x, p, q, r, s, g)
             .map(|_| ())
             .map_err(|e| e.field)
     };
-    let d = SigmaParams::default();
+    let d = SigmaConfig::default();
     assert_eq!(ok(x0(), p0(), q, 1e-4, d, Some(16.0)), Ok(()));
     let mut x = x0();
     x.y = f64::NAN;
@@ -282,13 +282,13 @@ fn configuration_is_validated() {
     }
     for a in [0.0, -1.0, f64::NAN] {
         assert_eq!(
-            ok(x0(), p0(), q, 1e-4, SigmaParams { alpha: a, ..d }, None),
+            ok(x0(), p0(), q, 1e-4, SigmaConfig { alpha: a, ..d }, None),
             Err("alpha")
         );
     }
     // n + κ ≤ 0 makes n + λ = α²(n + κ) ≤ 0.
     assert_eq!(
-        ok(x0(), p0(), q, 1e-4, SigmaParams { kappa: -5.0, ..d }, None),
+        ok(x0(), p0(), q, 1e-4, SigmaConfig { kappa: -5.0, ..d }, None),
         Err("kappa")
     );
     assert_eq!(
@@ -297,7 +297,7 @@ fn configuration_is_validated() {
             p0(),
             q,
             1e-4,
-            SigmaParams {
+            SigmaConfig {
                 beta: f64::NAN,
                 ..d
             },

@@ -1,7 +1,7 @@
 //! The hover-window initialisation: accuracy on the paper's platform and its typed errors.
 mod ukf_common;
 use nalgebra::{Cholesky, SVector};
-use quadland_core::hover_init::{HoverInitConfig, HoverInitError, HoverInitializer};
+use quadland_core::{HoverInitConfig, HoverInitError, HoverInitializer};
 use ukf_common::*;
 
 fn truth_at_end(sc: &Scenario, steps: &[Step]) -> SVector<f64, 5> {

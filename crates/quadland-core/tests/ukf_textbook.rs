@@ -1,13 +1,13 @@
 //! The filter is the textbook UKF: Merwe weights, exact on linear models (equal to the
 //! Kalman filter), eq. (18) discretised exactly, eq. (19) outputs with first-order σ.
 use nalgebra::{SMatrix, SVector};
-use quadland_core::estimate::MotionEstimate;
-use quadland_core::platform_model::{NoiseDensities, PlatformModel};
-use quadland_core::ukf::{Model, SigmaParams, SigmaPoints, Ukf};
+use quadland_core::MotionEstimate;
+use quadland_core::{Model, SigmaConfig, SigmaPoints, Ukf};
+use quadland_core::{NoiseDensities, PlatformModel};
 
 #[test]
 fn merwe_weights_match_the_formulas() {
-    let w = SigmaParams::<f64> {
+    let w = SigmaConfig::<f64> {
         alpha: 1e-3,
         beta: 2.0,
         kappa: 0.0,
@@ -21,7 +21,7 @@ fn merwe_weights_match_the_formulas() {
     assert!((w.wi - 1.0 / (2.0 * (5.0 + lambda))).abs() < 1e-6);
     // Mean weights sum to one for any parameters.
     for (a, k) in [(1.0, 0.0), (0.5, 1.0), (1e-3, 0.0), (2.0, -2.0)] {
-        let w = SigmaParams::<f64> {
+        let w = SigmaConfig::<f64> {
             alpha: a,
             beta: 2.0,
             kappa: k,
@@ -36,7 +36,7 @@ fn merwe_weights_match_the_formulas() {
 fn sigma_points_are_columns_of_lower_cholesky_of_scaled_p() {
     let p = SMatrix::<f64, 3, 3>::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
     let x = SVector::<f64, 3>::new(1.0, -2.0, 0.5);
-    let w = SigmaParams {
+    let w = SigmaConfig {
         alpha: 0.5,
         beta: 2.0,
         kappa: 1.0,
@@ -82,13 +82,13 @@ fn ukf_equals_kalman_filter_on_a_linear_model() {
     let mut x = SVector::<f64, 2>::new(1.0, 0.5);
     let mut P = SMatrix::<f64, 2, 2>::new(0.5, 0.1, 0.1, 0.3);
     for params in [
-        SigmaParams::default(),
-        SigmaParams {
+        SigmaConfig::default(),
+        SigmaConfig {
             alpha: 1e-3,
             beta: 2.0,
             kappa: 0.0,
         },
-        SigmaParams {
+        SigmaConfig {
             alpha: 0.3,
             beta: 0.0,
             kappa: 1.0,

@@ -12,8 +12,8 @@ use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyType};
 use quadland_core as core_;
-use quadland_core::platform_model::{PlatformMatrix, PlatformVector};
-use quadland_core::ukf::SigmaParams;
+use quadland_core::SigmaConfig;
+use quadland_core::{PlatformMatrix, PlatformVector};
 
 mod sim;
 
@@ -112,12 +112,12 @@ fn config_err(e: core_::ConfigError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-fn ukf_err(what: &str, e: core_::ukf::UkfError) -> PyErr {
+fn ukf_err(what: &str, e: core_::UkfError) -> PyErr {
     PyValueError::new_err(format!("{what}: {e}"))
 }
 
-fn gen_err(e: core_::generator::GeneratorError) -> PyErr {
-    use core_::generator::GeneratorError as G;
+fn gen_err(e: core_::GeneratorError) -> PyErr {
+    use core_::GeneratorError as G;
     match e {
         G::Infeasible { reason } => {
             InfeasibleError::new_err(format!("landing infeasible: {}", reason.as_str()))
@@ -248,8 +248,8 @@ pub struct Innovation {
     accepted: bool,
 }
 
-impl From<core_::ukf::ScalarInnovation<f64>> for Innovation {
-    fn from(i: core_::ukf::ScalarInnovation<f64>) -> Self {
+impl From<core_::ScalarInnovation<f64>> for Innovation {
+    fn from(i: core_::ScalarInnovation<f64>) -> Self {
         Self {
             residual: i.residual,
             variance: i.variance,
@@ -314,8 +314,8 @@ pub struct MotionEstimate {
     platform: PlatformState,
 }
 
-impl From<core_::estimate::MotionEstimate<f64>> for MotionEstimate {
-    fn from(e: core_::estimate::MotionEstimate<f64>) -> Self {
+impl From<core_::MotionEstimate<f64>> for MotionEstimate {
+    fn from(e: core_::MotionEstimate<f64>) -> Self {
         Self {
             z: e.z,
             z_dot: e.z_dot,
@@ -425,8 +425,8 @@ pub struct Plan {
     touchdown: f64,
 }
 
-impl From<core_::generator::Plan<f64>> for Plan {
-    fn from(p: core_::generator::Plan<f64>) -> Self {
+impl From<core_::Plan<f64>> for Plan {
+    fn from(p: core_::Plan<f64>) -> Self {
         Self {
             phase: p.phase.as_str(),
             accel_end: p.accel_end,
@@ -474,8 +474,8 @@ pub struct ArcOutput {
     u_s2: f64,
 }
 
-impl From<core_::arc::ArcOutput<f64>> for ArcOutput {
-    fn from(o: core_::arc::ArcOutput<f64>) -> Self {
+impl From<core_::ArcOutput<f64>> for ArcOutput {
+    fn from(o: core_::ArcOutput<f64>) -> Self {
         Self {
             u: o.u,
             u_unsaturated: o.u_unsaturated,
@@ -520,11 +520,11 @@ impl ArcOutput {
 /// measured acceleration held constant; the measurement is y = z − z_d.
 #[pyclass(module = "quadland._quadland")]
 pub struct PlatformUkf {
-    inner: core_::platform_model::PlatformUkf<f64>,
+    inner: core_::PlatformUkf<f64>,
 }
 
-fn sigma(alpha: f64, beta: f64, kappa: f64) -> PyResult<SigmaParams<f64>> {
-    Ok(SigmaParams {
+fn sigma(alpha: f64, beta: f64, kappa: f64) -> PyResult<SigmaConfig<f64>> {
+    Ok(SigmaConfig {
         alpha: finite("alpha", alpha)?,
         beta: finite("beta", beta)?,
         kappa: finite("kappa", kappa)?,
@@ -556,7 +556,7 @@ impl PlatformUkf {
         kappa: f64,
         gate: Option<f64>,
     ) -> PyResult<Self> {
-        let inner = core_::platform_model::PlatformUkf::new(
+        let inner = core_::PlatformUkf::new(
             vec5(x0, "x0")?,
             mat5(P0, "P0")?,
             mat5(Q, "Q")?,
@@ -587,12 +587,12 @@ impl PlatformUkf {
         kappa: f64,
         gate: Option<f64>,
     ) -> PyResult<Self> {
-        let d = core_::platform_model::NoiseDensities {
+        let d = core_::NoiseDensities {
             accel: finite("accel", accel)?,
             platform: finite("platform", platform)?,
             omega: finite("omega", omega)?,
         };
-        let inner = core_::platform_model::PlatformUkf::from_noise_densities(
+        let inner = core_::PlatformUkf::from_noise_densities(
             vec5(x0, "x0")?,
             mat5(P0, "P0")?,
             d,
@@ -705,7 +705,7 @@ impl PlatformUkf {
 /// reference at the end of the step. Infeasible landings raise InfeasibleError.
 #[pyclass(module = "quadland._quadland")]
 pub struct TrajectoryGenerator {
-    inner: core_::generator::TrajectoryGenerator<f64>,
+    inner: core_::TrajectoryGenerator<f64>,
 }
 
 #[pymethods]
@@ -721,7 +721,7 @@ impl TrajectoryGenerator {
         max_touchdown_speed: f64,
         decel_reserve: f64,
     ) -> PyResult<Self> {
-        let mut limits = core_::generator::GeneratorLimits::new(
+        let mut limits = core_::GeneratorConfig::new(
             finite("v_max", v_max)?,
             finite("a_min", a_min)?,
             finite("a_max", a_max)?,
@@ -730,7 +730,7 @@ impl TrajectoryGenerator {
         limits.touchdown_tolerance = finite("touchdown_tolerance", touchdown_tolerance)?;
         limits.max_touchdown_speed = finite("max_touchdown_speed", max_touchdown_speed)?;
         limits.decel_reserve = finite("decel_reserve", decel_reserve)?;
-        let inner = core_::generator::TrajectoryGenerator::new(limits).map_err(config_err)?;
+        let inner = core_::TrajectoryGenerator::new(limits).map_err(config_err)?;
         Ok(Self { inner })
     }
 
@@ -822,7 +822,7 @@ impl TrajectoryGenerator {
 /// kg·s²/m², W, N). theta_hat_init None means θ̂ starts at θ_max = mass.
 #[pyclass(module = "quadland._quadland")]
 pub struct ArcController {
-    inner: core_::arc::ArcController<f64>,
+    inner: core_::ArcController<f64>,
     last: Option<ArcOutput>,
 }
 
@@ -843,7 +843,7 @@ impl ArcController {
         theta_hat_init: Option<f64>,
         adapt: bool,
     ) -> PyResult<Self> {
-        let params = core_::arc::ArcParams {
+        let params = core_::ArcConfig {
             mass: finite("mass", mass)?,
             k_g_max: finite("k_g_max", k_g_max)?,
             k1: finite("k1", k1)?,
@@ -859,7 +859,7 @@ impl ArcController {
             adapt,
             mass_uncertainty: 0.0,
         };
-        let inner = core_::arc::ArcController::new(params).map_err(config_err)?;
+        let inner = core_::ArcController::new(params).map_err(config_err)?;
         Ok(Self { inner, last: None })
     }
 
@@ -1038,17 +1038,17 @@ fn py_bool(b: bool) -> &'static str {
 }
 
 fn default_config_json() -> PyResult<serde_json::Value> {
-    serde_json::to_value(core_::lander_config::LanderConfig::<f64>::default())
+    serde_json::to_value(core_::LanderConfig::<f64>::default())
         .map_err(|e| PyRuntimeError::new_err(format!("cannot serialise the default config: {e}")))
 }
 
-fn config_from_py(obj: &Bound<'_, PyAny>) -> PyResult<core_::lander_config::LanderConfig<f64>> {
+fn config_from_py(obj: &Bound<'_, PyAny>) -> PyResult<core_::LanderConfig<f64>> {
     if let Ok(c) = obj.cast::<LanderConfig>() {
         return Ok(c.get().inner);
     }
     let tmpl = default_config_json()?;
     let merged = merge(&tmpl, obj, "")?;
-    let cfg: core_::lander_config::LanderConfig<f64> = serde_json::from_value(merged)
+    let cfg: core_::LanderConfig<f64> = serde_json::from_value(merged)
         .map_err(|e| PyValueError::new_err(format!("invalid configuration: {e}")))?;
     cfg.validate().map_err(config_err)?;
     Ok(cfg)
@@ -1063,7 +1063,7 @@ fn config_from_py(obj: &Bound<'_, PyAny>) -> PyResult<core_::lander_config::Land
 #[pyclass(frozen, module = "quadland._quadland")]
 #[derive(Clone)]
 pub struct LanderConfig {
-    inner: core_::lander_config::LanderConfig<f64>,
+    inner: core_::LanderConfig<f64>,
 }
 
 #[pymethods]
@@ -1208,7 +1208,7 @@ impl Command {
 /// request_landing() when a landing should start.
 #[pyclass(module = "quadland._quadland")]
 pub struct Lander {
-    inner: core_::lander::Lander<f64>,
+    inner: core_::Lander<f64>,
 }
 
 #[pymethods]
@@ -1220,8 +1220,7 @@ impl Lander {
             None => Default::default(),
             Some(c) => config_from_py(c)?,
         };
-        let inner =
-            core_::lander::Lander::new(cfg).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let inner = core_::Lander::new(cfg).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Self { inner })
     }
 

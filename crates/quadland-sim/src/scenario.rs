@@ -10,7 +10,7 @@ use crate::plant::PlantParams;
 use crate::platform::PlatformSpec;
 use crate::sensors::SensorParams;
 use quadland_core::ConfigError;
-use quadland_core::lander_config::LanderConfig;
+use quadland_core::LanderConfig;
 use serde::{Deserialize, Serialize};
 
 /// Which controller flies the landing.

@@ -11,7 +11,7 @@ use crate::scenario::{Controller, Scenario};
 use crate::sensors::Sensors;
 use crate::{Result, SimError};
 use quadland_core::Phase;
-use quadland_core::lander::{Lander, Mode};
+use quadland_core::{Lander, Mode};
 use serde::Serialize;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -122,7 +122,7 @@ pub fn sweep_case(base: &Scenario, index: usize, seed: u64) -> (Scenario, SweepR
     sc.plant.rotor_radius = rotor_radius;
     let w = std::f64::consts::TAU * freq_hz;
     let lim = base.lander.limits;
-    // The rule of `GeneratorLimits::check_platform` on the planning deceleration
+    // The rule of `GeneratorConfig::check_platform` on the planning deceleration
     // (1 − decel_reserve)·a_max, with the true amplitude and frequency.
     let infeasible = lim.a_max * (1.0 - lim.decel_reserve) <= lim.accel_margin * amplitude * w * w;
     let row = SweepRow {

@@ -166,6 +166,6 @@ pub fn write_report(o: &Outcome, out: &mut dyn FnMut(&[u8])) {
     });
     emit(&|l| {
         l.str("lander_state_bytes=")
-            .u64(core::mem::size_of::<quadland_core::lander::Lander<f32>>() as u64);
+            .u64(core::mem::size_of::<quadland_core::Lander<f32>>() as u64);
     });
 }

@@ -2,8 +2,8 @@
 //! 3 m hover to motors off. Deterministic: sensor noise from a fixed-seed xorshift32.
 
 use crate::plant::{Plant, PlantParams, Platform};
-use quadland_core::lander::{Lander, Mode, Reason};
-use quadland_core::lander_config::LanderConfig;
+use quadland_core::{Lander, Mode, Reason};
+use quadland_core::LanderConfig;
 
 /// Control period, s (100 Hz).
 pub const DT: f32 = 0.01;

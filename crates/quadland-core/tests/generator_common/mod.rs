@@ -2,8 +2,8 @@
 //! description, and a closed-loop run of the generator that checks every invariant.
 #![allow(dead_code)]
 
-use quadland_core::generator::{
-    GeneratorError, GeneratorLimits, InfeasibleReason, Plan, Touchdown, TrajectoryGenerator,
+use quadland_core::{
+    GeneratorConfig, GeneratorError, InfeasibleReason, Plan, Touchdown, TrajectoryGenerator,
     plan_landing,
 };
 use quadland_core::{Phase, PlatformState};
@@ -48,8 +48,8 @@ impl Case {
     pub fn z0(&self) -> f64 {
         self.zd(0.0) + self.gap0
     }
-    pub fn limits(&self) -> GeneratorLimits<f64> {
-        GeneratorLimits::new(self.v_max, self.a_min, self.a_max)
+    pub fn limits(&self) -> GeneratorConfig<f64> {
+        GeneratorConfig::new(self.v_max, self.a_min, self.a_max)
     }
 }
 

@@ -8,10 +8,10 @@
 //! white noise σ_y, may drop out or carry outliers.
 #![allow(dead_code)]
 
-use quadland_core::hover_init::{HoverFit, HoverInitConfig, HoverInitializer};
-use quadland_core::platform_model::{NoiseDensities, PlatformUkf};
+use quadland_core::SigmaConfig;
 use quadland_core::scalar::{Real, lit, to_f64};
-use quadland_core::ukf::SigmaParams;
+use quadland_core::{HoverFit, HoverInitConfig, HoverInitializer};
+use quadland_core::{NoiseDensities, PlatformUkf};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
@@ -201,7 +201,7 @@ pub fn run_steps<T: Real>(
         fit.p0,
         sc.densities(),
         lit(sc.sigma_y * sc.sigma_y),
-        SigmaParams::default(),
+        SigmaConfig::default(),
         gate,
     )
     .expect("ukf");

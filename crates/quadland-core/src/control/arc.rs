@@ -92,7 +92,7 @@ use crate::scalar::{GRAVITY, Real, lit};
 /// | `adapt` | `true` | – | `false` holds θ̂ fixed (the Fig. 4 comparison) |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct ArcParams<T> {
+pub struct ArcConfig<T> {
     /// Vehicle mass m, kg (θ_max = m, eq. 9). Finite and > 0.
     pub mass: T,
     /// The largest ground-effect gain k_G the controller must cope with (θ_min = m/k_Gmax,
@@ -122,7 +122,7 @@ pub struct ArcParams<T> {
     pub mass_uncertainty: T,
 }
 
-impl<T: Real> Default for ArcParams<T> {
+impl<T: Real> Default for ArcConfig<T> {
     fn default() -> Self {
         let mass = 0.5;
         Self {
@@ -141,7 +141,7 @@ impl<T: Real> Default for ArcParams<T> {
     }
 }
 
-impl<T: Real> ArcParams<T> {
+impl<T: Real> ArcConfig<T> {
     /// Checks every field against its bound (see the field docs); the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_positive("mass", self.mass)?;
@@ -237,7 +237,7 @@ pub struct ArcOutput<T> {
 /// The ARC tracking controller of paper §III: thrust from reference and estimated state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArcController<T> {
-    params: ArcParams<T>,
+    params: ArcConfig<T>,
     theta_min: T,
     theta_max: T,
     theta_hat: T,
@@ -246,7 +246,7 @@ pub struct ArcController<T> {
 
 impl<T: Real> ArcController<T> {
     /// A controller with θ̂ at its initial value; fails if `params` breaks a bound.
-    pub fn new(params: ArcParams<T>) -> Result<Self, ConfigError> {
+    pub fn new(params: ArcConfig<T>) -> Result<Self, ConfigError> {
         params.validate()?;
         let (theta_min, theta_max) = params.theta_bounds();
         Ok(Self {
@@ -353,7 +353,7 @@ impl<T: Real> ArcController<T> {
     }
 
     /// The parameters the controller was built with.
-    pub fn params(&self) -> &ArcParams<T> {
+    pub fn params(&self) -> &ArcConfig<T> {
         &self.params
     }
 

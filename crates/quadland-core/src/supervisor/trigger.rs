@@ -38,7 +38,7 @@ impl NotConsistent {
 /// Thresholds of the landing trigger.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct ConsistencyThresholds<T> {
+pub struct TriggerConfig<T> {
     /// Window over which ẑ must stay inside the band, s.
     pub window: T,
     /// Half-width of the band for ẑ, m.
@@ -89,7 +89,7 @@ impl<T: Real> ConsistencyMonitor<T> {
     #[allow(clippy::neg_cmp_op_on_partial_ord, clippy::too_many_arguments)]
     pub fn update(
         &mut self,
-        th: &ConsistencyThresholds<T>,
+        th: &TriggerConfig<T>,
         dt: T,
         z_hat: T,
         sigma_s: T,

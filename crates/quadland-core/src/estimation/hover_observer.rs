@@ -1,7 +1,7 @@
 //! A low-bandwidth height observer for hover-and-estimate, used before the UKF is started.
 //!
 //! The UKF (§V) converges only from a close initial state, so the supervisor first hovers
-//! while it collects a window of data for [`crate::hover_init`]. To hold height during that
+//! while it collects a window of data for [`crate::estimation::HoverInitializer`]. To hold height during that
 //! window it needs ẑ, ẑ̇ without knowing the platform: this second-order complementary
 //! filter integrates the accelerometer and corrects with the relative distance y at a
 //! bandwidth ω_c well below the platform's frequency, so the platform's motion (which is

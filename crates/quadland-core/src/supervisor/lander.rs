@@ -12,10 +12,10 @@
 //! ```
 //!
 //! * **Hover** (hover-and-estimate): hold height. Until the UKF runs, height comes from a
-//!   low-bandwidth complementary filter ([`crate::hover_observer`]) while a window of hover
-//!   data is collected for [`crate::hover_init`]; then the UKF is started from its fit. A
+//!   low-bandwidth complementary filter ([`crate::estimation::HoverObserver`]) while a window of hover
+//!   data is collected for [`crate::estimation::HoverInitializer`]; then the UKF is started from its fit. A
 //!   landing request waits until the estimate passes the consistency test
-//!   ([`crate::consistency`]) and the generator finds the landing feasible; the
+//!   ([`crate::supervisor::TriggerConfig`]) and the generator finds the landing feasible; the
 //!   [`Command::waiting`] field says why it waits.
 //!   If the hover fit finds no sinusoid (a still deck), the UKF starts with A = 0; an
 //!   inconsistent filter (mean NIS over its threshold) is restarted from a new window.
@@ -39,25 +39,22 @@
 //! the mode, compute u_k from the reference at t_k (applied over [t_k, t_k + dt]), then
 //! advance the reference to t_k + dt with the platform estimate of t_k (§IV).
 
-use crate::arc::{ArcController, ArcOutput};
-use crate::consistency::{ConsistencyMonitor, NotConsistent};
+use crate::control::{ArcController, ArcOutput};
 use crate::error::{ConfigError, InputError, check_dt, check_input};
-use crate::estimate::MotionEstimate;
-use crate::generator::{GeneratorError, InfeasibleReason, Plan, TrajectoryGenerator};
-use crate::hover_init::{HoverInitConfig, HoverInitError, HoverInitializer};
-use crate::hover_observer::HoverObserver;
-use crate::lander_config::LanderConfig;
-use crate::nis_monitor::NisMonitor;
-use crate::platform_model::{PlatformMatrix, PlatformUkf, PlatformVector};
+use crate::estimation::HoverObserver;
+use crate::estimation::MotionEstimate;
+use crate::estimation::ScalarInnovation;
+use crate::estimation::{
+    HOVER_INIT_CAPACITY, HOVER_INIT_DT, HoverInitConfig, HoverInitError, HoverInitializer,
+};
+use crate::estimation::{PlatformMatrix, PlatformUkf, PlatformVector};
+use crate::reference::{GeneratorError, InfeasibleReason, Plan, TrajectoryGenerator};
 use crate::reference::{Phase, Reference};
 use crate::scalar::{GRAVITY, Real, lit};
-use crate::ukf::ScalarInnovation;
+use crate::supervisor::LanderConfig;
+use crate::supervisor::NisMonitor;
+use crate::supervisor::{ConsistencyMonitor, NotConsistent};
 use core::fmt;
-
-/// Sample period of the hover window handed to the initializer, s (20 Hz).
-pub const HOVER_INIT_DT: f64 = 0.05;
-/// Capacity of the hover window, samples: 256 at 20 Hz = 12.8 s.
-pub const HOVER_INIT_CAPACITY: usize = 256;
 
 /// The supervisor's mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -103,7 +103,7 @@ impl From<InputError> for UkfError {
 /// Van der Merwe's scaled sigma-point parameters (α, β, κ).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct SigmaParams<T> {
+pub struct SigmaConfig<T> {
     /// Spread α > 0 (filterpy `alpha`). Default 1.
     pub alpha: T,
     /// Prior-distribution parameter β (2 is optimal for Gaussians). Default 2.
@@ -112,7 +112,7 @@ pub struct SigmaParams<T> {
     pub kappa: T,
 }
 
-impl<T: Real> Default for SigmaParams<T> {
+impl<T: Real> Default for SigmaConfig<T> {
     fn default() -> Self {
         Self {
             alpha: T::one(),
@@ -122,7 +122,7 @@ impl<T: Real> Default for SigmaParams<T> {
     }
 }
 
-impl<T: Real> SigmaParams<T> {
+impl<T: Real> SigmaConfig<T> {
     /// Checks α > 0, β and κ finite, and n + λ = α²(n + κ) > 0 for state size `n`.
     pub fn validate(&self, n: usize) -> Result<(), ConfigError> {
         crate::error::check_positive("alpha", self.alpha)?;
@@ -385,7 +385,7 @@ pub struct Ukf<T: Real, Mo, const N: usize, const M: usize> {
     P: SMatrix<T, N, N>,
     Q: SMatrix<T, N, N>,
     R: SMatrix<T, M, M>,
-    params: SigmaParams<T>,
+    params: SigmaConfig<T>,
     weights: Weights<T>,
     gate: Option<T>,
 }
@@ -402,7 +402,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         P0: SMatrix<T, N, N>,
         Q: SMatrix<T, N, N>,
         R: SMatrix<T, M, M>,
-        params: SigmaParams<T>,
+        params: SigmaConfig<T>,
         gate: Option<T>,
     ) -> Result<Self, ConfigError> {
         if let Some(bad) = x0.iter().find(|v| !v.is_finite()) {
@@ -451,7 +451,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
     }
 
     /// The sigma-point parameters.
-    pub fn params(&self) -> &SigmaParams<T> {
+    pub fn params(&self) -> &SigmaConfig<T> {
         &self.params
     }
 

@@ -34,8 +34,8 @@
 //! ## Estimate changes and the Ω3 hysteresis
 //! Each step re-predicts the platform from the estimate valid at the start of the step
 //! ([`PlatformState::advanced`]) and re-solves S, so the reference is always optimal for the
-//! current estimate. With `tol` = [`GeneratorLimits::touchdown_tolerance`] (raised to a
-//! rounding floor, see [`GeneratorLimits`]):
+//! current estimate. With `tol` = [`GeneratorConfig::touchdown_tolerance`] (raised to a
+//! rounding floor, see [`GeneratorConfig`]):
 //! - in Ω1/Ω2, S ≤ 0 at the start of a step switches to Ω3 immediately;
 //! - in Ω3 the generator **stays** in Ω3 while S ≤ tol; a gap S > tol (the new estimate shows
 //!   the platform further away) re-enters Ω1 (if ż_r > −v_max) or Ω2, and the exact switch
@@ -45,7 +45,7 @@
 //!   ż_a = 0; only an estimate change can cause it) switches to, or stays in, Ω3 and the
 //!   touchdown instant becomes the first z_a = 0 of the full-deceleration arc, so the
 //!   reference never goes below the predicted platform; its relative speed there is
-//!   accepted up to [`GeneratorLimits::max_touchdown_speed`], beyond which the estimate is
+//!   accepted up to [`GeneratorConfig::max_touchdown_speed`], beyond which the estimate is
 //!   [`InfeasibleReason::CannotStopAbovePlatform`] (state unchanged, the supervisor aborts);
 //! - otherwise the touchdown instant is t_s (inside the step) and the reference snaps to the
 //!   platform; the snap is the residual gap 0 ≤ S ≤ tol (rounding-level with an exact
@@ -55,7 +55,7 @@
 //! Bang-bang arrival at full deceleration is unforgiving of estimate changes: an estimate
 //! that moves the platform up by δ during Ω3 leaves S = −δ < 0, and the full-deceleration
 //! arc then meets the platform at ≈ √(2·a_max·δ) — 0.1 m/s for δ = 1.25 mm at 4 m/s².
-//! With [`GeneratorLimits::decel_reserve`] r > 0 the landing is planned with
+//! With [`GeneratorConfig::decel_reserve`] r > 0 the landing is planned with
 //! a_plan = (1 − r)·a_max, and in Ω3 the deceleration is re-solved every step within
 //! [(1 − r)·a_plan, a_max] so that S = 0 for the current estimate: the reference then still
 //! touches down with zero relative velocity. At remaining height h, changes up to about
@@ -67,18 +67,18 @@
 //! criterion 3 apply on [t0, t_f] only.
 
 use crate::error::{ConfigError, InputError, check_dt, check_input};
-use crate::platform::PlatformState;
+use crate::estimation::PlatformState;
 use crate::reference::{Phase, Reference};
 use crate::scalar::{GRAVITY, Real, lit, to_f64};
 use core::fmt;
 
-/// Default [`GeneratorLimits::accel_margin`]: a_max must be at least 1.2·A·ω².
+/// Default [`GeneratorConfig::accel_margin`]: a_max must be at least 1.2·A·ω².
 pub const DEFAULT_ACCEL_MARGIN: f64 = 1.2;
 
-/// Default [`GeneratorLimits::touchdown_tolerance`]: 1 mm.
+/// Default [`GeneratorConfig::touchdown_tolerance`]: 1 mm.
 pub const DEFAULT_TOUCHDOWN_TOLERANCE: f64 = 1e-3;
 
-/// Default [`GeneratorLimits::max_touchdown_speed`]: 0.1 m/s.
+/// Default [`GeneratorConfig::max_touchdown_speed`]: 0.1 m/s.
 pub const DEFAULT_MAX_TOUCHDOWN_SPEED: f64 = 0.1;
 
 /// Iteration cap of the t_s solver (eq. 17). Safeguarded Newton converges in a handful;
@@ -96,7 +96,7 @@ const MAX_SEGMENTS: usize = 8;
 /// Sign convention (`DESIGN.md`): `a_min` < 0 < `a_max`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct GeneratorLimits<T> {
+pub struct GeneratorConfig<T> {
     /// ż_rmax: the largest reference speed |ż_r|, m/s, > 0.
     pub v_max: T,
     /// z̈_rmin: the full downward acceleration (Ω1), m/s², in (−g, 0): rotors cannot pull down.
@@ -130,7 +130,7 @@ pub struct GeneratorLimits<T> {
     pub decel_reserve: T,
 }
 
-impl<T: Real> GeneratorLimits<T> {
+impl<T: Real> GeneratorConfig<T> {
     /// Limits with the default margin and tolerance.
     pub fn new(v_max: T, a_min: T, a_max: T) -> Self {
         Self {
@@ -412,14 +412,14 @@ pub struct Touchdown<T> {
     /// rounding), m.
     pub gap: T,
     /// ż_a at touchdown: zero up to rounding (the root of eq. 17), or the accepted impact
-    /// speed after an estimate change (see [`GeneratorLimits::max_touchdown_speed`]), m/s.
+    /// speed after an estimate change (see [`GeneratorConfig::max_touchdown_speed`]), m/s.
     pub relative_velocity: T,
 }
 
 /// The time-optimal landing reference generator of §IV.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrajectoryGenerator<T> {
-    limits: GeneratorLimits<T>,
+    limits: GeneratorConfig<T>,
     active: bool,
     z: T,
     v: T,
@@ -458,7 +458,7 @@ fn fmin<T: Real>(a: T, b: T) -> T {
     if a < b { a } else { b }
 }
 
-impl<T: Real> GeneratorLimits<T> {
+impl<T: Real> GeneratorConfig<T> {
     /// The effective position tolerance at (z, platform): `touchdown_tolerance` raised to a
     /// rounding floor.
     fn tol(&self, z: T, p: &PlatformState<T>) -> T {
@@ -932,7 +932,7 @@ fn check_platform_input<T: Real>(p: &PlatformState<T>) -> Result<(), InputError>
 /// "how long will landing take if I start now?". Same result as [`TrajectoryGenerator::start`]
 /// followed by [`TrajectoryGenerator::plan`].
 pub fn plan_landing<T: Real>(
-    limits: &GeneratorLimits<T>,
+    limits: &GeneratorConfig<T>,
     z: T,
     z_dot: T,
     platform: &PlatformState<T>,
@@ -945,7 +945,7 @@ pub fn plan_landing<T: Real>(
 
 impl<T: Real> TrajectoryGenerator<T> {
     /// A generator with validated `limits`, inactive until [`Self::start`].
-    pub fn new(limits: GeneratorLimits<T>) -> Result<Self, ConfigError> {
+    pub fn new(limits: GeneratorConfig<T>) -> Result<Self, ConfigError> {
         limits.validate()?;
         Ok(Self {
             limits,
@@ -961,7 +961,7 @@ impl<T: Real> TrajectoryGenerator<T> {
     }
 
     /// The limits in use.
-    pub fn limits(&self) -> &GeneratorLimits<T> {
+    pub fn limits(&self) -> &GeneratorConfig<T> {
         &self.limits
     }
 

@@ -10,10 +10,10 @@
 //! (x3' = cos·x3 + sin·x4, x4' = −sin·x3 + cos·x4), x5 unchanged.
 
 use crate::error::{ConfigError, InputError, check_input, check_non_negative, check_positive};
-use crate::estimate::MotionEstimate;
-use crate::platform::PlatformState;
+use crate::estimation::MotionEstimate;
+use crate::estimation::PlatformState;
+use crate::estimation::{Model, ScalarInnovation, SigmaConfig, Ukf, UkfError};
 use crate::scalar::{Real, lit};
-use crate::ukf::{Model, ScalarInnovation, SigmaParams, Ukf, UkfError};
 use nalgebra::{SMatrix, SVector};
 
 /// The state x = [z, ż, s, c, ω] of eq. (18).
@@ -129,7 +129,7 @@ impl<T: Real> PlatformUkf<T> {
         P0: PlatformMatrix<T>,
         Q: PlatformMatrix<T>,
         R: T,
-        params: SigmaParams<T>,
+        params: SigmaConfig<T>,
         gate: Option<T>,
     ) -> Result<Self, ConfigError> {
         check_positive("R", R)?;
@@ -156,7 +156,7 @@ impl<T: Real> PlatformUkf<T> {
         P0: PlatformMatrix<T>,
         densities: NoiseDensities<T>,
         R: T,
-        params: SigmaParams<T>,
+        params: SigmaConfig<T>,
         gate: Option<T>,
     ) -> Result<Self, ConfigError> {
         densities.validate()?;

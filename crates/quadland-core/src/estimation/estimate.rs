@@ -10,7 +10,7 @@
 //! ∇A = `[0, 0, x3/A, x4/A, 0]`, ∇ψ = `[0, 0, x4/A², −x3/A², 0]`. At A = 0 the amplitude and phase gradients are undefined:
 //! then σ_A = √max(P33, P44) and σ_ψ = π/√3 (the σ of a uniformly unknown phase).
 
-use crate::platform::PlatformState;
+use crate::estimation::PlatformState;
 use crate::scalar::{Real, lit};
 use nalgebra::{SMatrix, SVector};
 

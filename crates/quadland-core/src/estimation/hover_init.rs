@@ -38,11 +38,16 @@
 //!    measurement.
 
 use crate::error::{ConfigError, InputError, check_input, check_positive};
-use crate::platform_model::{PlatformMatrix, PlatformVector};
+use crate::estimation::{PlatformMatrix, PlatformVector};
 use crate::scalar::{Real, lit, to_f64};
 use core::fmt;
 use core::ops::AddAssign;
 use nalgebra::{Cholesky, SMatrix, SVector};
+
+/// Sample period of the hover window handed to the initializer, s (20 Hz).
+pub const HOVER_INIT_DT: f64 = 0.05;
+/// Capacity of the hover window, samples: 256 at 20 Hz = 12.8 s.
+pub const HOVER_INIT_CAPACITY: usize = 256;
 
 /// Configuration of [`HoverInitializer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,7 +56,7 @@ pub struct HoverInitConfig<T> {
     /// Sample period, s (> 0). Samples are assumed evenly spaced (a missing y is `None`).
     pub dt: T,
     /// Accelerometer white-noise density q_a, m/s²/√Hz (≥ 0), as in
-    /// [`NoiseDensities::accel`](crate::platform_model::NoiseDensities). Adds the
+    /// [`NoiseDensities::accel`](crate::estimation::NoiseDensities). Adds the
     /// uncertainty of integrating the accelerometer over the window to P0's (z, ż) block.
     pub accel_density: T,
     /// Lowest platform frequency searched, Hz (> 0). The window must span ≥ 1/f_min.

@@ -1,14 +1,14 @@
 //! The supervisor's configuration: one plain struct with documented defaults, validated on
-//! construction of the [`crate::lander::Lander`].
+//! construction of the [`crate::supervisor::Lander`].
 
-use crate::arc::ArcParams;
-use crate::consistency::ConsistencyThresholds;
+use crate::control::ArcConfig;
 use crate::error::{ConfigError, check_non_negative, check_positive};
-use crate::generator::GeneratorLimits;
-use crate::nis_monitor::NIS_MEAN_THRESHOLD_999;
-use crate::platform_model::NoiseDensities;
+use crate::estimation::NoiseDensities;
+use crate::estimation::SigmaConfig;
+use crate::reference::GeneratorConfig;
 use crate::scalar::{GRAVITY, Real, lit};
-use crate::ukf::SigmaParams;
+use crate::supervisor::NIS_MEAN_THRESHOLD_999;
+use crate::supervisor::TriggerConfig;
 
 /// The motion estimator's noise model and tuning (§V).
 ///
@@ -28,7 +28,7 @@ pub struct EstimatorConfig<T> {
     /// Standard deviation of the relative-distance measurement, m (R = σ²).
     pub range_sigma: T,
     /// Merwe sigma-point parameters.
-    pub sigma: SigmaParams<T>,
+    pub sigma: SigmaConfig<T>,
     /// NIS gate for outlier rejection; `None` disables it.
     pub gate: Option<T>,
 }
@@ -42,7 +42,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
                 omega: lit(0.005),
             },
             range_sigma: lit(0.01),
-            sigma: SigmaParams {
+            sigma: SigmaConfig {
                 alpha: T::one(),
                 beta: lit(2.0),
                 kappa: T::zero(),
@@ -52,11 +52,11 @@ impl<T: Real> Default for EstimatorConfig<T> {
     }
 }
 
-/// Everything the [`crate::lander::Lander`] needs, in SI units.
+/// Everything the [`crate::supervisor::Lander`] needs, in SI units.
 ///
 /// | field | default | unit | why |
 /// |---|---|---|---|
-/// | `arc` | [`ArcParams::default`], mass ±20 % | – | a 0.5 kg quadrotor (the paper's KMel Nano+ class) whose payload/battery may change its mass by ±20 % |
+/// | `arc` | [`ArcConfig::default`], mass ±20 % | – | a 0.5 kg quadrotor (the paper's KMel Nano+ class) whose payload/battery may change its mass by ±20 % |
 /// | `limits` | v 2, a ∈ [−4, 5.5], reserve 0.2 | m/s, m/s², – | a brisk descent: below half of g downwards; the planned deceleration 0.8·5.5 = 4.4 m/s² is ≫ A·ω² = 0.36 m/s² of the paper's platform and still 1.2× the 3.7 m/s² of a 0.4 m, 0.48 Hz heave, and needs 0.5·(9.81 + 5.5) = 7.7 N of the 9.81 N thrust; 20 % of a_max is held back in planning to absorb estimate changes during the final deceleration (see `generator`) |
 /// | `estimator` | [`EstimatorConfig::default`] | – | |
 /// | `trigger.window` | 1.0 | s | ẑ must stay in its band for one second (§VI-D) |
@@ -84,13 +84,13 @@ impl<T: Real> Default for EstimatorConfig<T> {
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct LanderConfig<T> {
     /// The tracking controller (§III).
-    pub arc: ArcParams<T>,
+    pub arc: ArcConfig<T>,
     /// The reference generator's limits (§IV).
-    pub limits: GeneratorLimits<T>,
+    pub limits: GeneratorConfig<T>,
     /// The motion estimator (§V).
     pub estimator: EstimatorConfig<T>,
     /// The landing trigger (§VI-D).
-    pub trigger: ConsistencyThresholds<T>,
+    pub trigger: TriggerConfig<T>,
     /// Hover data collected before the UKF is started, s.
     pub init_window: T,
     /// Bandwidth of the hover observer used before the UKF runs, rad/s.
@@ -129,16 +129,16 @@ pub struct LanderConfig<T> {
 impl<T: Real> Default for LanderConfig<T> {
     fn default() -> Self {
         Self {
-            arc: ArcParams {
+            arc: ArcConfig {
                 mass_uncertainty: lit(0.2),
-                ..ArcParams::default()
+                ..ArcConfig::default()
             },
-            limits: GeneratorLimits {
+            limits: GeneratorConfig {
                 decel_reserve: lit(0.2),
-                ..GeneratorLimits::new(lit(2.0), lit(-4.0), lit(5.5))
+                ..GeneratorConfig::new(lit(2.0), lit(-4.0), lit(5.5))
             },
             estimator: EstimatorConfig::default(),
-            trigger: ConsistencyThresholds {
+            trigger: TriggerConfig {
                 window: T::one(),
                 z_band: lit(0.05),
                 sigma_sc_max: lit(0.02),
@@ -181,7 +181,8 @@ impl<T: Real> LanderConfig<T> {
         check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
         check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;
         check_positive("trigger.horizon", self.trigger.horizon)?;
-        let cap: T = lit(crate::lander::HOVER_INIT_CAPACITY as f64 * crate::lander::HOVER_INIT_DT);
+        let cap: T =
+            lit(crate::estimation::HOVER_INIT_CAPACITY as f64 * crate::estimation::HOVER_INIT_DT);
         if !(self.init_window.is_finite()
             && self.init_window >= lit(1.0)
             && self.init_window <= cap)
