@@ -1242,19 +1242,24 @@ impl Lander {
             .inner
             .step(dt, accel, rel_distance)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let d = self
+            .inner
+            .diagnostics()
+            .copied()
+            .ok_or_else(|| PyValueError::new_err("no diagnostics after a step"))?;
         Ok(Command {
             thrust: c.thrust,
             mode: c.mode.as_str(),
             change: c
                 .change
                 .map(|ch| (ch.from.as_str(), ch.to.as_str(), ch.reason.as_str())),
-            waiting: c.waiting.as_ref().map(|w| w.as_str()),
-            reference: Reference { inner: c.reference },
-            estimate: c.estimate.into(),
-            estimator_ready: c.estimator_ready,
-            innovation: c.innovation.map(Innovation::from),
-            nis_mean: c.nis_mean,
-            control: c.control.map(ArcOutput::from),
+            waiting: d.waiting.as_ref().map(|w| w.as_str()),
+            reference: Reference { inner: d.reference },
+            estimate: d.estimate.into(),
+            estimator_ready: d.estimator_ready,
+            innovation: d.innovation.map(Innovation::from),
+            nis_mean: d.nis_mean,
+            control: d.control.map(ArcOutput::from),
         })
     }
 

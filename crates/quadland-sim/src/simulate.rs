@@ -321,9 +321,13 @@ fn run_loop(
                         })?;
                     }
                 }
-                let e = cmd.estimate;
-                let r = cmd.reference;
-                let ready = cmd.estimator_ready;
+                let diag = l
+                    .diagnostics()
+                    .copied()
+                    .ok_or_else(|| SimError::Lander("no diagnostics after a step".into()))?;
+                let e = diag.estimate;
+                let r = diag.reference;
+                let ready = diag.estimator_ready;
                 let nan = f64::NAN;
                 tr.z_hat.push(e.z);
                 tr.z_dot_hat.push(e.z_dot);
@@ -334,11 +338,11 @@ fn run_loop(
                 tr.z_ref_dot.push(r.z_dot);
                 tr.z_ref_ddot.push(r.z_ddot);
                 tr.phase.push(phase_index(r.phase) as f64);
-                let c = cmd.control;
+                let c = diag.control;
                 tr.theta_hat.push(c.map_or(nan, |c| c.theta_hat));
                 tr.w1.push(c.map_or(nan, |c| c.w1));
                 tr.w2.push(c.map_or(nan, |c| c.w2));
-                tr.nis.push(cmd.innovation.map_or(nan, |i| i.nis));
+                tr.nis.push(diag.innovation.map_or(nan, |i| i.nis));
                 if ready && plant.touchdown().is_none() {
                     let err = e.zd - m.zd;
                     e2 += err * err;
@@ -369,7 +373,7 @@ fn run_loop(
                         t,
                         x: x.map(fin),
                         p_diag: p.map(fin),
-                        nis: cmd.innovation.map(|i| i.nis),
+                        nis: diag.innovation.map(|i| i.nis),
                         z: e.z,
                         z_dot: e.z_dot,
                         zd: e.zd,

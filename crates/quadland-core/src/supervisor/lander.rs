@@ -204,15 +204,21 @@ impl Waiting {
     }
 }
 
-/// What one [`Lander::step`] returns.
+/// What one [`Lander::step`] returns: what firmware acts on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Command<T: Real> {
     /// Thrust command u, N (within the ARC's [u_min, u_max]).
     pub thrust: T,
     /// Mode after this step.
     pub mode: Mode,
-    /// Set when the mode changed in this step.
+    /// Set when the mode changed in this step, with its reason.
     pub change: Option<ModeChange>,
+}
+
+/// What the loop computed in the last step, beside the command: for logs, telemetry and
+/// tests ([`Lander::diagnostics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Diagnostics<T: Real> {
     /// Why a pending landing request waits (Hover only).
     pub waiting: Option<Waiting>,
     /// The reference tracked in this step.
@@ -313,6 +319,7 @@ pub struct Lander<T: Real> {
     change: Option<ModeChange>,
     flare: Option<T>,
     contact_elapsed: T,
+    diagnostics: Option<Diagnostics<T>>,
 }
 
 impl<T: Real> Lander<T> {
@@ -356,12 +363,19 @@ impl<T: Real> Lander<T> {
             change: None,
             flare: None,
             contact_elapsed: T::zero(),
+            diagnostics: None,
         })
     }
 
     /// The configuration in use.
     pub fn config(&self) -> &LanderConfig<T> {
         &self.config
+    }
+
+    /// What the last [`Lander::step`] computed beside its [`Command`] (the estimate, the
+    /// reference, the innovation, the ARC's internals); `None` before the first step.
+    pub fn diagnostics(&self) -> Option<&Diagnostics<T>> {
+        self.diagnostics.as_ref()
     }
 
     /// The current mode.
@@ -559,10 +573,7 @@ impl<T: Real> Lander<T> {
         }
 
         let change = self.change.take();
-        Ok(Command {
-            thrust,
-            mode: self.mode,
-            change,
+        self.diagnostics = Some(Diagnostics {
             waiting: if self.mode == Mode::Hover && self.request {
                 waiting
             } else {
@@ -574,6 +585,11 @@ impl<T: Real> Lander<T> {
             innovation,
             nis_mean: self.nis.mean(),
             control,
+        });
+        Ok(Command {
+            thrust,
+            mode: self.mode,
+            change,
         })
     }
 }
