@@ -227,7 +227,6 @@ fn changing_estimate_does_not_chatter() {
         };
         g.start(4.0 + f64::from(seed % 7), 0.0, &est(0.0)).unwrap();
         let mut changes = 0;
-        let _ = &mut worst_impact;
         let mut last = g.reference().phase;
         for k in 0..4000 {
             let t = f64::from(k) * dt;
@@ -259,4 +258,13 @@ fn changing_estimate_does_not_chatter() {
     );
     assert_eq!(landed, 200);
     assert!(worst_changes <= 8, "{worst_changes} phase changes");
+    // No reserve here, so an estimate change in Ω3 that leaves S < 0 lands by the impact
+    // rule, whose accepted speed is capped by `max_touchdown_speed` (a faster impact is
+    // refused, and a refusal would have failed the step above). With a bias-free estimate
+    // the touchdown speed is the rounding zero; the wander costs up to that cap.
+    assert!(
+        worst_impact <= l.max_touchdown_speed,
+        "touchdown at {worst_impact} m/s > {}",
+        l.max_touchdown_speed
+    );
 }

@@ -82,10 +82,16 @@ fn brute_force_landing_time(c: &Case, t_max: f64) -> Option<f64> {
 fn no_admissible_trajectory_lands_earlier() {
     let mut rng = StdRng::seed_from_u64(0x0B71_3A11);
     let (mut n, mut skipped) = (0, 0);
+    let mut compared = 0;
     let mut worst_ratio = 0.0f64;
     let mut worst_case = None;
     let mut min_ratio = f64::MAX;
-    let mut bf_later = 0; // brute force found nothing until after the generator (grid effects)
+    let mut shortest_bf = f64::MAX;
+    // The brute force found no grid time up to 50 ms after the generator's: it happens when
+    // the start lies within a few ms of the switching curve, where the set of reachable
+    // touchdown times is narrower than the 1 ms grid (the quadratic in t1 has a double
+    // root at the optimum). Such a case is not a comparison.
+    let mut oracle_missed = 0;
     while n < 1000 {
         let v_max = rng.random_range(0.5..=3.0);
         let c = Case {
@@ -108,32 +114,51 @@ fn no_admissible_trajectory_lands_earlier() {
         };
         n += 1;
         let t_gen = st.touchdown.time;
-        let t_bf = brute_force_landing_time(&c, t_gen + 0.05);
-        match t_bf {
-            Some(t_bf) => {
-                // The generator may not be slower than the best profile found (up to the grid).
-                assert!(
-                    t_gen <= t_bf + T_GRID + 1e-9,
-                    "{c:?}: generator {t_gen} s, brute force {t_bf} s"
-                );
-                if t_bf > t_gen + 2.0 * T_GRID {
-                    bf_later += 1;
-                }
-                let ratio = t_gen / t_bf;
-                min_ratio = min_ratio.min(ratio);
-                if ratio > worst_ratio {
-                    worst_ratio = ratio;
-                    worst_case = Some((c, t_gen, t_bf));
-                }
-            }
-            None => bf_later += 1,
+        let Some(t_bf) = brute_force_landing_time(&c, t_gen + 0.05) else {
+            oracle_missed += 1;
+            continue;
+        };
+        compared += 1;
+        // The generator may not be slower than the best profile found (up to the grid).
+        assert!(
+            t_gen <= t_bf + T_GRID + 1e-9,
+            "{c:?}: generator {t_gen} s, brute force {t_bf} s"
+        );
+        // And the brute force must find the generator's own profile (it is in the family
+        // and admissible, `run_case` checked it): the first grid time at or after t_gen is
+        // within T_GRID, plus one grid step for the sampled path check near tangency. A
+        // later t_bf would mean an oracle that misses profiles, which would make the bound
+        // above vacuous.
+        assert!(
+            t_bf <= t_gen + 2.0 * T_GRID,
+            "{c:?}: brute force first finds {t_bf} s, generator lands at {t_gen} s"
+        );
+        shortest_bf = shortest_bf.min(t_bf);
+        let ratio = t_gen / t_bf;
+        min_ratio = min_ratio.min(ratio);
+        if ratio > worst_ratio {
+            worst_ratio = ratio;
+            worst_case = Some((c, t_gen, t_bf));
         }
     }
     eprintln!(
-        "optimality: {n} moving-platform cases ({skipped} infeasible skipped); worst generator/brute-force \
-         time ratio {worst_ratio:.6} ({worst_case:?}), smallest {min_ratio:.6}; brute force found nothing within 2 ms after the \
-         generator in {bf_later} cases"
+        "optimality: {n} moving-platform cases ({skipped} infeasible skipped), {compared} compared, \
+         {oracle_missed} not found by the brute force; worst generator/brute-force time ratio \
+         {worst_ratio:.6} ({worst_case:?}), smallest {min_ratio:.6} (shortest brute-force time {shortest_bf:.3} s)"
     );
+    assert_eq!(compared + oracle_missed, n);
+    // Oracle misses need a start within a few ms of the switching curve, a thin slice of
+    // the sampled cases; more than 1 % would mean a broken oracle comparing too little.
+    assert!(
+        oracle_missed * 100 <= n,
+        "the brute force found nothing in {oracle_missed} of {n} cases"
+    );
+    // Both ratios follow from the two per-case bounds, on the shortest brute-force time.
+    assert!(
+        worst_ratio <= 1.0 + (T_GRID + 1e-9) / shortest_bf,
+        "{worst_ratio}"
+    );
+    assert!(min_ratio >= 1.0 - 2.0 * T_GRID / shortest_bf, "{min_ratio}");
 }
 
 /// The checker checks: on a platform at rest it finds the closed-form minimum to the grid

@@ -6,7 +6,7 @@
 
 mod generator_common;
 
-use generator_common::{Case, Outcome, run_case};
+use generator_common::{Case, GAP_TOL, Outcome, REL_VEL_TOL, run_case};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use std::collections::BTreeMap;
@@ -94,6 +94,11 @@ fn randomized_moving_platform_landings() {
         per * threads
     );
     assert_eq!(landed + n_skipped, per * threads);
+    // `run_case` bounds each case; the aggregates restate those bounds over the run.
+    assert!(worst_vel <= REL_VEL_TOL, "{worst_vel}");
+    assert!(worst_arc <= REL_VEL_TOL, "{worst_arc}");
+    assert!(worst_gap <= 1e-6, "{worst_gap}");
+    assert!(min_gap >= -GAP_TOL, "{min_gap}");
     assert!(
         landed * 2 > per * threads,
         "too many skipped cases: {skipped:?}"
