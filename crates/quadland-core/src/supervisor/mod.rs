@@ -7,10 +7,12 @@
 
 mod config;
 mod lander;
+mod landing_window;
 mod nis_monitor;
 mod trigger;
 
 pub use config::*;
 pub use lander::*;
+pub use landing_window::*;
 pub use nis_monitor::*;
 pub use trigger::*;
