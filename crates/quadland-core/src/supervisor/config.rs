@@ -65,13 +65,13 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s… |
 /// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
 /// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 12.8 s: the window's capacity) |
-/// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs: attenuates a 0.3 Hz heave 40× |
+/// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs. Its proportional correction passes y at first order, \|H(jω)\| ≈ 2ζω_c/ω for ω ≫ ω_c: a 0.3 Hz heave reaches ẑ attenuated ≈ 4.4× (0.23), not (ω_c/ω)²; the hover hold only needs a rough height |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
-/// | `flare_height` | 0.02 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |
-/// | `flare_speed` | 0.05 | m/s | then the last `flare_height` is closed at this relative speed (0.4 s): the contact speed no longer depends on mm-level estimate errors |
+/// | `flare_height` | 0.015 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |
+/// | `flare_speed` | 0.03 | m/s | then the last `flare_height` is closed at this relative speed (0.5 s): the contact speed no longer depends on mm-level estimate errors |
 /// | `contact_distance` | 0.01 | m | estimated relative distance at most this… |
-/// | `contact_speed` | 0.03 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the flare descends at 0.05) |
+/// | `contact_speed` | 0.02 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the flare reference keeps descending at 0.03) |
 /// | `contact_time` | 0.1 | s | …for this long in a row, after the flare reached the estimated deck |
 /// | `touchdown_ramp` | 0.5 | s | thrust ramps to idle over half a second |
 /// | `idle_thrust` | 0 | N | motors off after the ramp |

@@ -15,8 +15,8 @@
 //!   low-bandwidth complementary filter ([`crate::estimation::HoverObserver`]) while a window of hover
 //!   data is collected for [`crate::estimation::HoverInitializer`]; then the UKF is started from its fit. A
 //!   landing request waits until the estimate passes the consistency test
-//!   ([`crate::supervisor::TriggerConfig`]) and the generator finds the landing feasible; the
-//!   [`Command::waiting`] field says why it waits.
+//!   ([`crate::supervisor::TriggerConfig`]) and the generator finds the landing feasible;
+//!   [`Diagnostics::waiting`] says why it waits.
 //!   If the hover fit finds no sinusoid (a still deck), the UKF starts with A = 0; an
 //!   inconsistent filter (mean NIS over its threshold) is restarted from a new window.
 //! * **Landing**: the generator's reference, tracked by the ARC. The generator lands on the
@@ -38,287 +38,53 @@
 //! Timing within one call at time t_k: estimate x̂(t_k) from the measurements of t_k, decide
 //! the mode, compute u_k from the reference at t_k (applied over [t_k, t_k + dt]), then
 //! advance the reference to t_k + dt with the platform estimate of t_k (§IV).
+//!
+//! Structure: the Lander is its configuration, the estimation stage (hover observer, hover
+//! window, UKF with its NIS and trigger monitors), the controller (ARC), the mode
+//! state machine (`State`: each mode's data lives in its variant — the generator and the
+//! flare height only in Landing, the thrust ramp only in Touchdown, the climb reference
+//! only in Abort) and the mission (the pending request, the attempts, the landing record).
 
 use crate::control::{ArcController, ArcOutput};
-use crate::error::{ConfigError, InputError, check_dt, check_input};
-use crate::estimation::HoverObserver;
-use crate::estimation::MotionEstimate;
-use crate::estimation::ScalarInnovation;
-use crate::estimation::{
-    HOVER_INIT_CAPACITY, HOVER_INIT_DT, HoverInitConfig, HoverInitError, HoverInitializer,
-};
-use crate::estimation::{PlatformMatrix, PlatformUkf, PlatformVector};
-use crate::reference::{GeneratorError, InfeasibleReason, Plan, TrajectoryGenerator};
-use crate::reference::{Phase, Reference};
+use crate::error::{InputError, check_dt, check_input};
+use crate::estimation::{MotionEstimate, PlatformUkf};
+use crate::reference::{GeneratorError, InfeasibleReason, Phase, Reference, TrajectoryGenerator};
 use crate::scalar::{GRAVITY, Real, lit};
 use crate::supervisor::LanderConfig;
-use crate::supervisor::NisMonitor;
-use crate::supervisor::{ConsistencyMonitor, NotConsistent};
-use core::fmt;
+use crate::supervisor::estimator::{EstimateOutcome, EstimatorStage};
+use crate::supervisor::modes::{Approach, Landing, State};
+use crate::supervisor::{Command, Diagnostics, LanderError, LandingRecord, Mode, ModeChange};
+use crate::supervisor::{Reason, Waiting};
 
-/// The supervisor's mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Mode {
-    /// Hover-and-estimate: hold height while the estimate converges.
-    Hover,
-    /// The time-optimal reference is active.
-    Landing,
-    /// Contact detected: thrust ramps down.
-    Touchdown,
-    /// Landed, thrust at idle.
-    Off,
-    /// Go-around: climbing to the safe height.
-    Abort,
-}
-
-impl Mode {
-    /// Lower-case name for logs and bindings.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Hover => "hover",
-            Self::Landing => "landing",
-            Self::Touchdown => "touchdown",
-            Self::Off => "off",
-            Self::Abort => "abort",
-        }
-    }
-}
-
-impl fmt::Display for Mode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// Why the mode changed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Reason {
-    /// A pending landing request met a consistent estimate and a feasible plan.
-    LandingStarted,
-    /// Contact with the platform detected.
-    Contact,
-    /// The thrust ramp reached idle.
-    MotorsOff,
-    /// The mean NIS over the window exceeded its threshold.
-    NisInconsistent,
-    /// No relative distance for longer than `measurement_timeout`.
-    MeasurementTimeout,
-    /// The generator reported the landing infeasible.
-    Infeasible(InfeasibleReason),
-    /// The UKF failed numerically (e.g. a covariance lost positive definiteness).
-    EstimatorFault,
-    /// The go-around reached the safe height.
-    ClimbComplete,
-}
-
-impl Reason {
-    /// A short description for logs.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::LandingStarted => "landing requested and estimate consistent",
-            Self::Contact => "contact with the platform",
-            Self::MotorsOff => "thrust ramp complete",
-            Self::NisInconsistent => "estimate inconsistent (mean NIS over threshold)",
-            Self::MeasurementTimeout => "relative distance lost (timeout)",
-            Self::Infeasible(r) => r.as_str(),
-            Self::EstimatorFault => "estimator numerical fault",
-            Self::ClimbComplete => "go-around complete, re-estimating",
-        }
-    }
-}
-
-impl fmt::Display for Reason {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// A mode change, reported in the [`Command`] of the step that made it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct ModeChange {
-    /// Mode before the step.
-    pub from: Mode,
-    /// Mode after the step.
-    pub to: Mode,
-    /// Why.
-    pub reason: Reason,
-}
-
-/// Why a landing request has not started yet.
+/// The landing request and its history (independent of the mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Waiting {
-    /// The hover window is still filling; the UKF is not running yet.
-    CollectingHoverData,
-    /// The hover window is full but no initial state could be fitted yet.
-    HoverFitFailed(HoverInitFailure),
-    /// The relative distance has been missing for longer than `measurement_timeout`.
-    NoMeasurements,
-    /// The §VI-D consistency test has not passed.
-    NotConsistent(NotConsistent),
-    /// The generator finds the landing infeasible on the current estimate.
-    Infeasible(InfeasibleReason),
+struct Mission<T> {
+    /// A landing request waits to start.
+    request: bool,
+    /// Landings started so far.
+    attempts: u8,
+    /// The current (or last) landing.
+    landing: Option<LandingRecord<T>>,
 }
 
-/// The initializer's failure, without its numbers (kept `Eq`-free and small).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum HoverInitFailure {
-    /// Too few valid samples (dropouts).
-    TooFewSamples,
-    /// The window is shorter than one period of the lowest frequency.
-    WindowTooShort,
-    /// No significant sinusoid.
-    NoClearPeak,
-    /// The peak is on the band edge.
-    PeakAtBandEdge,
-    /// Numerical failure.
-    Singular,
-}
-
-impl From<HoverInitError> for HoverInitFailure {
-    fn from(e: HoverInitError) -> Self {
-        match e {
-            HoverInitError::TooFewSamples { .. } => Self::TooFewSamples,
-            HoverInitError::WindowTooShort { .. } => Self::WindowTooShort,
-            HoverInitError::NoClearPeak { .. } => Self::NoClearPeak,
-            HoverInitError::PeakAtBandEdge { .. } => Self::PeakAtBandEdge,
-            HoverInitError::Singular => Self::Singular,
-        }
-    }
-}
-
-impl Waiting {
-    /// A short description for logs.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Self::CollectingHoverData => "collecting hover data",
-            Self::HoverFitFailed(_) => "hover fit failed, still collecting",
-            Self::NoMeasurements => "no relative distance",
-            Self::NotConsistent(n) => n.as_str(),
-            Self::Infeasible(r) => r.as_str(),
-        }
-    }
-}
-
-/// What one [`Lander::step`] returns: what firmware acts on.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Command<T: Real> {
-    /// Thrust command u, N (within the ARC's [u_min, u_max]).
-    pub thrust: T,
-    /// Mode after this step.
-    pub mode: Mode,
-    /// Set when the mode changed in this step, with its reason.
-    pub change: Option<ModeChange>,
-}
-
-/// What the loop computed in the last step, beside the command: for logs, telemetry and
-/// tests ([`Lander::diagnostics`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Diagnostics<T: Real> {
-    /// Why a pending landing request waits (Hover only).
-    pub waiting: Option<Waiting>,
-    /// The reference tracked in this step.
-    pub reference: Reference<T>,
-    /// The motion estimate (eq. 19). Before the UKF runs it comes from the hover observer
-    /// and carries no platform knowledge (`estimator_ready` is false).
-    pub estimate: MotionEstimate<T>,
-    /// `true` once the UKF runs.
-    pub estimator_ready: bool,
-    /// The innovation of this step's relative distance, if one arrived and the UKF runs.
-    pub innovation: Option<ScalarInnovation<T>>,
-    /// Mean NIS over the monitor's window.
-    pub nis_mean: T,
-    /// The ARC's internals, when it produced the thrust (not in Touchdown/Off).
-    pub control: Option<ArcOutput<T>>,
-}
-
-/// Errors of [`Lander`]: bad configuration on construction, bad input per step. A step that
-/// returns an error changes nothing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LanderError {
-    /// The configuration broke a bound.
-    Config(ConfigError),
-    /// A step input was NaN/Inf or dt ≤ 0.
-    Input(InputError),
-}
-
-impl fmt::Display for LanderError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Config(e) => write!(f, "invalid lander configuration: {e}"),
-            Self::Input(e) => write!(f, "invalid lander input: {e}"),
-        }
-    }
-}
-
-impl core::error::Error for LanderError {}
-
-impl From<ConfigError> for LanderError {
-    fn from(e: ConfigError) -> Self {
-        Self::Config(e)
-    }
-}
-
-impl From<InputError> for LanderError {
-    fn from(e: InputError) -> Self {
-        Self::Input(e)
-    }
-}
-
-/// Timing of the current (or last) landing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct LandingRecord<T> {
-    /// Time of the trigger (entry into Landing), s since the Lander was created.
-    pub started_at: T,
-    /// The generator's plan at the trigger (to the flare point).
-    pub plan: Plan<T>,
-    /// Planned duration from the trigger to contact: the plan's touchdown plus the flare
-    /// (`flare_height / flare_speed`), s.
-    pub planned_duration: T,
-    /// Time of the detected contact, if any.
-    pub contact_at: Option<T>,
-}
-
-enum Estimator<T: Real> {
-    Collecting,
-    Running(PlatformUkf<T>),
+/// The tracking controller and the thrust it last commanded.
+#[derive(Debug, Clone, PartialEq)]
+struct Controller<T> {
+    arc: ArcController<T>,
+    /// Thrust of the last step, N (the touchdown ramp starts from it).
+    last_thrust: T,
 }
 
 /// The supervisor (see the module docs).
+#[derive(Debug, Clone)]
 pub struct Lander<T: Real> {
     config: LanderConfig<T>,
-    mode: Mode,
+    /// Seconds of steps since creation.
     time: T,
-    observer: HoverObserver<T>,
-    init: HoverInitializer<T, HOVER_INIT_CAPACITY>,
-    init_accel_sum: T,
-    init_elapsed: T,
-    init_y: Option<T>,
-    init_collected: T,
-    init_failure: Option<HoverInitFailure>,
-    estimator: Estimator<T>,
-    nis: NisMonitor<T>,
-    consistency: ConsistencyMonitor<T>,
-    generator: TrajectoryGenerator<T>,
-    arc: ArcController<T>,
-    reference: Reference<T>,
-    hold_z: Option<T>,
-    since_measurement: T,
-    last_y: Option<T>,
-    request: bool,
-    attempts: u8,
-    ramp_from: T,
-    ramp_elapsed: T,
-    last_thrust: T,
-    landing: Option<LandingRecord<T>>,
-    change: Option<ModeChange>,
-    flare: Option<T>,
-    contact_elapsed: T,
+    estimator: EstimatorStage<T>,
+    controller: Controller<T>,
+    state: State<T>,
+    mission: Mission<T>,
     diagnostics: Option<Diagnostics<T>>,
 }
 
@@ -326,43 +92,26 @@ impl<T: Real> Lander<T> {
     /// A Lander in Hover with the given configuration (validated).
     pub fn new(config: LanderConfig<T>) -> Result<Self, LanderError> {
         config.validate()?;
-        let mut init_cfg = HoverInitConfig::new(lit(HOVER_INIT_DT), config.estimator.noise.accel);
-        // The lowest frequency searched is the one whose period fills the window.
-        init_cfg.f_min = T::one() / config.init_window;
-        init_cfg.min_samples = 100;
-        let init = HoverInitializer::new(init_cfg)?;
-        let generator = TrajectoryGenerator::new(config.limits)?;
+        let estimator = EstimatorStage::new(&config)?;
+        // Fails only on limits that `validate` accepted: checked here once, so that every
+        // landing can build its generator from them.
+        TrajectoryGenerator::new(config.limits)?;
         let arc = ArcController::new(config.arc)?;
         let g: T = lit(GRAVITY);
         Ok(Self {
             config,
-            mode: Mode::Hover,
             time: T::zero(),
-            observer: HoverObserver::new(config.hover_bandwidth),
-            init,
-            init_accel_sum: T::zero(),
-            init_elapsed: T::zero(),
-            init_y: None,
-            init_collected: T::zero(),
-            init_failure: None,
-            estimator: Estimator::Collecting,
-            nis: NisMonitor::new(),
-            consistency: ConsistencyMonitor::new(),
-            generator,
-            arc,
-            reference: Reference::hold(T::zero()),
-            hold_z: None,
-            since_measurement: T::zero(),
-            last_y: None,
-            request: false,
-            attempts: 0,
-            ramp_from: T::zero(),
-            ramp_elapsed: T::zero(),
-            last_thrust: config.arc.mass * g,
-            landing: None,
-            change: None,
-            flare: None,
-            contact_elapsed: T::zero(),
+            estimator,
+            controller: Controller {
+                arc,
+                last_thrust: config.arc.mass * g,
+            },
+            state: State::Hover { hold_z: None },
+            mission: Mission {
+                request: false,
+                attempts: 0,
+                landing: None,
+            },
             diagnostics: None,
         })
     }
@@ -380,7 +129,7 @@ impl<T: Real> Lander<T> {
 
     /// The current mode.
     pub fn mode(&self) -> Mode {
-        self.mode
+        self.state.mode()
     }
 
     /// Seconds of steps since creation.
@@ -390,79 +139,71 @@ impl<T: Real> Lander<T> {
 
     /// `true` once the UKF runs.
     pub fn estimator_ready(&self) -> bool {
-        matches!(self.estimator, Estimator::Running(_))
+        self.estimator.running().is_some()
     }
 
     /// The UKF, once it runs.
     pub fn ukf(&self) -> Option<&PlatformUkf<T>> {
-        match &self.estimator {
-            Estimator::Running(u) => Some(u),
-            Estimator::Collecting => None,
-        }
+        self.estimator.running().map(|r| &r.ukf)
     }
 
     /// The ARC controller (θ̂ and its bounds).
     pub fn arc(&self) -> &ArcController<T> {
-        &self.arc
+        &self.controller.arc
     }
 
-    /// The reference generator.
-    pub fn generator(&self) -> &TrajectoryGenerator<T> {
-        &self.generator
+    /// The reference generator of the landing in progress (`None` outside Landing and
+    /// during the flare).
+    pub fn generator(&self) -> Option<&TrajectoryGenerator<T>> {
+        match &self.state {
+            State::Landing(Landing {
+                approach: Approach::Generator(g),
+                ..
+            }) => Some(g),
+            _ => None,
+        }
     }
 
     /// The current (or last) landing: trigger time, plan, contact time.
     pub fn landing(&self) -> Option<&LandingRecord<T>> {
-        self.landing.as_ref()
+        self.mission.landing.as_ref()
     }
 
     /// Landing attempts made so far.
     pub fn attempts(&self) -> u8 {
-        self.attempts
+        self.mission.attempts
     }
 
     /// `true` while a landing request waits to start.
     pub fn landing_requested(&self) -> bool {
-        self.request
+        self.mission.request
     }
 
     /// Asks to land: starts as soon as the estimate is consistent and the landing feasible.
     pub fn request_landing(&mut self) {
-        if matches!(self.mode, Mode::Hover | Mode::Abort) {
-            self.request = true;
+        if matches!(self.mode(), Mode::Hover | Mode::Abort) {
+            self.mission.request = true;
         }
     }
 
     /// Withdraws a pending request (a landing in progress is not affected).
     pub fn cancel_landing(&mut self) {
-        self.request = false;
+        self.mission.request = false;
     }
 
     /// The motion estimate now.
     pub fn estimate(&self) -> MotionEstimate<T> {
-        match &self.estimator {
-            Estimator::Running(u) => u.estimate(),
-            Estimator::Collecting => self.observer_estimate(),
-        }
-    }
-
-    fn observer_estimate(&self) -> MotionEstimate<T> {
-        // No platform knowledge yet: zero platform state with unit variances, so the σ
-        // fields say "unknown" rather than "known to be still".
-        let x = PlatformVector::<T>::new(
-            self.observer.z(),
-            self.observer.z_dot(),
-            T::zero(),
-            T::zero(),
-            T::zero(),
-        );
-        MotionEstimate::from_state(&x, &PlatformMatrix::<T>::identity())
+        self.estimator.estimate()
     }
 
     /// One control period: `dt` (s) since the last call, the vertical acceleration `accel`
     /// (m/s², gravity removed) and, when one arrived, the relative distance `rel_distance`
-    /// (m). Returns the thrust command and the loop's status. Bad input (NaN/Inf, dt ≤ 0)
-    /// returns an error and changes nothing.
+    /// (m). Returns the thrust command; the rest of what the loop computed is in
+    /// [`Lander::diagnostics`]. Bad input (NaN/Inf, dt ≤ 0) returns an error and changes
+    /// nothing.
+    ///
+    /// estimate x̂(t_k) → decide the mode → control u_k from the reference at t_k →
+    /// advance the reference to t_k + dt.
     pub fn step(
         &mut self,
         dt: T,
@@ -479,494 +220,396 @@ impl<T: Real> Lander<T> {
             return Err(InputError::NonPositiveDt.into());
         }
         self.time += dt;
-        self.change = None;
 
-        // 1. Motion estimation.
-        let _ = self.observer.step(dt, accel, rel_distance); // inputs validated above
-        if let Some(y) = rel_distance {
-            self.since_measurement = T::zero();
-            self.last_y = Some(y);
-        } else {
-            self.since_measurement += dt;
-        }
-        let (innovation, fault) = self.estimate_step(dt, accel, rel_distance);
-        let estimate = self.estimate();
+        let EstimateOutcome {
+            estimate,
+            innovation,
+            fault,
+        } = self.estimator.step(dt, accel, rel_distance);
+        let mut change = None;
+        let waiting = self.decide(dt, &estimate, fault, &mut change);
+        let (thrust, reference, control) = self.control(dt, &estimate);
+        self.advance(dt, &estimate, &mut change);
 
-        // 2. Supervisor.
-        let mut reason = None;
-        let mut waiting = None;
-        match self.mode {
-            Mode::Hover => {
-                if self.hold_z.is_none() && self.observer.is_initialized() {
-                    self.hold_z = Some(estimate.z);
-                }
-                self.reference = Reference::hold(self.hold_z.unwrap_or(estimate.z));
-                // An inconsistent filter while hovering (the platform changed its motion, or
-                // the NIS gate locked the filter out by rejecting every sample) is
-                // restarted from a fresh hover window.
-                if self.estimator_ready() && self.nis.exceeds(self.config.nis_abort_threshold) {
-                    self.restart_estimator();
-                }
-                if self.request {
-                    match self.try_start(dt, &estimate) {
-                        Ok(()) => reason = Some(Reason::LandingStarted),
-                        Err(w) => waiting = Some(w),
-                    }
-                } else {
-                    let _ = self.consistency_check(dt, &estimate);
-                }
-            }
-            Mode::Landing => {
-                if fault {
-                    reason = Some(Reason::EstimatorFault);
-                } else if self.since_measurement > self.config.measurement_timeout {
-                    reason = Some(Reason::MeasurementTimeout);
-                } else if self.nis.exceeds(self.config.nis_abort_threshold) {
-                    reason = Some(Reason::NisInconsistent);
-                } else if self.contact(dt, &estimate) {
-                    reason = Some(Reason::Contact);
-                }
-            }
-            Mode::Touchdown => {
-                if self.ramp_elapsed >= self.config.touchdown_ramp {
-                    reason = Some(Reason::MotorsOff);
-                }
-            }
-            Mode::Off => {}
-            Mode::Abort => {
-                if self.climb_complete() {
-                    reason = Some(Reason::ClimbComplete);
-                }
-            }
-        }
-        if let Some(r) = reason {
-            self.enter(r, &estimate);
-        }
-
-        // 3. Tracking control with the reference at t_k.
-        let (thrust, control) = match self.mode {
-            Mode::Touchdown => {
-                let frac = (self.ramp_elapsed / self.config.touchdown_ramp).min(T::one());
-                self.ramp_elapsed += dt;
-                let u = self.ramp_from + (self.config.idle_thrust - self.ramp_from) * frac;
-                (u, None)
-            }
-            Mode::Off => (self.config.idle_thrust, None),
-            _ => match self
-                .arc
-                .step(dt, &self.reference, estimate.z, estimate.z_dot)
-            {
-                Ok(out) => (out.u, Some(out)),
-                // Unreachable after input validation unless the estimate overflowed; hold
-                // the last thrust rather than command garbage.
-                Err(_) => (self.last_thrust, None),
-            },
-        };
-        self.last_thrust = thrust;
-        let reference_now = self.reference;
-
-        // 4. Advance the reference to t_k + dt with the platform estimate of t_k.
-        match self.mode {
-            Mode::Landing => self.landing_step(dt, &estimate),
-            Mode::Abort => self.climb_step(dt),
-            _ => {}
-        }
-
-        let change = self.change.take();
         self.diagnostics = Some(Diagnostics {
-            waiting: if self.mode == Mode::Hover && self.request {
+            waiting: if self.mode() == Mode::Hover && self.mission.request {
                 waiting
             } else {
                 None
             },
-            reference: reference_now,
+            reference,
             estimate,
             estimator_ready: self.estimator_ready(),
             innovation,
-            nis_mean: self.nis.mean(),
+            nis_mean: self.estimator.nis_mean(),
             control,
         });
         Ok(Command {
             thrust,
-            mode: self.mode,
+            mode: self.mode(),
             change,
         })
     }
 }
 
 impl<T: Real> Lander<T> {
-    /// Runs the estimator for one period; returns the innovation (if any) and whether the
-    /// UKF failed numerically (it is then restarted from a new hover window).
-    fn estimate_step(
+    /// Decides the mode at t_k from the estimate of t_k; returns why a pending request
+    /// waits (Hover only).
+    fn decide(
         &mut self,
         dt: T,
-        accel: T,
-        y: Option<T>,
-    ) -> (Option<ScalarInnovation<T>>, bool) {
-        match &mut self.estimator {
-            Estimator::Running(ukf) => {
-                if ukf.predict(dt, accel).is_err() {
-                    self.restart_estimator();
-                    return (None, true);
+        est: &MotionEstimate<T>,
+        fault: bool,
+        change: &mut Option<ModeChange>,
+    ) -> Option<Waiting> {
+        let cfg = self.config;
+        match &mut self.state {
+            State::Hover { hold_z } => {
+                if hold_z.is_none() && self.estimator.observer().is_initialized() {
+                    *hold_z = Some(est.z);
                 }
-                match y.map(|y| ukf.update(y)) {
-                    None => (None, false),
-                    Some(Ok(inn)) => {
-                        self.nis.push(inn.nis);
-                        (Some(inn), false)
+                // An inconsistent filter while hovering (the platform changed its motion, or
+                // the NIS gate locked the filter out by rejecting every sample) is
+                // restarted from a fresh hover window.
+                if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
+                    self.estimator.restart();
+                }
+                if self.mission.request {
+                    match self.try_start(dt, est) {
+                        Ok(landing) => {
+                            self.mission.attempts = self.mission.attempts.saturating_add(1);
+                            self.mission.request = false;
+                            self.switch(State::Landing(landing), Reason::LandingStarted, change);
+                            None
+                        }
+                        Err(w) => Some(w),
                     }
-                    Some(Err(_)) => {
-                        self.restart_estimator();
-                        (None, true)
-                    }
+                } else {
+                    let _ = self.estimator.consistency_check(
+                        &cfg.trigger,
+                        cfg.measurement_timeout,
+                        dt,
+                        est,
+                    );
+                    None
                 }
             }
-            Estimator::Collecting => {
-                self.collect(dt, accel, y);
-                (None, false)
+            State::Landing(landing) => {
+                let reason = if fault {
+                    Some(Reason::EstimatorFault)
+                } else if self.estimator.since_measurement() > cfg.measurement_timeout {
+                    Some(Reason::MeasurementTimeout)
+                } else if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
+                    Some(Reason::NisInconsistent)
+                } else {
+                    None
+                };
+                match reason {
+                    Some(r) => self.go_around(r, est, change),
+                    None => {
+                        if Self::contact(&cfg, landing, dt, est) {
+                            let reference = landing.reference;
+                            self.touch_down(reference, change);
+                        }
+                    }
+                }
+                None
+            }
+            State::Touchdown {
+                ramp_elapsed,
+                reference,
+                ..
+            } => {
+                if *ramp_elapsed >= cfg.touchdown_ramp {
+                    let reference = *reference;
+                    self.switch(State::Off { reference }, Reason::MotorsOff, change);
+                }
+                None
+            }
+            State::Off { .. } => None,
+            State::Abort { climb } => {
+                if (climb.z - cfg.safe_height).abs() < lit(0.01) && climb.z_dot.abs() < lit(0.05) {
+                    self.estimator.clear_monitors();
+                    self.switch(
+                        State::Hover {
+                            hold_z: Some(cfg.safe_height),
+                        },
+                        Reason::ClimbComplete,
+                        change,
+                    );
+                }
+                None
             }
         }
     }
 
-    /// Decimates the control-rate samples to the initializer's fixed period: the mean
-    /// acceleration over each `HOVER_INIT_DT` and the latest relative distance in it.
-    fn collect(&mut self, dt: T, accel: T, y: Option<T>) {
-        self.init_accel_sum += accel * dt;
-        self.init_elapsed += dt;
-        if y.is_some() {
-            self.init_y = y;
-        }
-        let period: T = lit(HOVER_INIT_DT);
-        if self.init_elapsed < period {
-            return;
-        }
-        let a = self.init_accel_sum / self.init_elapsed;
-        let _ = self.init.push(a, self.init_y); // finite by construction
-        self.init_collected += self.init_elapsed;
-        self.init_accel_sum = T::zero();
-        self.init_elapsed = T::zero();
-        self.init_y = None;
-        if self.init_collected < self.config.init_window {
-            return;
-        }
-        let start = match self.init.fit() {
-            Ok(fit) => Ok((fit.x0, fit.p0)),
-            // No significant sinusoid in a full window (or only at a band edge): the
-            // platform is (nearly) still.
-            // Start with A = 0: height and velocity from the hover observer, (s, c) known to
-            // the range noise, ω unknown (the geometric mean of the band, σ = half of it) —
-            // with A ≈ 0 the frequency does not matter (see `consistency`). If the platform
-            // does move, the innovations say so and the NIS monitor restarts the estimator.
-            // (A still platform's best "peak" often sits on a band edge: same treatment.)
-            Err(HoverInitError::NoClearPeak { .. } | HoverInitError::PeakAtBandEdge { .. }) => {
-                let r = self.config.estimator.range_sigma;
-                let f = self.init.config();
-                let w0 = T::two_pi() * (f.f_min * f.f_max).sqrt();
-                let x0 = PlatformVector::<T>::new(
-                    self.observer.z(),
-                    self.observer.z_dot(),
-                    T::zero(),
-                    T::zero(),
-                    w0,
-                );
-                let sz = lit::<T>(2.0) * r;
-                let sv: T = lit(0.05);
-                let sw = w0 * lit(0.5);
-                let p0 = PlatformMatrix::<T>::from_diagonal(&PlatformVector::<T>::new(
-                    sz * sz,
-                    sv * sv,
-                    r * r,
-                    r * r,
-                    sw * sw,
-                ));
-                Ok((x0, p0))
+    /// The thrust u_k from the reference at t_k (applied over [t_k, t_k + dt]); returns it
+    /// with the reference it tracked and the ARC's internals.
+    fn control(
+        &mut self,
+        dt: T,
+        est: &MotionEstimate<T>,
+    ) -> (T, Reference<T>, Option<ArcOutput<T>>) {
+        let cfg = &self.config;
+        let (thrust, reference, control) = match &mut self.state {
+            State::Touchdown {
+                ramp_from,
+                ramp_elapsed,
+                reference,
+            } => {
+                let frac = (*ramp_elapsed / cfg.touchdown_ramp).min(T::one());
+                *ramp_elapsed += dt;
+                let u = *ramp_from + (cfg.idle_thrust - *ramp_from) * frac;
+                (u, *reference, None)
             }
-            Err(e) => Err(e),
-        };
-        match start {
-            Ok((x0, p0)) => {
-                let e = &self.config.estimator;
-                match PlatformUkf::from_noise_densities(
-                    x0,
-                    p0,
-                    e.noise,
-                    e.range_sigma * e.range_sigma,
-                    e.sigma,
-                    e.gate,
-                ) {
-                    Ok(ukf) => {
-                        self.estimator = Estimator::Running(ukf);
-                        self.init_failure = None;
-                        self.nis.clear();
-                        self.consistency.clear();
-                    }
-                    Err(_) => self.init_failure = Some(HoverInitFailure::Singular),
-                }
+            State::Off { reference } => (cfg.idle_thrust, *reference, None),
+            State::Hover { hold_z } => {
+                let r = Reference::hold(hold_z.unwrap_or(est.z));
+                let (u, c) = self.controller.track(dt, &r, est);
+                (u, r, c)
             }
-            // Keep collecting: the ring keeps the newest samples; retry every window/4.
-            Err(e) => {
-                self.init_failure = Some(e.into());
-                self.init_collected = self.config.init_window * lit(0.75);
-            }
-        }
-    }
-
-    fn restart_estimator(&mut self) {
-        self.estimator = Estimator::Collecting;
-        self.init.reset();
-        self.init_accel_sum = T::zero();
-        self.init_elapsed = T::zero();
-        self.init_y = None;
-        self.init_collected = T::zero();
-        self.nis.clear();
-        self.consistency.clear();
-        // The hover observer has run all along and takes over the height hold.
-    }
-
-    fn consistency_check(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<(), Waiting> {
-        let ukf = match &self.estimator {
-            Estimator::Running(u) => u,
-            Estimator::Collecting => {
-                return Err(match self.init_failure {
-                    Some(f) => Waiting::HoverFitFailed(f),
-                    None => Waiting::CollectingHoverData,
-                });
+            State::Landing(Landing { reference, .. }) | State::Abort { climb: reference } => {
+                let r = *reference;
+                let (u, c) = self.controller.track(dt, &r, est);
+                (u, r, c)
             }
         };
-        let d = ukf.P().diagonal();
-        let sd = |v: T| v.max(T::zero()).sqrt();
-        let ok = self.consistency.update(
-            &self.config.trigger,
-            dt,
-            est.z,
-            sd(d.z),
-            sd(d.w),
-            sd(d.a),
-            est.amplitude,
-        );
-        if self.since_measurement > self.config.measurement_timeout {
-            return Err(Waiting::NoMeasurements);
-        }
-        ok.map_err(Waiting::NotConsistent)
+        self.controller.last_thrust = thrust;
+        (thrust, reference, control)
     }
 
-    fn try_start(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<(), Waiting> {
-        self.consistency_check(dt, est)?;
-        // The innovations must have been seen, and be consistent, over a full NIS window.
-        if !self.nis.is_full() || self.nis.exceeds(self.config.nis_abort_threshold) {
-            return Err(Waiting::NotConsistent(NotConsistent::PlatformUncertain));
+    /// Advances the reference to t_k + dt with the platform estimate of t_k (§IV).
+    fn advance(&mut self, dt: T, est: &MotionEstimate<T>, change: &mut Option<ModeChange>) {
+        match &mut self.state {
+            State::Landing(landing) => {
+                if let Err(reason) = Self::landing_step(&self.config, landing, dt, est) {
+                    self.go_around(reason, est, change);
+                }
+            }
+            State::Abort { climb } => Self::climb_step(&self.config, climb, dt),
+            State::Hover { .. } | State::Touchdown { .. } | State::Off { .. } => {}
         }
+    }
+
+    /// Sets the new state and records the change (the first `from` of the step is kept
+    /// when a step changes the mode twice).
+    fn switch(&mut self, to: State<T>, reason: Reason, change: &mut Option<ModeChange>) {
+        let from = change.map_or(self.state.mode(), |c| c.from);
+        *change = Some(ModeChange {
+            from,
+            to: to.mode(),
+            reason,
+        });
+        self.state = to;
+    }
+
+    /// Contact: thrust ramps down from the last command.
+    fn touch_down(&mut self, reference: Reference<T>, change: &mut Option<ModeChange>) {
+        if let Some(l) = self.mission.landing.as_mut() {
+            l.contact_at = Some(self.time);
+        }
+        let to = State::Touchdown {
+            ramp_from: self.controller.last_thrust,
+            ramp_elapsed: T::zero(),
+            reference,
+        };
+        self.switch(to, Reason::Contact, change);
+    }
+
+    /// Go-around for `reason`: the climb starts from the current estimate
+    /// (initial-condition matching); a pending request is retried while attempts remain; a
+    /// suspect estimate (NIS, fault) is re-estimated from a new hover window.
+    fn go_around(
+        &mut self,
+        reason: Reason,
+        est: &MotionEstimate<T>,
+        change: &mut Option<ModeChange>,
+    ) {
+        let climb = Reference {
+            z: est.z,
+            z_dot: est.z_dot,
+            z_ddot: T::zero(),
+            phase: Phase::Hold,
+        };
+        self.mission.request = self.mission.attempts < self.config.max_attempts;
+        if !matches!(reason, Reason::Infeasible(_) | Reason::MeasurementTimeout)
+            && self.estimator.running().is_some()
+        {
+            self.estimator.restart();
+        }
+        self.switch(State::Abort { climb }, reason, change);
+    }
+
+    /// Plans a landing from the current estimate: the §VI-D trigger, a full window of
+    /// consistent innovations, then a feasible plan.
+    fn try_start(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<Landing<T>, Waiting> {
+        let cfg = self.config;
+        self.estimator
+            .consistency_check(&cfg.trigger, cfg.measurement_timeout, dt, est)?;
+        self.estimator.nis_settled(cfg.nis_abort_threshold)?;
+        let infeasible = |e: GeneratorError| match e {
+            GeneratorError::Infeasible { reason } => Waiting::Infeasible(reason),
+            _ => Waiting::Infeasible(InfeasibleReason::NumericalFailure),
+        };
+        let mut generator = TrajectoryGenerator::new(cfg.limits)
+            .map_err(|_| Waiting::Infeasible(InfeasibleReason::NumericalFailure))?;
         // The generator lands on the flare point, `flare_height` above the platform: it runs
         // in a frame shifted down by that height.
-        let h_f = self.config.flare_height;
-        match self.generator.start(est.z - h_f, est.z_dot, &est.platform) {
-            Ok(r) => {
-                let plan = self.generator.plan(&est.platform);
-                match plan {
-                    Ok(plan) => {
-                        self.reference = Reference { z: r.z + h_f, ..r };
-                        self.flare = None;
-                        self.contact_elapsed = T::zero();
-                        self.landing = Some(LandingRecord {
-                            started_at: self.time,
-                            plan,
-                            planned_duration: plan.touchdown + h_f / self.config.flare_speed,
-                            contact_at: None,
-                        });
-                        Ok(())
-                    }
-                    Err(GeneratorError::Infeasible { reason }) => {
-                        self.generator.reset();
-                        Err(Waiting::Infeasible(reason))
-                    }
-                    Err(_) => {
-                        self.generator.reset();
-                        Err(Waiting::Infeasible(InfeasibleReason::NumericalFailure))
-                    }
-                }
-            }
-            Err(GeneratorError::Infeasible { reason }) => Err(Waiting::Infeasible(reason)),
-            Err(_) => Err(Waiting::Infeasible(InfeasibleReason::NumericalFailure)),
-        }
+        let h_f = cfg.flare_height;
+        let r = generator
+            .start(est.z - h_f, est.z_dot, &est.platform)
+            .map_err(infeasible)?;
+        let plan = generator.plan(&est.platform).map_err(infeasible)?;
+        self.mission.landing = Some(LandingRecord {
+            started_at: self.time,
+            plan,
+            planned_duration: plan.touchdown + h_f / cfg.flare_speed,
+            contact_at: None,
+        });
+        Ok(Landing {
+            approach: Approach::Generator(generator),
+            reference: Reference { z: r.z + h_f, ..r },
+            contact_elapsed: T::zero(),
+        })
     }
 
     /// Advances the landing reference to t_k + dt: the generator's (shifted up by the flare
     /// height), then, once the generator has touched down on the flare point, the flare:
     /// z_r = ẑ_d + h with h falling at `flare_speed` (down to −2·`flare_height`, so that a
-    /// platform estimated slightly low is still reached).
-    fn landing_step(&mut self, dt: T, est: &MotionEstimate<T>) {
-        let h_f = self.config.flare_height;
-        if let Some(h) = self.flare {
-            let v_f = self.config.flare_speed;
-            let floor = -lit::<T>(2.0) * h_f;
-            let (h_next, v_rel) = if h - v_f * dt > floor {
-                (h - v_f * dt, -v_f)
-            } else {
-                (floor, T::zero())
-            };
-            let m = est.platform.motion_at(dt);
-            self.flare = Some(h_next);
-            self.reference = Reference {
-                z: m.zd + h_next,
-                z_dot: m.zd_dot + v_rel,
-                z_ddot: m.zd_ddot,
-                phase: Phase::Flare,
-            };
-            return;
-        }
-        let in_decel = self.generator.phase() == Phase::Decelerate;
-        match self.generator.step(dt, &est.platform) {
+    /// platform estimated slightly low is still reached). `Err` is the go-around reason.
+    fn landing_step(
+        cfg: &LanderConfig<T>,
+        landing: &mut Landing<T>,
+        dt: T,
+        est: &MotionEstimate<T>,
+    ) -> Result<(), Reason> {
+        let h_f = cfg.flare_height;
+        let generator = match &mut landing.approach {
+            Approach::Flare { h } => {
+                let v_f = cfg.flare_speed;
+                let floor = -lit::<T>(2.0) * h_f;
+                let (h_next, v_rel) = if *h - v_f * dt > floor {
+                    (*h - v_f * dt, -v_f)
+                } else {
+                    (floor, T::zero())
+                };
+                let m = est.platform.motion_at(dt);
+                *h = h_next;
+                landing.reference = Reference {
+                    z: m.zd + h_next,
+                    z_dot: m.zd_dot + v_rel,
+                    z_ddot: m.zd_ddot,
+                    phase: Phase::Flare,
+                };
+                return Ok(());
+            }
+            Approach::Generator(g) => g,
+        };
+        let in_decel = generator.phase() == Phase::Decelerate;
+        match generator.step(dt, &est.platform) {
             Ok(r) => {
                 let landed = r.phase == Phase::Landed && h_f > T::zero();
                 if landed {
-                    self.flare = Some(h_f);
+                    landing.approach = Approach::Flare { h: h_f };
                 }
-                self.reference = Reference {
+                landing.reference = Reference {
                     z: r.z + h_f,
                     phase: if landed { Phase::Flare } else { r.phase },
                     ..r
                 };
+                Ok(())
             }
             // At the end of Ω3 an estimate change larger than the reserve can absorb leaves
             // the generator unable to stop on (or already below) the flare point; with a
-            // flare that is harmless
-            // (the flare point is `flare_height` above the deck): start the flare from the
-            // current height instead of going around.
+            // flare that is harmless (the flare point is `flare_height` above the deck):
+            // start the flare from the current height instead of going around.
             Err(GeneratorError::Infeasible {
                 reason: InfeasibleReason::CannotStopAbovePlatform | InfeasibleReason::BelowPlatform,
             }) if in_decel && h_f > T::zero() => {
-                let h = (self.reference.z - est.platform.motion_at(dt).zd)
+                let h = (landing.reference.z - est.platform.motion_at(dt).zd)
                     .max(T::zero())
                     .min(h_f);
-                self.flare = Some(h + self.config.flare_speed * dt);
-                self.landing_step(dt, est);
-            }
-            Err(GeneratorError::Infeasible { reason: r }) => self.enter(Reason::Infeasible(r), est),
-            Err(_) => self.enter(Reason::Infeasible(InfeasibleReason::NumericalFailure), est),
-        }
-    }
-
-    /// `true` once the reference has closed the planned gap: the flare reached the
-    /// estimated deck (h ≤ 0), or, without a flare, the generator touched down.
-    fn approach_done(&self) -> bool {
-        match self.flare {
-            Some(h) => h <= T::zero(),
-            None => self.config.flare_height <= T::zero() && self.generator.landed(),
-        }
-    }
-
-    /// Contact: once the approach is done ([`Self::approach_done`]), the estimated relative
-    /// distance ẑ − ẑ_d is at most `contact_distance` and the vehicle descends relative to
-    /// the deck slower than `contact_speed` (the deck has stopped it, while the flare
-    /// reference keeps descending), for `contact_time` in a row. Uses the filtered
-    /// distance and velocity, so that noisy samples cannot fake a contact.
-    fn contact(&mut self, dt: T, est: &MotionEstimate<T>) -> bool {
-        let rel_v = est.z_dot - est.zd_dot;
-        let resting = self.approach_done()
-            && est.relative_distance() <= self.config.contact_distance
-            && rel_v >= -self.config.contact_speed;
-        if resting {
-            self.contact_elapsed += dt;
-        } else {
-            self.contact_elapsed = T::zero();
-        }
-        self.contact_elapsed >= self.config.contact_time
-    }
-
-    /// Switches mode for `reason` and sets up the new mode.
-    fn enter(&mut self, reason: Reason, est: &MotionEstimate<T>) {
-        let to = match reason {
-            Reason::LandingStarted => Mode::Landing,
-            Reason::Contact => Mode::Touchdown,
-            Reason::MotorsOff => Mode::Off,
-            Reason::ClimbComplete => Mode::Hover,
-            Reason::NisInconsistent
-            | Reason::MeasurementTimeout
-            | Reason::Infeasible(_)
-            | Reason::EstimatorFault => Mode::Abort,
-        };
-        let from = self.change.map_or(self.mode, |c| c.from);
-        self.change = Some(ModeChange { from, to, reason });
-        match to {
-            Mode::Landing => {
-                self.attempts = self.attempts.saturating_add(1);
-                self.request = false;
-            }
-            Mode::Touchdown => {
-                self.ramp_from = self.last_thrust;
-                self.ramp_elapsed = T::zero();
-                if let Some(l) = self.landing.as_mut() {
-                    l.contact_at = Some(self.time);
-                }
-                self.generator.reset();
-            }
-            Mode::Abort => {
-                self.generator.reset();
-                self.flare = None;
-                // Go-around from the current state (initial-condition matching).
-                self.reference = Reference {
-                    z: est.z,
-                    z_dot: est.z_dot,
-                    z_ddot: T::zero(),
-                    phase: Phase::Hold,
+                landing.approach = Approach::Flare {
+                    h: h + cfg.flare_speed * dt,
                 };
-                // Retry while attempts remain.
-                self.request = self.attempts < self.config.max_attempts;
-                if !matches!(reason, Reason::Infeasible(_)) {
-                    // The estimate is suspect: re-estimate from a new hover window.
-                    if matches!(self.estimator, Estimator::Running(_))
-                        && reason != Reason::MeasurementTimeout
-                    {
-                        self.restart_estimator();
-                    }
-                }
+                Self::landing_step(cfg, landing, dt, est)
             }
-            Mode::Hover => {
-                self.hold_z = Some(self.config.safe_height);
-                self.reference = Reference::hold(self.config.safe_height);
-                self.consistency.clear();
-                self.nis.clear();
-            }
-            Mode::Off => {}
+            Err(GeneratorError::Infeasible { reason: r }) => Err(Reason::Infeasible(r)),
+            Err(_) => Err(Reason::Infeasible(InfeasibleReason::NumericalFailure)),
         }
-        self.mode = to;
+    }
+
+    /// Contact: once the approach is done (the flare reached the estimated deck, h ≤ 0, or,
+    /// without a flare, the generator touched down), the estimated relative distance
+    /// ẑ − ẑ_d is at most `contact_distance` and the vehicle descends relative to the deck
+    /// slower than `contact_speed` (the deck has stopped it, while the flare reference
+    /// keeps descending), for `contact_time` in a row. Uses the filtered distance and
+    /// velocity, so that noisy samples cannot fake a contact.
+    fn contact(
+        cfg: &LanderConfig<T>,
+        landing: &mut Landing<T>,
+        dt: T,
+        est: &MotionEstimate<T>,
+    ) -> bool {
+        let approach_done = match &landing.approach {
+            Approach::Flare { h } => *h <= T::zero(),
+            Approach::Generator(g) => cfg.flare_height <= T::zero() && g.landed(),
+        };
+        let rel_v = est.z_dot - est.zd_dot;
+        let resting = approach_done
+            && est.relative_distance() <= cfg.contact_distance
+            && rel_v >= -cfg.contact_speed;
+        if resting {
+            landing.contact_elapsed += dt;
+        } else {
+            landing.contact_elapsed = T::zero();
+        }
+        landing.contact_elapsed >= cfg.contact_time
     }
 
     /// Advances the go-around reference by `dt`: toward `safe_height` at most `climb_speed`,
     /// accelerating by at most `climb_accel`, so that it stops at the safe height. A descent
     /// in progress is braked harder, with 80 % of the thrust margin u_max/m − g (at least
     /// the generator's `a_max`): an abort close to the deck must stop short of it.
-    fn climb_step(&mut self, dt: T) {
-        let target = self.config.safe_height;
-        let r = self.reference;
+    fn climb_step(cfg: &LanderConfig<T>, climb: &mut Reference<T>, dt: T) {
+        let target = cfg.safe_height;
+        let r = *climb;
         let d = target - r.z;
-        let a_up = self.config.climb_accel;
+        let a_up = cfg.climb_accel;
         let v_des = if d >= T::zero() {
-            (lit::<T>(2.0) * a_up * d)
-                .sqrt()
-                .min(self.config.climb_speed)
+            (lit::<T>(2.0) * a_up * d).sqrt().min(cfg.climb_speed)
         } else {
-            -(lit::<T>(2.0) * a_up * -d)
-                .sqrt()
-                .min(self.config.climb_speed)
+            -(lit::<T>(2.0) * a_up * -d).sqrt().min(cfg.climb_speed)
         };
         let g: T = lit(GRAVITY);
-        let brake = (lit::<T>(0.8) * (self.config.arc.u_max / self.config.arc.mass - g))
-            .max(self.config.limits.a_max)
+        let brake = (lit::<T>(0.8) * (cfg.arc.u_max / cfg.arc.mass - g))
+            .max(cfg.limits.a_max)
             .max(a_up);
         let a_lim = if r.z_dot < T::zero() { brake } else { a_up };
         let dv = (v_des - r.z_dot).max(-a_up * dt).min(a_lim * dt);
         let v = r.z_dot + dv;
-        self.reference = Reference {
+        *climb = Reference {
             z: r.z + (r.z_dot + v) * lit::<T>(0.5) * dt,
             z_dot: v,
             z_ddot: dv / dt,
             phase: Phase::Hold,
         };
     }
+}
 
-    fn climb_complete(&self) -> bool {
-        (self.reference.z - self.config.safe_height).abs() < lit(0.01)
-            && self.reference.z_dot.abs() < lit(0.05)
+impl<T: Real> Controller<T> {
+    /// The ARC's thrust for `reference` from the estimated state; on an error (unreachable
+    /// after input validation unless the estimate overflowed) the last thrust is held rather
+    /// than garbage commanded.
+    fn track(
+        &mut self,
+        dt: T,
+        reference: &Reference<T>,
+        est: &MotionEstimate<T>,
+    ) -> (T, Option<ArcOutput<T>>) {
+        match self.arc.step(dt, reference, est.z, est.z_dot) {
+            Ok(out) => (out.u, Some(out)),
+            Err(_) => (self.last_thrust, None),
+        }
     }
 }

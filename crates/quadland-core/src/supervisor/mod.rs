@@ -6,11 +6,17 @@
 //! change with its [`Reason`]. Its whole configuration is one [`LanderConfig`].
 
 mod config;
+mod estimator;
 mod lander;
+mod modes;
 mod nis_monitor;
 mod trigger;
 
 pub use config::*;
 pub use lander::*;
+pub use modes::{
+    Command, Diagnostics, HoverInitFailure, LanderError, LandingRecord, Mode, ModeChange, Reason,
+    Waiting,
+};
 pub use nis_monitor::*;
 pub use trigger::*;

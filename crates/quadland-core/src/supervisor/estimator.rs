@@ -1,0 +1,341 @@
+//! The estimation stage as the supervisor runs it: the hover observer (always), the hover
+//! window (until the UKF runs) and the UKF of §V with its consistency monitors (once it
+//! runs). Which of the two exists is the [`Filter`] variant: the window's bookkeeping and
+//! the UKF can never both be live.
+
+use crate::error::ConfigError;
+use crate::estimation::{
+    HOVER_INIT_CAPACITY, HOVER_INIT_DT, HoverInitConfig, HoverInitError, HoverInitializer,
+    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, ScalarInnovation,
+};
+use crate::scalar::{Real, lit};
+use crate::supervisor::{
+    ConsistencyMonitor, EstimatorConfig, HoverInitFailure, LanderConfig, NisMonitor, NotConsistent,
+    TriggerConfig, Waiting,
+};
+
+/// The hover window's bookkeeping while it fills: the running decimation bin and the time
+/// collected so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct HoverWindow<T> {
+    /// ∫ a dt over the open bin, m/s.
+    accel_sum: T,
+    /// Length of the open bin, s.
+    elapsed: T,
+    /// Latest relative distance in the open bin.
+    y: Option<T>,
+    /// Hover data pushed into the initializer, s.
+    collected: T,
+    /// Why the last fit on a full window failed (`None` before the first fit).
+    failure: Option<HoverInitFailure>,
+}
+
+impl<T: Real> HoverWindow<T> {
+    fn new() -> Self {
+        Self {
+            accel_sum: T::zero(),
+            elapsed: T::zero(),
+            y: None,
+            collected: T::zero(),
+            failure: None,
+        }
+    }
+}
+
+/// The running UKF and the monitors that judge it.
+#[derive(Debug, Clone)]
+pub(super) struct Running<T: Real> {
+    pub(super) ukf: PlatformUkf<T>,
+    /// Mean NIS over the last innovations (aborts and restarts).
+    pub(super) nis: NisMonitor<T>,
+    /// The §VI-D trigger's ẑ band and σ tests.
+    pub(super) consistency: ConsistencyMonitor<T>,
+}
+
+impl<T: Real> Running<T> {
+    fn new(ukf: PlatformUkf<T>) -> Self {
+        Self {
+            ukf,
+            nis: NisMonitor::new(),
+            consistency: ConsistencyMonitor::new(),
+        }
+    }
+}
+
+/// Collecting hover data, or running the UKF.
+#[derive(Debug, Clone)]
+pub(super) enum Filter<T: Real> {
+    /// The hover window is filling; height comes from the hover observer.
+    Collecting(HoverWindow<T>),
+    /// The UKF runs.
+    Running(Running<T>),
+}
+
+/// What one estimation step reports beside the estimate.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct EstimateOutcome<T> {
+    /// The motion estimate at t_k (eq. 19).
+    pub(super) estimate: MotionEstimate<T>,
+    /// The innovation of this step's relative distance (UKF running, sample present).
+    pub(super) innovation: Option<ScalarInnovation<T>>,
+    /// The UKF failed numerically in this step (it has been restarted).
+    pub(super) fault: bool,
+}
+
+/// The estimation stage (see the module docs).
+#[derive(Debug, Clone)]
+pub(super) struct EstimatorStage<T: Real> {
+    /// The estimator's noise model (copied from [`LanderConfig::estimator`]).
+    config: EstimatorConfig<T>,
+    /// Hover data needed before the UKF starts, s ([`LanderConfig::init_window`]).
+    init_window: T,
+    /// Low-bandwidth complementary filter; runs all along (it holds the height whenever the
+    /// UKF does not run).
+    observer: HoverObserver<T>,
+    /// The hover-window fit (used while [`Filter::Collecting`]).
+    init: HoverInitializer<T, HOVER_INIT_CAPACITY>,
+    filter: Filter<T>,
+    /// Time since the last relative distance, s.
+    since_measurement: T,
+}
+
+impl<T: Real> EstimatorStage<T> {
+    pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
+        let mut init_cfg = HoverInitConfig::new(lit(HOVER_INIT_DT), config.estimator.noise.accel);
+        // The lowest frequency searched is the one whose period fills the window.
+        init_cfg.f_min = T::one() / config.init_window;
+        init_cfg.min_samples = 100;
+        Ok(Self {
+            config: config.estimator,
+            init_window: config.init_window,
+            observer: HoverObserver::new(config.hover_bandwidth),
+            init: HoverInitializer::new(init_cfg)?,
+            filter: Filter::Collecting(HoverWindow::new()),
+            since_measurement: T::zero(),
+        })
+    }
+
+    /// One period: the hover observer, then the UKF (predict, update) or the hover window.
+    /// Inputs are validated by the caller.
+    pub(super) fn step(&mut self, dt: T, accel: T, y: Option<T>) -> EstimateOutcome<T> {
+        let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
+        if y.is_some() {
+            self.since_measurement = T::zero();
+        } else {
+            self.since_measurement += dt;
+        }
+        let (innovation, fault) = match &mut self.filter {
+            Filter::Running(r) => {
+                if r.ukf.predict(dt, accel).is_err() {
+                    self.restart();
+                    (None, true)
+                } else {
+                    match y.map(|y| r.ukf.update(y)) {
+                        None => (None, false),
+                        Some(Ok(inn)) => {
+                            r.nis.push(inn.nis);
+                            (Some(inn), false)
+                        }
+                        Some(Err(_)) => {
+                            self.restart();
+                            (None, true)
+                        }
+                    }
+                }
+            }
+            Filter::Collecting(_) => {
+                self.collect_hover(dt, accel, y);
+                (None, false)
+            }
+        };
+        EstimateOutcome {
+            estimate: self.estimate(),
+            innovation,
+            fault,
+        }
+    }
+
+    /// Decimates the control-rate samples to the initializer's fixed period (the mean
+    /// acceleration over each `HOVER_INIT_DT` and the latest relative distance in it) and,
+    /// once `init_window` of data is in, fits the initial state and starts the UKF.
+    fn collect_hover(&mut self, dt: T, accel: T, y: Option<T>) {
+        let Filter::Collecting(w) = &mut self.filter else {
+            return;
+        };
+        w.accel_sum += accel * dt;
+        w.elapsed += dt;
+        if y.is_some() {
+            w.y = y;
+        }
+        let period: T = lit(HOVER_INIT_DT);
+        if w.elapsed < period {
+            return;
+        }
+        let a = w.accel_sum / w.elapsed;
+        let _ = self.init.push(a, w.y); // finite by construction
+        w.collected += w.elapsed;
+        w.accel_sum = T::zero();
+        w.elapsed = T::zero();
+        w.y = None;
+        if w.collected < self.init_window {
+            return;
+        }
+        let start = self.fit_start().map(|(x0, p0)| {
+            let e = &self.config;
+            PlatformUkf::from_noise_densities(
+                x0,
+                p0,
+                e.noise,
+                e.range_sigma * e.range_sigma,
+                e.sigma,
+                e.gate,
+            )
+        });
+        let init_window = self.init_window;
+        match (start, &mut self.filter) {
+            (Ok(Ok(ukf)), _) => self.filter = Filter::Running(Running::new(ukf)),
+            (Ok(Err(_)), Filter::Collecting(w)) => w.failure = Some(HoverInitFailure::Singular),
+            // Keep collecting: the ring keeps the newest samples; retry every window/4.
+            (Err(e), Filter::Collecting(w)) => {
+                w.failure = Some(e.into());
+                w.collected = init_window * lit(0.75);
+            }
+            (_, Filter::Running(_)) => {}
+        }
+    }
+
+    /// The UKF's initial state and covariance from the full hover window.
+    fn fit_start(&self) -> Result<(PlatformVector<T>, PlatformMatrix<T>), HoverInitError> {
+        match self.init.fit() {
+            Ok(fit) => Ok((fit.x0, fit.p0)),
+            // No significant sinusoid in a full window (or only at a band edge): the
+            // platform is (nearly) still.
+            // Start with A = 0: height and velocity from the hover observer, (s, c) known to
+            // the range noise, ω unknown (the geometric mean of the band, σ = half of it) —
+            // with A ≈ 0 the frequency does not matter (see `ConsistencyMonitor`). If the
+            // platform does move, the innovations say so and the NIS monitor restarts the
+            // estimator. (A still platform's best "peak" often sits on a band edge: same
+            // treatment.)
+            Err(HoverInitError::NoClearPeak { .. } | HoverInitError::PeakAtBandEdge { .. }) => {
+                let r = self.config.range_sigma;
+                let f = self.init.config();
+                let w0 = T::two_pi() * (f.f_min * f.f_max).sqrt();
+                let x0 = PlatformVector::<T>::new(
+                    self.observer.z(),
+                    self.observer.z_dot(),
+                    T::zero(),
+                    T::zero(),
+                    w0,
+                );
+                let sz = lit::<T>(2.0) * r;
+                let sv: T = lit(0.05);
+                let sw = w0 * lit(0.5);
+                let p0 = PlatformMatrix::<T>::from_diagonal(&PlatformVector::<T>::new(
+                    sz * sz,
+                    sv * sv,
+                    r * r,
+                    r * r,
+                    sw * sw,
+                ));
+                Ok((x0, p0))
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Back to collecting a fresh hover window; the hover observer, which has run all
+    /// along, takes over the height hold.
+    pub(super) fn restart(&mut self) {
+        self.init.reset();
+        self.filter = Filter::Collecting(HoverWindow::new());
+    }
+
+    /// The motion estimate now: the UKF's, or before it runs the hover observer's height
+    /// with no platform knowledge (zero platform state with unit variances, so the σ fields
+    /// say "unknown" rather than "known to be still").
+    pub(super) fn estimate(&self) -> MotionEstimate<T> {
+        match &self.filter {
+            Filter::Running(r) => r.ukf.estimate(),
+            Filter::Collecting(_) => {
+                let x = PlatformVector::<T>::new(
+                    self.observer.z(),
+                    self.observer.z_dot(),
+                    T::zero(),
+                    T::zero(),
+                    T::zero(),
+                );
+                MotionEstimate::from_state(&x, &PlatformMatrix::<T>::identity())
+            }
+        }
+    }
+
+    pub(super) fn observer(&self) -> &HoverObserver<T> {
+        &self.observer
+    }
+
+    pub(super) fn running(&self) -> Option<&Running<T>> {
+        match &self.filter {
+            Filter::Running(r) => Some(r),
+            Filter::Collecting(_) => None,
+        }
+    }
+
+    pub(super) fn since_measurement(&self) -> T {
+        self.since_measurement
+    }
+
+    /// `true` when the UKF runs and its mean NIS over a full window exceeds `threshold`.
+    pub(super) fn nis_exceeds(&self, threshold: T) -> bool {
+        self.running().is_some_and(|r| r.nis.exceeds(threshold))
+    }
+
+    /// Mean NIS over the monitor's window (0 while collecting).
+    pub(super) fn nis_mean(&self) -> T {
+        self.running().map_or(T::zero(), |r| r.nis.mean())
+    }
+
+    /// Forgets the NIS and trigger history (a new hover after a go-around).
+    pub(super) fn clear_monitors(&mut self) {
+        if let Filter::Running(r) = &mut self.filter {
+            r.nis.clear();
+            r.consistency.clear();
+        }
+    }
+
+    /// The §VI-D trigger: feeds the consistency monitor with this period's estimate and
+    /// says why the estimate is not yet good enough to land (`Ok` when it is).
+    pub(super) fn consistency_check(
+        &mut self,
+        trigger: &TriggerConfig<T>,
+        measurement_timeout: T,
+        dt: T,
+        est: &MotionEstimate<T>,
+    ) -> Result<(), Waiting> {
+        let r = match &mut self.filter {
+            Filter::Running(r) => r,
+            Filter::Collecting(w) => {
+                return Err(match w.failure {
+                    Some(f) => Waiting::HoverFitFailed(f),
+                    None => Waiting::CollectingHoverData,
+                });
+            }
+        };
+        let d = r.ukf.P().diagonal();
+        let sd = |v: T| v.max(T::zero()).sqrt();
+        let ok = r
+            .consistency
+            .update(trigger, dt, est.z, sd(d.z), sd(d.w), sd(d.a), est.amplitude);
+        if self.since_measurement > measurement_timeout {
+            return Err(Waiting::NoMeasurements);
+        }
+        ok.map_err(Waiting::NotConsistent)
+    }
+
+    /// The innovations must have been seen, and be consistent, over a full NIS window.
+    pub(super) fn nis_settled(&self, threshold: T) -> Result<(), Waiting> {
+        match self.running() {
+            Some(r) if r.nis.is_full() && !r.nis.exceeds(threshold) => Ok(()),
+            _ => Err(Waiting::NotConsistent(NotConsistent::PlatformUncertain)),
+        }
+    }
+}
