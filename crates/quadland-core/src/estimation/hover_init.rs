@@ -8,13 +8,15 @@
 //! ## Method
 //! Each sample k carries the relative distance y_k = z_k − z_d,k (or `None` when it was
 //! missing) and the doubly integrated acceleration Δz_k (same exact zero-order-hold
-//! integration as the filter: Δz += Δv·dt + ½a·dt², Δv += a·dt). With τ_k = t_k − t_last ≤ 0
-//! and z(t) = z(t_last) − Δz_last + Δz(t) + (linear drift), eq. (3) with n = 1 gives
+//! integration as the filter: Δz += Δv·dt + ½a·dt², Δv += a·dt, at the control rate). Samples
+//! are decimated into bins (see [`HoverInitializer::push_timed`]) and each keeps the real
+//! time t_k at which its y was measured. With τ_k = t_k − t_now ≤ 0 (t_now: the last push)
+//! and z(t) = z(t_now) − Δz_now + Δz(t) + (linear drift), eq. (3) with n = 1 gives
 //!
 //! r_k = y_k − Δz_k = c0 + c1·τ_k − (x4·sin ωτ_k + x3·cos ωτ_k),
 //!
-//! where x3 = z_d and x4 = A cos(ωt + φ) at the last sample (so that z_d(τ) =
-//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_last and c1 = x2 − Δv_last.
+//! where x3 = z_d and x4 = A cos(ωt + φ) at t_now (so that z_d(τ) =
+//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_now and c1 = x2 − Δv_now.
 //!
 //! 1. For ω on a grid over the band [2π f_min, 2π f_max] with step 2π/(4·span), the linear
 //!    least-squares fit of r on [1, τ, sin ωτ, cos ωτ] gives a residual sum of squares;
@@ -44,16 +46,32 @@ use core::fmt;
 use core::ops::AddAssign;
 use nalgebra::{Cholesky, SMatrix, SVector};
 
-/// Sample period of the hover window handed to the initializer, s (20 Hz).
+/// Shortest bin of the hover window handed to the initializer, s (20 Hz).
 pub const HOVER_INIT_DT: f64 = 0.05;
-/// Capacity of the hover window, samples: 256 at 20 Hz = 12.8 s.
+/// Capacity of the hover window, bins: 256 at 20 Hz = 12.8 s; longer windows use longer
+/// bins ([`hover_bin_length`]), so the memory stays fixed.
 pub const HOVER_INIT_CAPACITY: usize = 256;
+/// Longest hover window, s: with bins of 60/256 = 0.23 s the Nyquist frequency is 2.1 Hz,
+/// just above the default band's 2 Hz.
+pub const HOVER_INIT_MAX_WINDOW: f64 = 60.0;
+
+/// The bin length for a hover window of `window` seconds in [`HOVER_INIT_CAPACITY`] bins:
+/// max(`HOVER_INIT_DT`, window/capacity) — decimation, so that a window long enough for
+/// 15 s heave periods (e.g. 30 s = two periods) fits the same fixed memory. Bins are
+/// never shorter than this (see [`HoverInitializer::push_timed`]), so the ring spans at
+/// least `window`.
+pub fn hover_bin_length<T: Real>(window: T) -> T {
+    let min: T = lit(HOVER_INIT_DT);
+    (window / lit(HOVER_INIT_CAPACITY as f64)).max(min)
+}
 
 /// Configuration of [`HoverInitializer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct HoverInitConfig<T> {
-    /// Sample period, s (> 0). Samples are assumed evenly spaced (a missing y is `None`).
+    /// Nominal bin length, s (> 0): [`HoverInitializer::push_timed`] decimates control-rate
+    /// samples into bins of about this length (each sample keeps its real time, so bins need
+    /// not be even); [`HoverInitializer::push`] adds one bin of exactly this length.
     pub dt: T,
     /// Accelerometer white-noise density q_a, m/s²/√Hz (≥ 0), as in
     /// [`NoiseDensities::accel`](crate::estimation::NoiseDensities). Adds the
@@ -186,7 +204,7 @@ impl core::error::Error for HoverInitError {}
 /// The fitted initial state with its covariance and diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoverFit<T: Real> {
-    /// x0 = [z, ż, s, c, ω] at the last sample.
+    /// x0 = [z, ż, s, c, ω] at the time of the last push (t_now).
     pub x0: PlatformVector<T>,
     /// P0 (symmetric positive definite).
     pub p0: PlatformMatrix<T>,
@@ -212,9 +230,23 @@ impl<T: Real> HoverFit<T> {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Sample<T> {
-    k: u32,
+    /// Time of the sample (of its y when it has one), s, on the initializer's clock.
+    t: T,
     y: Option<T>,
+    /// Δz and Δv at `t`.
     dz: T,
+    dv: T,
+}
+
+impl<T: Real> Sample<T> {
+    fn zero() -> Self {
+        Self {
+            t: T::zero(),
+            y: None,
+            dz: T::zero(),
+            dv: T::zero(),
+        }
+    }
 }
 
 /// Accumulates up to `W` hover samples (a ring: the newest `W` are kept) and fits the
@@ -225,9 +257,14 @@ pub struct HoverInitializer<T: Real, const W: usize> {
     buf: [Sample<T>; W],
     head: usize,
     len: usize,
-    k: u32,
+    /// The initializer's clock (time since the last reset, rebased when the ring wraps), s.
+    t: T,
     dz: T,
     dv: T,
+    /// Time accumulated in the open bin, s.
+    bin_elapsed: T,
+    /// The newest y of the open bin, with its time and Δz, Δv.
+    bin_y: Option<Sample<T>>,
 }
 
 /// Linear fit of the centred residuals at one ω: (RSS, [c0, c1, p, q]) with
@@ -246,19 +283,16 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 ">= 1/(W dt), the window length",
             ));
         }
-        let zero = Sample {
-            k: 0,
-            y: None,
-            dz: T::zero(),
-        };
         Ok(Self {
             cfg,
-            buf: [zero; W],
+            buf: [Sample::zero(); W],
             head: 0,
             len: 0,
-            k: 0,
+            t: T::zero(),
             dz: T::zero(),
             dv: T::zero(),
+            bin_elapsed: T::zero(),
+            bin_y: None,
         })
     }
 
@@ -271,9 +305,25 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     pub fn reset(&mut self) {
         self.head = 0;
         self.len = 0;
-        self.k = 0;
+        self.t = T::zero();
         self.dz = T::zero();
         self.dv = T::zero();
+        self.bin_elapsed = T::zero();
+        self.bin_y = None;
+    }
+
+    /// Time spanned by the samples held, s (0 with fewer than two).
+    pub fn span(&self) -> T {
+        let mut it = self.chrono();
+        match (it.next(), self.newest()) {
+            (Some(a), Some(b)) => b.t - a.t,
+            _ => T::zero(),
+        }
+    }
+
+    fn newest(&self) -> Option<&Sample<T>> {
+        let i = if self.head == 0 { W.checked_sub(1)? } else { self.head - 1 };
+        (self.len > 0).then(|| self.buf.get(i)).flatten()
     }
 
     /// Samples held (with or without y).
@@ -286,28 +336,88 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         self.len == 0
     }
 
-    /// Adds one sample period: `accel` (m/s², gravity removed) acted over the last dt, then
-    /// `y` (relative distance, m, `None` if missing) was measured. Mirrors the filter's
-    /// `predict(dt, accel)` then `update(y)`. Bad input is refused and nothing changes.
+    /// Adds one bin of exactly `cfg.dt`: `accel` (m/s², gravity removed) acted over it, then
+    /// `y` (relative distance, m, `None` if missing) was measured. The same as
+    /// [`HoverInitializer::push_timed`] with dt = `cfg.dt`. Bad input is refused and nothing
+    /// changes.
     pub fn push(&mut self, accel: T, y: Option<T>) -> Result<(), InputError> {
+        self.push_timed(self.cfg.dt, accel, y)
+    }
+
+    /// Adds one control period of length `dt` (s): `accel` (m/s², gravity removed) acted
+    /// over it, then `y` (relative distance, m, `None` if missing) was measured. Mirrors the
+    /// filter's `predict(dt, accel)` then `update(y)`.
+    ///
+    /// Δz, Δv are integrated exactly (zero-order hold) at the control rate, and the clock
+    /// accumulates the real dt. A bin of nominal length `cfg.dt` closes at the tick nearest
+    /// to its nominal end (when the time in it reaches `cfg.dt − dt/2`); the bin's sample is
+    /// its newest y **at the time that y was measured** (with Δz there), so the fit uses
+    /// the real sample times whatever the control rate (a bin of 0.06 s at dt = 0.02, or
+    /// five f32 steps of 0.01 summing to 0.049999997, are no longer taken for 0.05 s).
+    /// Bad input is refused and nothing changes.
+    pub fn push_timed(&mut self, dt: T, accel: T, y: Option<T>) -> Result<(), InputError> {
+        crate::error::check_dt(dt)?;
         check_input("accel", accel)?;
         if let Some(y) = y {
             check_input("rel_distance", y)?;
         }
-        let dt = self.cfg.dt;
         self.dz += self.dv * dt + lit::<T>(0.5) * accel * dt * dt;
         self.dv += accel * dt;
-        self.k = self.k.saturating_add(1);
-        if let Some(slot) = self.buf.get_mut(self.head) {
-            *slot = Sample {
-                k: self.k,
-                y,
+        self.t += dt;
+        self.bin_elapsed += dt;
+        if let Some(y) = y {
+            self.bin_y = Some(Sample {
+                t: self.t,
+                y: Some(y),
                 dz: self.dz,
-            };
+                dv: self.dv,
+            });
+        }
+        // The first tick at or past the nominal length (to a rounding tolerance of dt/1000,
+        // so that five f32 steps of 0.01 close a 0.05 s bin): bins are never shorter than
+        // `cfg.dt`, so W bins always span at least W·`cfg.dt`.
+        if self.bin_elapsed < self.cfg.dt - dt * lit(1e-3) {
+            return Ok(());
+        }
+        let sample = self.bin_y.take().unwrap_or(Sample {
+            t: self.t,
+            y: None,
+            dz: self.dz,
+            dv: self.dv,
+        });
+        self.bin_elapsed = T::zero();
+        if let Some(slot) = self.buf.get_mut(self.head) {
+            *slot = sample;
             self.head = if self.head + 1 >= W { 0 } else { self.head + 1 };
             self.len = (self.len + 1).min(W);
+            if self.head == 0 {
+                self.rebase();
+            }
         }
         Ok(())
+    }
+
+    /// Moves the origin of the clock and of Δz, Δv to the oldest sample (every W bins), so
+    /// that t, Δz and Δv stay bounded however long the hover lasts (f32 keeps its
+    /// resolution). The fit is unchanged: a constant and a linear trend are part of it.
+    fn rebase(&mut self) {
+        let Some(o) = self.chrono().next().copied() else {
+            return;
+        };
+        let shift = |s: &mut Sample<T>| {
+            s.dz -= o.dz + o.dv * (s.t - o.t);
+            s.dv -= o.dv;
+            s.t -= o.t;
+        };
+        for s in self.buf.iter_mut() {
+            shift(s);
+        }
+        if let Some(b) = self.bin_y.as_mut() {
+            shift(b);
+        }
+        self.dz -= o.dz + o.dv * (self.t - o.t);
+        self.dv -= o.dv;
+        self.t -= o.t;
     }
 
     /// The samples held, oldest first.
@@ -323,13 +433,12 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             .chain(a.iter().take(self.len))
     }
 
-    /// (τ, y − Δz) of the samples with a measurement, oldest first.
+    /// (τ, y − Δz) of the samples with a measurement, oldest first; τ = t − now ≤ 0 is the
+    /// real time of the sample relative to the last [`HoverInitializer::push_timed`].
     fn valid(&self) -> impl Iterator<Item = (T, T)> + '_ {
-        let last = self.k;
-        let dt = self.cfg.dt;
-        self.chrono().filter_map(move |s| {
-            s.y.map(|y| (-lit::<T>(last.saturating_sub(s.k) as f64) * dt, y - s.dz))
-        })
+        let now = self.t;
+        self.chrono()
+            .filter_map(move |s| s.y.map(|y| (s.t - now, y - s.dz)))
     }
 
     /// Fits the initial state from the samples held (see the module docs).
@@ -473,7 +582,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             });
         }
 
-        // 4. State and covariance at the last sample.
+        // 4. State and covariance at t_now.
         let x0 = PlatformVector::<T>::new(
             theta.x + mean + self.dz,
             theta.y + self.dv,

@@ -64,7 +64,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.sigma_sc_max` | 0.02 | m | platform height known to 2 cm (1σ) |
 /// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s… |
 /// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
-/// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 12.8 s: the window's capacity) |
+/// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
 /// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs: attenuates a 0.3 Hz heave 40× |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
@@ -181,8 +181,7 @@ impl<T: Real> LanderConfig<T> {
         check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
         check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;
         check_positive("trigger.horizon", self.trigger.horizon)?;
-        let cap: T =
-            lit(crate::estimation::HOVER_INIT_CAPACITY as f64 * crate::estimation::HOVER_INIT_DT);
+        let cap: T = lit(crate::estimation::HOVER_INIT_MAX_WINDOW);
         if !(self.init_window.is_finite()
             && self.init_window >= lit(1.0)
             && self.init_window <= cap)
@@ -190,7 +189,7 @@ impl<T: Real> LanderConfig<T> {
             return Err(ConfigError::new(
                 "init_window",
                 self.init_window,
-                "within [1, 12.8] s (the hover window's capacity at 20 Hz)",
+                "within [1, 60] s (HOVER_INIT_MAX_WINDOW)",
             ));
         }
         check_positive("hover_bandwidth", self.hover_bandwidth)?;

@@ -45,7 +45,7 @@ use crate::estimation::HoverObserver;
 use crate::estimation::MotionEstimate;
 use crate::estimation::ScalarInnovation;
 use crate::estimation::{
-    HOVER_INIT_CAPACITY, HOVER_INIT_DT, HoverInitConfig, HoverInitError, HoverInitializer,
+    HOVER_INIT_CAPACITY, HoverInitConfig, HoverInitError, HoverInitializer,
 };
 use crate::estimation::{PlatformMatrix, PlatformUkf, PlatformVector};
 use crate::reference::{GeneratorError, InfeasibleReason, Plan, TrajectoryGenerator};
@@ -296,9 +296,6 @@ pub struct Lander<T: Real> {
     time: T,
     observer: HoverObserver<T>,
     init: HoverInitializer<T, HOVER_INIT_CAPACITY>,
-    init_accel_sum: T,
-    init_elapsed: T,
-    init_y: Option<T>,
     init_collected: T,
     init_failure: Option<HoverInitFailure>,
     estimator: Estimator<T>,
@@ -326,7 +323,10 @@ impl<T: Real> Lander<T> {
     /// A Lander in Hover with the given configuration (validated).
     pub fn new(config: LanderConfig<T>) -> Result<Self, LanderError> {
         config.validate()?;
-        let mut init_cfg = HoverInitConfig::new(lit(HOVER_INIT_DT), config.estimator.noise.accel);
+        let mut init_cfg = HoverInitConfig::new(
+            crate::estimation::hover_bin_length(config.init_window),
+            config.estimator.noise.accel,
+        );
         // The lowest frequency searched is the one whose period fills the window.
         init_cfg.f_min = T::one() / config.init_window;
         init_cfg.min_samples = 100;
@@ -340,9 +340,6 @@ impl<T: Real> Lander<T> {
             time: T::zero(),
             observer: HoverObserver::new(config.hover_bandwidth),
             init,
-            init_accel_sum: T::zero(),
-            init_elapsed: T::zero(),
-            init_y: None,
             init_collected: T::zero(),
             init_failure: None,
             estimator: Estimator::Collecting,
@@ -628,24 +625,11 @@ impl<T: Real> Lander<T> {
         }
     }
 
-    /// Decimates the control-rate samples to the initializer's fixed period: the mean
-    /// acceleration over each `HOVER_INIT_DT` and the latest relative distance in it.
+    /// Feeds the hover window: the initializer bins the control-rate samples by real time
+    /// ([`HoverInitializer::push_timed`]).
     fn collect(&mut self, dt: T, accel: T, y: Option<T>) {
-        self.init_accel_sum += accel * dt;
-        self.init_elapsed += dt;
-        if y.is_some() {
-            self.init_y = y;
-        }
-        let period: T = lit(HOVER_INIT_DT);
-        if self.init_elapsed < period {
-            return;
-        }
-        let a = self.init_accel_sum / self.init_elapsed;
-        let _ = self.init.push(a, self.init_y); // finite by construction
-        self.init_collected += self.init_elapsed;
-        self.init_accel_sum = T::zero();
-        self.init_elapsed = T::zero();
-        self.init_y = None;
+        let _ = self.init.push_timed(dt, accel, y); // finite by construction
+        self.init_collected += dt;
         if self.init_collected < self.config.init_window {
             return;
         }
@@ -714,9 +698,6 @@ impl<T: Real> Lander<T> {
     fn restart_estimator(&mut self) {
         self.estimator = Estimator::Collecting;
         self.init.reset();
-        self.init_accel_sum = T::zero();
-        self.init_elapsed = T::zero();
-        self.init_y = None;
         self.init_collected = T::zero();
         self.nis.clear();
         self.consistency.clear();
