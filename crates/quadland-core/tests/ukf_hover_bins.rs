@@ -65,11 +65,9 @@ fn check_rate<T: Real>(dt: f64, seeds: core::ops::Range<u64>) {
         let mut sc = Scenario::paper(seed);
         sc.dt = dt;
         sc.run_secs = 0.0;
-        // A 200 µg/√Hz accelerometer: the fit's residuals are then the white range noise
-        // its σ describes. (With the pessimistic 0.02 m/s²/√Hz the doubly integrated
-        // accelerometer noise, a non-white error the AR(1) correction covers only roughly,
-        // dominates; `ukf_hover_init` checks that case against the inflated P0.)
-        sc.q_accel = 0.002;
+        // The tests' pessimistic 0.02 m/s²/√Hz accelerometer: its doubly integrated noise
+        // dominates the fit, and σ_fit includes it (the sandwich term of `hover_init`).
+        sc.q_accel = 0.02;
         let steps = generate(&sc);
         let f = fit_timed::<T>(&sc, &steps);
         let err = to_f64(f.x0.a) - omega_true(&sc);
@@ -112,4 +110,50 @@ fn fixed_length_bins_were_wrong_at_50_hz() {
     eprintln!("fixed bins: ω err {err:+.4} ({:.1} %)", 100.0 * err / omega_true(&sc));
     assert!(err.abs() > 4.0 * sigma_fit(&f));
     assert!((err / omega_true(&sc) - 0.2).abs() < 0.02);
+}
+
+/// Long periods at fixed memory: a 30 s window (two 15 s periods) in the same 256 bins,
+/// decimated to bins of 30/256 = 0.117 s by `hover_bin_length`, searched from
+/// f_min = 1/30 Hz to 2 Hz. The same configuration fits a 15 s (0.067 Hz) swell and a
+/// 0.5 Hz deck to within 4σ_fit of ω (tolerance as above).
+fn check_long_window(freq: f64, amp: f64, seeds: core::ops::Range<u64>) {
+    let window = 30.0;
+    let bin = quadland_core::hover_bin_length(window);
+    assert!((bin - window / BINS as f64).abs() < 1e-12);
+    for seed in seeds {
+        let mut sc = Scenario::paper(seed);
+        sc.dt = 0.01;
+        sc.freq = freq;
+        sc.amp = amp;
+        sc.q_accel = 0.02;
+        sc.hover_secs = window + 1.0;
+        sc.run_secs = 0.0;
+        let steps = generate(&sc);
+        let mut c = HoverInitConfig::new(bin, sc.q_accel);
+        c.f_min = 1.0 / window;
+        let mut h = HoverInitializer::<f64, BINS>::new(c).expect("config");
+        for s in &steps {
+            h.push_timed(sc.dt, s.accel, s.y).expect("push");
+        }
+        assert!(h.span() >= window, "span {}", h.span());
+        let f = h.fit().expect("fit");
+        let err = f.x0.a - omega_true(&sc);
+        let s = sigma_fit(&f);
+        eprintln!(
+            "f {freq} Hz seed {seed}: ω err {err:+.5} rad/s ({:+.2} %), σ_fit {s:.5}, A {:.3}",
+            100.0 * err / omega_true(&sc),
+            f.amplitude()
+        );
+        assert!(err.abs() <= 4.0 * s, "f {freq} seed {seed}: ω err {err} > 4σ {s}");
+    }
+}
+
+#[test]
+fn fifteen_second_period_fits_in_a_decimated_window() {
+    check_long_window(1.0 / 15.0, 0.3, 0..5);
+}
+
+#[test]
+fn half_hertz_fits_in_the_same_decimated_window() {
+    check_long_window(0.5, 0.1, 0..5);
 }

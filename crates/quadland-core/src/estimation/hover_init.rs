@@ -32,7 +32,13 @@
 //!    height, as the sinusoid has zero mean), and P0 = `p0_inflation`² · σ̂²(JᵀJ)⁻¹, the
 //!    Gauss–Newton covariance of the fit mapped to x, with σ̂² = RSS/(n − 5)·(1 + ρ)/(1 − ρ)
 //!    where ρ ∈ [0, 0.99] is the lag-1 autocorrelation of the residuals (the AR(1)
-//!    effective-sample-size correction for correlated residuals). The inflation
+//!    effective-sample-size correction for correlated residuals), plus the covariance the
+//!    doubly integrated accelerometer noise gives the fit: r carries n(t), the double
+//!    integral of white noise of density q_a from the window's start, with
+//!    Cov(n(u), n(v)) = q_a²·m²(3M − m)/6 (m = min(u, v), M = max(u, v)); a red (∝ 1/ω⁴)
+//!    error that dominates the range noise at long heave periods and that the AR(1)
+//!    factor does not describe. Its effect on the linearised fit is the sandwich
+//!    (JᵀJ)⁻¹ JᵀKJ (JᵀJ)⁻¹ with K_ij = Cov(n(u_i), n(u_j)) (O(n²), once per fit). The inflation
 //!    (default 3) covers what the white-residual model ignores (slow platform variation,
 //!    correlated residuals). The accelerometer noise integrated into Δz over the window
 //!    (span T) is added to the (z, ż) block as q_a²·[[T³/3, T²/2], [T²/2, T]]: without it
@@ -608,11 +614,33 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         } else {
             T::zero()
         };
-        let sigma2 = rss / (nf - lit(5.0)) * (T::one() + rho) / (T::one() - rho);
-        let cov = Cholesky::new(jtj)
+        let sigma2_ar1 = rss / (nf - lit(5.0)) * (T::one() + rho) / (T::one() - rho);
+        let sigma2 = sigma2_ar1;
+        let jtj_inv = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?
-            .inverse()
-            * sigma2;
+            .inverse();
+        // The integrated-accelerometer sandwich (see the module docs).
+        let qa = cfg.accel_density * cfg.accel_density;
+        let jac = |tau: T| {
+            let (s, c) = (theta.a * tau).sin_cos();
+            SVector::<T, 5>::new(T::one(), tau, s, c, tau * (theta.z * c - theta.w * s))
+        };
+        let mut jkj = SMatrix::<T, 5, 5>::zeros();
+        if qa > T::zero() {
+            let six: T = lit(6.0);
+            for (ti, _) in data() {
+                let ji = jac(ti);
+                let ui = ti - tau_min;
+                let mut acc = SVector::<T, 5>::zeros();
+                for (tj, _) in data() {
+                    let uj = tj - tau_min;
+                    let (m, mx) = if ui < uj { (ui, uj) } else { (uj, ui) };
+                    acc.axpy(m * m * (lit::<T>(3.0) * mx - m) / six, &jac(tj), T::one());
+                }
+                jkj.ger(qa, &ji, &acc, T::one());
+            }
+        }
+        let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
         // x = G θ + const with G = rows [e1, e2, −e4, −e3, e5].
         // (`new` takes the 25 entries row by row: no slice, no length check to panic.)
         let (o, z) = (T::one(), T::zero());
@@ -629,7 +657,6 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         // Accelerometer noise integrated over the window (continuous white-noise
         // acceleration over the span, the (z, ż) block of NoiseDensities::process_noise).
         // An upper bound: the fitted trend removes part of it.
-        let qa = cfg.accel_density * cfg.accel_density;
         let s2 = span * span;
         p0.fixed_view_mut::<2, 2>(0, 0)
             .add_assign(&SMatrix::<T, 2, 2>::new(
