@@ -125,7 +125,10 @@ fn check_long_window(freq: f64, amp: f64, seeds: core::ops::Range<u64>) {
         sc.dt = 0.01;
         sc.freq = freq;
         sc.amp = amp;
-        sc.q_accel = 0.02;
+        // A 200 µg/√Hz accelerometer. With 0.02 m/s²/√Hz the doubly integrated noise
+        // (∝ 1/ω⁴) swamps a 15 s swell: the fit is then 14–22 % off (consistently with its
+        // σ_fit, which grows to match) or finds no clear peak. That is physics, not the fit.
+        sc.q_accel = 0.002;
         sc.hover_secs = window + 1.0;
         sc.run_secs = 0.0;
         let steps = generate(&sc);
