@@ -164,11 +164,18 @@ pub fn landing_trace<T: Real>(n: usize) -> Trace<T> {
     record(n, true, 7)
 }
 
-/// A standalone 5-state filter configured like the Lander's (default densities, R = 0.01²,
+/// A standalone 6-state filter configured like the Lander's (default densities, R = 0.01²,
 /// α = 1, β = 2, κ = 0, gate 16), started near the truth of the synthetic hover below.
 pub fn platform_ukf<T: Real>() -> PlatformUkf<T> {
     let w = 2.0 * std::f64::consts::PI * FREQ_HZ;
-    let x0 = PlatformVector::<T>::new(lit(3.0), lit(0.0), lit(0.0), lit(AMPLITUDE), lit(w));
+    let x0 = PlatformVector::<T>::new(
+        lit(3.0),
+        lit(0.0),
+        lit(0.0),
+        lit(AMPLITUDE),
+        lit(w),
+        lit(0.0),
+    );
     let p0 = PlatformMatrix::<T>::from_diagonal_element(lit(1e-3));
     PlatformUkf::from_noise_densities(
         x0,
@@ -177,6 +184,7 @@ pub fn platform_ukf<T: Real>() -> PlatformUkf<T> {
             accel: lit(0.05),
             platform: lit(0.01),
             omega: lit(0.005),
+            accel_bias: lit(0.0),
         },
         lit(1e-4),
         SigmaConfig::default(),

@@ -117,18 +117,20 @@ fn ukf_op<T: std::fmt::Debug + Copy>(
 }
 
 fn new_ukf<T: Real>() -> PlatformUkf<T> {
-    let x0 = SVector::<T, 5>::new(lit(2.0), lit(0.0), lit(0.05), lit(0.08), lit(1.9));
-    let p0 = SMatrix::<T, 5, 5>::from_diagonal(&SVector::<T, 5>::new(
+    let x0 = SVector::<T, 6>::new(lit(2.0), lit(0.0), lit(0.05), lit(0.08), lit(1.9), lit(0.0));
+    let p0 = SMatrix::<T, 6, 6>::from_diagonal(&SVector::<T, 6>::new(
         lit(0.01),
         lit(0.01),
         lit(0.001),
         lit(0.001),
+        lit(0.01),
         lit(0.01),
     ));
     let noise = NoiseDensities {
         accel: lit(0.05),
         platform: lit(0.01),
         omega: lit(0.005),
+        accel_bias: lit(1e-4),
     };
     PlatformUkf::from_noise_densities(
         x0,

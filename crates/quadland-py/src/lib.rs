@@ -70,14 +70,29 @@ fn array_f64(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Ve
     Ok(v)
 }
 
+/// The state [z, ż, s, c, ω, b] of shape (6,), or the paper's (5,) with the bias b = 0.
 fn vec5(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlatformVector<f64>> {
-    let v = array_f64(obj, name, &[5])?;
-    Ok(PlatformVector::<f64>::from_row_slice(&v))
+    let v = array_f64(obj, name, &[6]).or_else(|_| array_f64(obj, name, &[5]))?;
+    Ok(PlatformVector::<f64>::from_fn(|i, _| {
+        v.get(i).copied().unwrap_or(0.0)
+    }))
 }
 
+/// A (6, 6) covariance, or the paper's (5, 5) with the bias known to 1e-12 m/s² (held at 0).
 fn mat5(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlatformMatrix<f64>> {
-    let v = array_f64(obj, name, &[5, 5])?;
-    Ok(PlatformMatrix::<f64>::from_row_slice(&v))
+    let (v, n) = match array_f64(obj, name, &[6, 6]) {
+        Ok(v) => (v, 6),
+        Err(_) => (array_f64(obj, name, &[5, 5])?, 5),
+    };
+    Ok(PlatformMatrix::<f64>::from_fn(|i, j| {
+        if i < n && j < n {
+            v.get(i * n + j).copied().unwrap_or(0.0)
+        } else if i == j {
+            1e-24
+        } else {
+            0.0
+        }
+    }))
 }
 
 /// R as a float or a (1, 1) array.
@@ -104,7 +119,7 @@ fn vec_out<'py>(py: Python<'py>, x: &PlatformVector<f64>) -> Bound<'py, PyArray1
 }
 
 fn mat_out<'py>(py: Python<'py>, p: &PlatformMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
-    let a = Array2::from_shape_fn((5, 5), |(i, j)| p.get((i, j)).copied().unwrap_or(f64::NAN));
+    let a = Array2::from_shape_fn((6, 6), |(i, j)| p.get((i, j)).copied().unwrap_or(f64::NAN));
     PyArray2::from_owned_array(py, a)
 }
 
@@ -591,6 +606,7 @@ impl PlatformUkf {
             accel: finite("accel", accel)?,
             platform: finite("platform", platform)?,
             omega: finite("omega", omega)?,
+            accel_bias: 0.0,
         };
         let inner = core_::PlatformUkf::from_noise_densities(
             vec5(x0, "x0")?,

@@ -1,18 +1,20 @@
 //! The motion-estimation output (eq. 19) with its uncertainty.
 //!
-//! From the UKF state x = [z, ż, s, c, ω] (eq. 18) and covariance P:
+//! From the UKF state x = [z, ż, s, c, ω, b] (eq. 18 with the accelerometer bias b) and
+//! covariance P:
 //! ẑ = x1, ż̂ = x2, ẑ_d = x3, ż̂_d = x4·x5, z̈̂_d = −x3·x5², amplitude A = √(x3² + x4²),
 //! phase ψ = atan2(x3, x4) (so that z_d = A·sin ψ).
 //!
-//! Standard deviations: σ of z, ż, z_d and ω are the square roots of the diagonal of P.
+//! b̂ = x6. Standard deviations: σ of z, ż, z_d, ω and b are the square roots of the
+//! diagonal of P.
 //! σ of ż_d, z̈_d, A and ψ are first-order (linearised) propagations σ_g² = ∇gᵀ P ∇g with
-//! ∇(x4x5) = `[0, 0, 0, x5, x4]`, ∇(−x3x5²) = `[0, 0, −x5², 0, −2x3x5]`,
-//! ∇A = `[0, 0, x3/A, x4/A, 0]`, ∇ψ = `[0, 0, x4/A², −x3/A², 0]`. At A = 0 the amplitude and phase gradients are undefined:
+//! ∇(x4x5) = `[0, 0, 0, x5, x4, 0]`, ∇(−x3x5²) = `[0, 0, −x5², 0, −2x3x5, 0]`,
+//! ∇A = `[0, 0, x3/A, x4/A, 0, 0]`, ∇ψ = `[0, 0, x4/A², −x3/A², 0, 0]`. At A = 0 the amplitude and phase gradients are undefined:
 //! then σ_A = √max(P33, P44) and σ_ψ = π/√3 (the σ of a uniformly unknown phase).
 
 use crate::estimation::PlatformState;
 use crate::scalar::{Real, lit};
-use nalgebra::{SMatrix, SVector};
+use crate::estimation::{PlatformMatrix, PlatformVector};
 
 /// Eq. (19) outputs of the motion estimator with standard deviations.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,17 +52,21 @@ pub struct MotionEstimate<T> {
     pub sigma_phase: T,
     /// σ of ω, rad/s (√P55).
     pub sigma_omega: T,
+    /// b̂ = x6, the accelerometer bias, m/s² (measured = true + b).
+    pub accel_bias: T,
+    /// σ of the bias, m/s² (√P66).
+    pub sigma_accel_bias: T,
     /// The platform part (x3, x4, x5) for prediction ahead (§IV).
     pub platform: PlatformState<T>,
 }
 
-fn quad<T: Real>(g: &SVector<T, 5>, p: &SMatrix<T, 5, 5>) -> T {
+fn quad<T: Real>(g: &PlatformVector<T>, p: &PlatformMatrix<T>) -> T {
     g.dot(&(p * g)).max(T::zero()).sqrt()
 }
 
 impl<T: Real> MotionEstimate<T> {
-    /// The estimate of state `x` = [z, ż, s, c, ω] with covariance `p` (eq. 19).
-    pub fn from_state(x: &SVector<T, 5>, p: &SMatrix<T, 5, 5>) -> Self {
+    /// The estimate of state `x` = [z, ż, s, c, ω, b] with covariance `p` (eq. 19).
+    pub fn from_state(x: &PlatformVector<T>, p: &PlatformMatrix<T>) -> Self {
         let (x1, x2, x3, x4, x5) = (x.x, x.y, x.z, x.w, x.a);
         let platform = PlatformState::new(x3, x4, x5);
         let d = p.diagonal();
@@ -69,14 +75,22 @@ impl<T: Real> MotionEstimate<T> {
         let amplitude = platform.amplitude();
         let (sigma_amplitude, sigma_phase) = if amplitude > zero {
             let a2 = amplitude * amplitude;
-            let ga = SVector::<T, 5>::new(zero, zero, x3 / amplitude, x4 / amplitude, zero);
-            let gp = SVector::<T, 5>::new(zero, zero, x4 / a2, -x3 / a2, zero);
+            let ga =
+                PlatformVector::<T>::new(zero, zero, x3 / amplitude, x4 / amplitude, zero, zero);
+            let gp = PlatformVector::<T>::new(zero, zero, x4 / a2, -x3 / a2, zero, zero);
             (quad(&ga, p), quad(&gp, p))
         } else {
             (sd(d.z.max(d.w)), T::pi() / lit::<T>(3.0).sqrt())
         };
-        let gv = SVector::<T, 5>::new(zero, zero, zero, x5, x4);
-        let gacc = SVector::<T, 5>::new(zero, zero, -x5 * x5, zero, -lit::<T>(2.0) * x3 * x5);
+        let gv = PlatformVector::<T>::new(zero, zero, zero, x5, x4, zero);
+        let gacc = PlatformVector::<T>::new(
+            zero,
+            zero,
+            -x5 * x5,
+            zero,
+            -lit::<T>(2.0) * x3 * x5,
+            zero,
+        );
         Self {
             z: x1,
             z_dot: x2,
@@ -94,6 +108,8 @@ impl<T: Real> MotionEstimate<T> {
             sigma_amplitude,
             sigma_phase,
             sigma_omega: sd(d.a),
+            accel_bias: x.b,
+            sigma_accel_bias: sd(d.b),
             platform,
         }
     }

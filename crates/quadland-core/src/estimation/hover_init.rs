@@ -273,9 +273,9 @@ pub struct HoverInitializer<T: Real, const W: usize> {
     bin_y: Option<Sample<T>>,
 }
 
-/// Linear fit of the centred residuals at one ω: (RSS, [c0, c1, p, q]) with
-/// r ≈ c0 + c1 τ + p sin ωτ + q cos ωτ.
-type LinFit<T> = (T, SVector<T, 4>);
+/// Linear fit of the centred residuals at one ω: (RSS, [c0, c1, c2, p, q]) with
+/// r ≈ c0 + c1 u + c2 u² + p sin ωτ + q cos ωτ, u = τ/span.
+type LinFit<T> = (T, SVector<T, 5>);
 
 impl<T: Real, const W: usize> HoverInitializer<T, W> {
     /// An empty initializer. Fails if the configuration is invalid or `W·dt < 1/f_min`
@@ -471,14 +471,17 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             });
         }
         let data = || self.valid().map(move |(tau, r)| (tau, r - mean));
+        // The polynomial part in the scaled time u = τ/span ∈ [−1, 0] (conditioning, f32).
+        let inv_span = T::one() / span;
 
-        // Trend-only fit (RSS₀).
+        // Trend-only fit (RSS₀): constant, velocity and bias parabola.
         let rss0 = {
-            let mut a = SMatrix::<T, 2, 2>::zeros();
-            let mut b = SVector::<T, 2>::zeros();
+            let mut a = SMatrix::<T, 3, 3>::zeros();
+            let mut b = SVector::<T, 3>::zeros();
             let mut rr = T::zero();
             for (tau, r) in data() {
-                let phi = SVector::<T, 2>::new(T::one(), tau);
+                let u = tau * inv_span;
+                let phi = SVector::<T, 3>::new(T::one(), u, u * u);
                 a.ger(T::one(), &phi, &phi, T::one());
                 b.axpy(r, &phi, T::one());
                 rr += r * r;
@@ -488,12 +491,13 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         };
 
         let lin = |omega: T| -> Option<LinFit<T>> {
-            let mut a = SMatrix::<T, 4, 4>::zeros();
-            let mut b = SVector::<T, 4>::zeros();
+            let mut a = SMatrix::<T, 5, 5>::zeros();
+            let mut b = SVector::<T, 5>::zeros();
             let mut rr = T::zero();
             for (tau, r) in data() {
+                let u = tau * inv_span;
                 let (s, c) = (omega * tau).sin_cos();
-                let phi = SVector::<T, 4>::new(T::one(), tau, s, c);
+                let phi = SVector::<T, 5>::new(T::one(), u, u * u, s, c);
                 a.ger(T::one(), &phi, &phi, T::one());
                 b.axpy(r, &phi, T::one());
                 rr += r * r;
@@ -544,18 +548,31 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         };
         let mut omega = grid(ib) + delta * step;
         let (mut rss, th) = lin(omega).ok_or(HoverInitError::Singular)?;
-        let mut theta = SVector::<T, 5>::new(th.x, th.y, th.z, th.w, omega);
+        // θ = (c0, c1, c2, p, q, ω): r ≈ c0 + c1·u + c2·u² + p·sin ωτ + q·cos ωτ.
+        let mut theta = SVector::<T, 6>::new(th.x, th.y, th.z, th.w, th.a, omega);
 
-        // Jacobian normal equations and residual sum at θ = (c0, c1, p, q, ω).
-        let gn = |theta: &SVector<T, 5>| -> (SMatrix<T, 5, 5>, SVector<T, 5>, T) {
-            let mut a = SMatrix::<T, 5, 5>::zeros();
-            let mut b = SVector::<T, 5>::zeros();
+        let model = |theta: &SVector<T, 6>, tau: T| {
+            let u = tau * inv_span;
+            let (s, c) = (theta.b * tau).sin_cos();
+            let f = theta.x + theta.y * u + theta.z * u * u + theta.w * s + theta.a * c;
+            let j = SVector::<T, 6>::new(
+                T::one(),
+                u,
+                u * u,
+                s,
+                c,
+                tau * (theta.w * c - theta.a * s),
+            );
+            (f, j)
+        };
+        // Jacobian normal equations and residual sum at θ.
+        let gn = |theta: &SVector<T, 6>| -> (SMatrix<T, 6, 6>, SVector<T, 6>, T) {
+            let mut a = SMatrix::<T, 6, 6>::zeros();
+            let mut b = SVector::<T, 6>::zeros();
             let mut rr = T::zero();
             for (tau, r) in data() {
-                let (s, c) = (theta.a * tau).sin_cos();
-                let e = r - (theta.x + theta.y * tau + theta.z * s + theta.w * c);
-                let j =
-                    SVector::<T, 5>::new(T::one(), tau, s, c, tau * (theta.z * c - theta.w * s));
+                let (f, j) = model(theta, tau);
+                let e = r - f;
                 a.ger(T::one(), &j, &j, T::one());
                 b.axpy(e, &j, T::one());
                 rr += e * e;
@@ -574,13 +591,13 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 break;
             }
         }
-        omega = theta.a;
+        omega = theta.b;
         let (jtj, _, rss_final) = gn(&theta);
         rss = rss_final.max(T::zero());
 
         // 3. Significance.
         let nf = lit::<T>(n as f64);
-        let f_stat = ((rss0 - rss) * half) / (rss / (nf - lit(4.0)));
+        let f_stat = ((rss0 - rss) * half) / (rss / (nf - lit(5.0)));
         let f_ok = f_stat >= cfg.min_f_stat; // false for NaN; +Inf (noise-free data) passes
         if !f_ok {
             return Err(HoverInitError::NoClearPeak {
@@ -588,21 +605,23 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             });
         }
 
-        // 4. State and covariance at t_now.
+        // 4. State and covariance at t_now. The bias: Δz carries ½·b·τ² more than z, so
+        // r's curvature is c2/span² = −b/2.
+        let two: T = lit(2.0);
         let x0 = PlatformVector::<T>::new(
             theta.x + mean + self.dz,
-            theta.y + self.dv,
+            theta.y * inv_span + self.dv,
+            -theta.a,
             -theta.w,
-            -theta.z,
             omega,
+            -two * theta.z * inv_span * inv_span,
         );
         // Residuals are not white (integrated accelerometer noise, unmodelled motion):
         // scale σ̂² by the AR(1) variance-inflation factor (1 + ρ)/(1 − ρ) of their lag-1
         // autocorrelation ρ (clamped to [0, 0.99]), i.e. use the effective sample size.
         let (mut num, mut den2, mut prev) = (T::zero(), T::zero(), None);
         for (tau, r) in data() {
-            let (s, c) = (theta.a * tau).sin_cos();
-            let e = r - (theta.x + theta.y * tau + theta.z * s + theta.w * c);
+            let e = r - model(&theta, tau).0;
             if let Some(p) = prev {
                 num += e * p;
             }
@@ -614,49 +633,48 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         } else {
             T::zero()
         };
-        let sigma2_ar1 = rss / (nf - lit(5.0)) * (T::one() + rho) / (T::one() - rho);
-        let sigma2 = sigma2_ar1;
+        let sigma2 = rss / (nf - lit(6.0)) * (T::one() + rho) / (T::one() - rho);
         let jtj_inv = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?
             .inverse();
         // The integrated-accelerometer sandwich (see the module docs).
         let qa = cfg.accel_density * cfg.accel_density;
-        let jac = |tau: T| {
-            let (s, c) = (theta.a * tau).sin_cos();
-            SVector::<T, 5>::new(T::one(), tau, s, c, tau * (theta.z * c - theta.w * s))
-        };
-        let mut jkj = SMatrix::<T, 5, 5>::zeros();
+        let mut jkj = SMatrix::<T, 6, 6>::zeros();
         if qa > T::zero() {
             let six: T = lit(6.0);
+            let three: T = lit(3.0);
             for (ti, _) in data() {
-                let ji = jac(ti);
+                let ji = model(&theta, ti).1;
                 let ui = ti - tau_min;
-                let mut acc = SVector::<T, 5>::zeros();
+                let mut acc = SVector::<T, 6>::zeros();
                 for (tj, _) in data() {
                     let uj = tj - tau_min;
                     let (m, mx) = if ui < uj { (ui, uj) } else { (uj, ui) };
-                    acc.axpy(m * m * (lit::<T>(3.0) * mx - m) / six, &jac(tj), T::one());
+                    acc.axpy(m * m * (three * mx - m) / six, &model(&theta, tj).1, T::one());
                 }
                 jkj.ger(qa, &ji, &acc, T::one());
             }
         }
         let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
-        // x = G θ + const with G = rows [e1, e2, −e4, −e3, e5].
-        // (`new` takes the 25 entries row by row: no slice, no length check to panic.)
+        // x = G θ + const (see x0 above).
+        // (`new` takes the 36 entries row by row: no slice, no length check to panic.)
         let (o, z) = (T::one(), T::zero());
+        let (is, bb) = (inv_span, -two * inv_span * inv_span);
         #[rustfmt::skip]
         let g = PlatformMatrix::<T>::new(
-            o, z, z, z, z,
-            z, o, z, z, z,
-            z, z, z, -o, z,
-            z, z, -o, z, z,
-            z, z, z, z, o,
+            o, z, z, z, z, z,
+            z, is, z, z, z, z,
+            z, z, z, z, -o, z,
+            z, z, z, -o, z, z,
+            z, z, z, z, z, o,
+            z, z, bb, z, z, z,
         );
         let k2 = cfg.p0_inflation * cfg.p0_inflation;
         let mut p0 = g * cov * g.transpose() * k2;
         // Accelerometer noise integrated over the window (continuous white-noise
-        // acceleration over the span, the (z, ż) block of NoiseDensities::process_noise).
-        // An upper bound: the fitted trend removes part of it.
+        // acceleration over the span, the (z, ż) block of NoiseDensities::process_noise):
+        // the error of extrapolating the random walk to t_now. An upper bound: the fitted
+        // trend removes part of it.
         let s2 = span * span;
         p0.fixed_view_mut::<2, 2>(0, 0)
             .add_assign(&SMatrix::<T, 2, 2>::new(

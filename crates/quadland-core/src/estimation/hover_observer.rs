@@ -1,30 +1,78 @@
 //! A low-bandwidth height observer for hover-and-estimate, used before the UKF is started.
 //!
 //! The UKF (§V) converges only from a close initial state, so the supervisor first hovers
-//! while it collects a window of data for [`crate::estimation::HoverInitializer`]. To hold height during that
-//! window it needs ẑ, ẑ̇ without knowing the platform: this second-order complementary
-//! filter integrates the accelerometer and corrects with the relative distance y at a
-//! bandwidth ω_c well below the platform's frequency, so the platform's motion (which is
-//! in y) barely reaches ẑ:
+//! while it collects a window of data for [`crate::estimation::HoverInitializer`]. To hold
+//! height during that window it needs ẑ, ẑ̇ without knowing the platform: this
+//! **third-order complementary filter** integrates the accelerometer, estimates its bias b
+//! and corrects with the relative distance y at a bandwidth ω_c well below the platform's
+//! frequency:
 //!
 //! ```text
-//! e = y − ẑ;   ẑ̇ ← ẑ̇ + (a + ω_c²·e)·dt;   ẑ ← ẑ + (ẑ̇ + 2ζω_c·e)·dt
+//! e = y − ẑ;   ẑ' = ẑ̇ + l1·e;   ẑ̇' = a − b̂ + l2·e;   b̂' = −l3·e
 //! ```
 //!
-//! For y = z − A·sin(ωt) the platform term reaches ẑ attenuated by ≈ (ω_c/ω)² when ω ≫ ω_c
-//! (a 0.1 m, 0.3 Hz heave through ω_c = 2π·0.05 rad/s leaves ≈ 3 mm); a constant
-//! accelerometer bias b offsets ẑ by b/ω_c² (hover only needs a rough height).
+//! with the third-order Butterworth gains l1 = 2ω_c, l2 = 2ω_c², l3 = ω_c³ (error
+//! polynomial s³ + 2ω_c s² + 2ω_c² s + ω_c³ = (s + ω_c)(s² + ω_c s + ω_c²)).
+//!
+//! **Rate invariance.** The filter is a linear time-invariant system in (ẑ, ẑ̇, b̂) driven
+//! by (a, y); each step applies its **exact** zero-order-hold discretisation over the actual
+//! dt (the matrix exponential of the augmented system, computed by scaling and squaring
+//! and cached per dt). So the gains do not depend on dt, and for constant inputs the
+//! discrete fixed point is the continuous one: with a constant bias b and a still vehicle
+//! (a = b, y = y₀) the fixed point is b̂ = b, ẑ = y₀, ẑ̇ = 0 — **zero steady-state height
+//! error at any rate** (the second-order filter it replaces held ẑ off by b/ω_c², and its
+//! explicit-Euler steps made that offset depend on dt). A missing y propagates the
+//! uncorrected kinematics exactly.
+//!
+//! The platform's motion, which is in y, reaches ẑ through (l1s² + l2s + l3)/(s³ + …):
+//! ≈ 2ω_c/ω for ω ≫ ω_c (a 0.1 m, 0.3 Hz heave through ω_c = 0.3 rad/s moves ẑ by ≈ 3 cm),
+//! and b̂ by ≈ A·ω_c³/ω² (1 mm/s² there).
 
 use crate::error::{InputError, check_dt, check_input};
 use crate::scalar::{Real, lit};
+use nalgebra::{SMatrix, SVector};
 
-/// Second-order complementary filter on (y, a): the hover height observer.
+/// The exact discretisation of the observer over one dt: ξ' = Φ ξ + Γ [a, y].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HoverObserver<T> {
+struct Discrete<T: Real> {
+    dt: T,
+    phi: SMatrix<T, 3, 3>,
+    gamma: SMatrix<T, 3, 2>,
+}
+
+/// Third-order complementary filter on (y, a): the hover height and bias observer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoverObserver<T: Real> {
     z: T,
     z_dot: T,
+    bias: T,
     omega_c: T,
     initialized: bool,
+    cache: Option<Discrete<T>>,
+}
+
+/// exp(m) by scaling and squaring with a 12-term Taylor series (‖m/2^s‖ ≤ ½: the series
+/// is exact to far below f64 rounding there).
+fn expm<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    let norm = m.iter().fold(T::zero(), |a, v| a + v.abs());
+    let mut s = 0u32;
+    let mut scale = T::one();
+    let half: T = lit(0.5);
+    while norm * scale > half && s < 60 {
+        scale *= half;
+        s += 1;
+    }
+    let a = m * scale;
+    let mut term = SMatrix::<T, N, N>::identity();
+    let mut sum = term;
+    for k in 1..=12 {
+        term = term * a / lit::<T>(f64::from(k));
+        sum += term;
+    }
+    for _ in 0..s {
+        sum = sum * sum;
+    }
+    sum
 }
 
 impl<T: Real> HoverObserver<T> {
@@ -33,8 +81,10 @@ impl<T: Real> HoverObserver<T> {
         Self {
             z: T::zero(),
             z_dot: T::zero(),
+            bias: T::zero(),
             omega_c,
             initialized: false,
+            cache: None,
         }
     }
 
@@ -48,16 +98,60 @@ impl<T: Real> HoverObserver<T> {
         self.z_dot
     }
 
+    /// Accelerometer-bias estimate b̂, m/s² (measured = true + b).
+    pub fn accel_bias(&self) -> T {
+        self.bias
+    }
+
     /// `true` once a relative distance has been seen.
     pub fn is_initialized(&self) -> bool {
         self.initialized
     }
 
-    /// Restarts from (z, ż).
+    /// Restarts from (z, ż); the bias estimate is kept.
     pub fn reset_to(&mut self, z: T, z_dot: T) {
         self.z = z;
         self.z_dot = z_dot;
         self.initialized = true;
+    }
+
+    /// The continuous system ξ' = A ξ + B [a, y] (see the module docs).
+    fn continuous(&self) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
+        let w = self.omega_c;
+        let two: T = lit(2.0);
+        let (l1, l2, l3) = (two * w, two * w * w, w * w * w);
+        let (o, z) = (T::one(), T::zero());
+        #[rustfmt::skip]
+        let a = SMatrix::<T, 3, 3>::new(
+            -l1, o, z,
+            -l2, z, -o,
+            l3, z, z,
+        );
+        #[rustfmt::skip]
+        let b = SMatrix::<T, 3, 2>::new(
+            z, l1,
+            o, l2,
+            z, -l3,
+        );
+        (a, b)
+    }
+
+    fn discrete(&mut self, dt: T) -> Discrete<T> {
+        if let Some(d) = self.cache.filter(|d| d.dt == dt) {
+            return d;
+        }
+        let (a, b) = self.continuous();
+        let mut m = SMatrix::<T, 5, 5>::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(a * dt));
+        m.fixed_view_mut::<3, 2>(0, 3).copy_from(&(b * dt));
+        let e = expm(&m);
+        let d = Discrete {
+            dt,
+            phi: e.fixed_view::<3, 3>(0, 0).into_owned(),
+            gamma: e.fixed_view::<3, 2>(0, 3).into_owned(),
+        };
+        self.cache = Some(d);
+        d
     }
 
     /// One period: accelerometer `accel` (gravity removed), optional relative distance `y`.
@@ -74,11 +168,21 @@ impl<T: Real> HoverObserver<T> {
                 None => return Ok(()),
             }
         }
-        let e = y.map_or(T::zero(), |y| y - self.z);
-        let wc = self.omega_c;
-        let two_zeta: T = lit(2.0 * core::f64::consts::FRAC_1_SQRT_2);
-        self.z_dot += (accel + wc * wc * e) * dt;
-        self.z += (self.z_dot + two_zeta * wc * e) * dt;
+        match y {
+            Some(y) => {
+                let d = self.discrete(dt);
+                let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
+                let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);
+                if n.iter().all(|v| v.is_finite()) {
+                    (self.z, self.z_dot, self.bias) = (n.x, n.y, n.z);
+                }
+            }
+            None => {
+                let a = accel - self.bias;
+                self.z += self.z_dot * dt + lit::<T>(0.5) * a * dt * dt;
+                self.z_dot += a * dt;
+            }
+        }
         Ok(())
     }
 }

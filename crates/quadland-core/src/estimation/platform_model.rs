@@ -1,13 +1,35 @@
-//! The paper's 5-state motion model (eq. 18) as a [`Model`], and [`PlatformUkf`], the
-//! motion-estimation module of §V.
+//! The paper's 5-state motion model (eq. 18), extended by the accelerometer bias, as a
+//! [`Model`], and [`PlatformUkf`], the motion-estimation module of §V.
 //!
-//! State x = [x1, x2, x3, x4, x5] = [z, ż, s, c, ω] with s = A·sin(ωt + φ) = z_d,
-//! c = A·cos(ωt + φ); input v = measured vertical acceleration of the UAV with gravity
-//! removed (m/s²); measurement y = x1 − x3 (relative distance, m).
+//! State x = [x1, …, x6] = [z, ż, s, c, ω, b] with s = A·sin(ωt + φ) = z_d,
+//! c = A·cos(ωt + φ), b the accelerometer bias (m/s²); input v = measured vertical
+//! acceleration of the UAV with gravity removed (m/s²), whose truth is v − b; measurement
+//! y = x1 − x3 (relative distance, m).
 //!
 //! The continuous dynamics (18) are discretised **exactly** over dt, holding v constant:
-//! x1 += x2·dt + ½·v·dt², x2 += v·dt, (x3, x4) rotated by the angle x5·dt
-//! (x3' = cos·x3 + sin·x4, x4' = −sin·x3 + cos·x4), x5 unchanged.
+//! x1 += x2·dt + ½·(v − b)·dt², x2 += (v − b)·dt, (x3, x4) rotated by the angle x5·dt
+//! (x3' = cos·x3 + sin·x4, x4' = −sin·x3 + cos·x4), x5 and x6 unchanged. With b ≡ 0 this
+//! is the paper's model.
+//!
+//! ## Observability of the bias
+//! Only y = z − z_d is measured, and the accelerometer gives z̈ + b. A bias b makes the
+//! doubly integrated accelerometer drift by ½bt² away from z; what y sees is the sum of
+//! that drift and the deck. Nothing but the deck model separates the two: z_d is a
+//! zero-mean narrow-band oscillation near ω (eq. 3), so y's content near ω is the deck and
+//! its slow content (the ½bt² drift) is the vehicle. The bias is therefore observable
+//! through the low-frequency part of y only, and learned slowly: on the low-frequency
+//! part the filter is the (z, ż, b) triple integrator measured by y with range noise of
+//! density r = σ_y²·dt (m²·s) against the accelerometer white noise q_a. Its
+//! steady-state bias bandwidth is that of the Kalman filter for z̈ = −b + w, y = z + v:
+//! with bias random walk q_b ≪ q_a the bias pole is at ω_b ≈ (q_b²/r)^(1/6)… once the
+//! transient has passed; from a prior σ_b0 the transient is the least-squares fit of a
+//! parabola ½bt² to y, whose σ after a time T of n = T/dt samples is
+//! σ_b(T) ≈ 2·√(180/n)·σ_y/T² for white range noise, and √(q_a²·12/(5T)) ≈ 1.5·q_a/√T
+//! once the accelerometer noise (a random walk in ż) dominates the parabola's curvature.
+//! The deck's own uncertainty adds to neither as long as ω is well inside y's spectrum
+//! (≥ 3 resolution steps 2π/T from 0). At the defaults (σ_y = 1 cm, 50 Hz, q_a = 0.01)
+//! σ_b is 0.01 m/s² after ≈ 2 s and the absolute height estimate, not the relative
+//! distance y, is the weak state while b is being learned.
 
 use crate::error::{ConfigError, InputError, check_input, check_non_negative, check_positive};
 use crate::estimation::MotionEstimate;
@@ -16,31 +38,35 @@ use crate::estimation::{Model, ScalarInnovation, SigmaConfig, Ukf, UkfError};
 use crate::scalar::{Real, lit};
 use nalgebra::{SMatrix, SVector};
 
-/// The state x = [z, ż, s, c, ω] of eq. (18).
-pub type PlatformVector<T> = SVector<T, 5>;
-/// A 5 × 5 covariance of [`PlatformVector`].
-pub type PlatformMatrix<T> = SMatrix<T, 5, 5>;
+/// Size of the state: [z, ż, s, c, ω, b].
+pub const PLATFORM_STATES: usize = 6;
+/// The state x = [z, ż, s, c, ω, b] of eq. (18) with the accelerometer bias b appended.
+pub type PlatformVector<T> = SVector<T, PLATFORM_STATES>;
+/// A 6 × 6 covariance of [`PlatformVector`].
+pub type PlatformMatrix<T> = SMatrix<T, PLATFORM_STATES, PLATFORM_STATES>;
 
-/// Eq. (18), exactly discretised (see the module docs). Input: vertical acceleration, m/s².
+/// Eq. (18) with the accelerometer bias, exactly discretised (see the module docs).
+/// Input: measured vertical acceleration, m/s².
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PlatformModel;
 
-impl<T: Real> Model<T, 5, 1> for PlatformModel {
+impl<T: Real> Model<T, PLATFORM_STATES, 1> for PlatformModel {
     type Input = T;
 
-    fn propagate(&self, x: &SVector<T, 5>, a: &T, dt: T) -> SVector<T, 5> {
-        let a = *a;
+    fn propagate(&self, x: &PlatformVector<T>, a: &T, dt: T) -> PlatformVector<T> {
+        let a = *a - x.b;
         let (sn, cs) = (x.a * dt).sin_cos();
-        SVector::<T, 5>::new(
+        PlatformVector::<T>::new(
             x.x + x.y * dt + lit::<T>(0.5) * a * dt * dt,
             x.y + a * dt,
             cs * x.z + sn * x.w,
             -sn * x.z + cs * x.w,
             x.a,
+            x.b,
         )
     }
 
-    fn observe(&self, x: &SVector<T, 5>) -> SVector<T, 1> {
+    fn observe(&self, x: &PlatformVector<T>) -> SVector<T, 1> {
         SVector::<T, 1>::new(x.x - x.z)
     }
 
@@ -57,6 +83,10 @@ impl<T: Real> Model<T, 5, 1> for PlatformModel {
 ///   each, modelling slowly varying amplitude and phase): Q_ss = Q_cc = q_p²·dt. This is
 ///   exact for the rotating (s, c) because the rotation preserves an isotropic covariance.
 /// * `omega` — ω random-walk density q_ω, rad/s/√s: Q_ωω = q_ω²·dt.
+/// * `accel_bias` — accelerometer-bias random-walk density q_b, m/s²/√s (the bias
+///   instability of a MEMS part: its bias wanders by q_b·√t). Exactly integrated through
+///   ż̇ = v − b: Q_bb = q_b²dt, Q_żb = −q_b²dt²/2, Q_zb = −q_b²dt³/6, and it adds
+///   q_b²·[[dt⁵/20, dt⁴/8], [dt⁴/8, dt³/3]] to the (z, ż) block.
 ///
 /// The ω–(s, c) coupling of the exact discretisation (of order q_ω²A²dt³) is neglected.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +98,8 @@ pub struct NoiseDensities<T> {
     pub platform: T,
     /// q_ω, rad/s/√s (≥ 0).
     pub omega: T,
+    /// q_b, m/s²/√s (≥ 0). 0 holds the bias at its initial estimate.
+    pub accel_bias: T,
 }
 
 impl<T: Real> NoiseDensities<T> {
@@ -75,7 +107,8 @@ impl<T: Real> NoiseDensities<T> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_non_negative("accel", self.accel)?;
         check_non_negative("platform", self.platform)?;
-        check_non_negative("omega", self.omega)
+        check_non_negative("omega", self.omega)?;
+        check_non_negative("accel_bias", self.accel_bias)
     }
 
     /// The discrete process noise Q(dt) (see the type docs).
@@ -98,6 +131,32 @@ impl<T: Real> NoiseDensities<T> {
                 qp,
                 self.omega * self.omega * dt,
             )));
+        let qb = self.accel_bias * self.accel_bias;
+        if qb > T::zero() {
+            let dt3 = dt2 * dt;
+            let (zz, zv, vv) = (
+                qb * dt3 * dt2 / lit(20.0),
+                qb * dt2 * dt2 / lit(8.0),
+                qb * dt3 / lit(3.0),
+            );
+            let (zb, vb) = (-qb * dt3 / lit(6.0), -qb * dt2 / lit(2.0));
+            let mut add = |i: usize, j: usize, v: T| {
+                if let Some(e) = Q.get_mut((i, j)) {
+                    *e += v;
+                }
+                if i != j {
+                    if let Some(e) = Q.get_mut((j, i)) {
+                        *e += v;
+                    }
+                }
+            };
+            add(0, 0, zz);
+            add(0, 1, zv);
+            add(1, 1, vv);
+            add(0, 5, zb);
+            add(1, 5, vb);
+            add(5, 5, qb * dt);
+        }
         Q
     }
 }
@@ -115,7 +174,7 @@ enum Noise<T> {
 /// relative-distance measurement.
 #[derive(Debug, Clone)]
 pub struct PlatformUkf<T: Real> {
-    ukf: Ukf<T, PlatformModel, 5, 1>,
+    ukf: Ukf<T, PlatformModel, PLATFORM_STATES, 1>,
     noise: Noise<T>,
 }
 
@@ -190,7 +249,7 @@ impl<T: Real> PlatformUkf<T> {
         self.ukf.update_scalar(rel_distance)
     }
 
-    /// The state x = [z, ż, s, c, ω].
+    /// The state x = [z, ż, s, c, ω, b].
     pub fn x(&self) -> &PlatformVector<T> {
         self.ukf.x()
     }
@@ -242,12 +301,12 @@ impl<T: Real> PlatformUkf<T> {
     }
 
     /// The underlying generic filter.
-    pub fn inner(&self) -> &Ukf<T, PlatformModel, 5, 1> {
+    pub fn inner(&self) -> &Ukf<T, PlatformModel, PLATFORM_STATES, 1> {
         &self.ukf
     }
 
     /// The underlying generic filter, mutably (gate, R, state).
-    pub fn inner_mut(&mut self) -> &mut Ukf<T, PlatformModel, 5, 1> {
+    pub fn inner_mut(&mut self) -> &mut Ukf<T, PlatformModel, PLATFORM_STATES, 1> {
         &mut self.ukf
     }
 }

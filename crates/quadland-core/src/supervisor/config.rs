@@ -10,6 +10,9 @@ use crate::scalar::{GRAVITY, Real, lit};
 use crate::supervisor::NIS_MEAN_THRESHOLD_999;
 use crate::supervisor::TriggerConfig;
 
+/// Default accelerometer-bias random-walk density, m/s²/√s (see [`EstimatorConfig`]).
+pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
+
 /// The motion estimator's noise model and tuning (§V).
 ///
 /// | field | default | unit | why |
@@ -17,6 +20,7 @@ use crate::supervisor::TriggerConfig;
 /// | `noise.accel` | 0.01 | m/s²/√Hz | a MEMS accelerometer (≈ 100–400 µg/√Hz) with margin for vibration; larger values make ẑ follow the range noise
 /// | `noise.platform` | 0.01 | m/√s | slowly varying amplitude/phase of a real heave |
 /// | `noise.omega` | 0.005 | rad/s/√s | slowly drifting wave frequency |
+/// | `noise.accel_bias` | 1·10⁻⁴ | m/s²/√s | bias random walk: a MEMS bias wanders ≈ 0.01 m/s² (1 mg) per 3 h… ×100 for temperature and vibration; small enough that b̂ is not pulled by the deck (see `platform_model`) |
 /// | `range_sigma` | 0.01 | m | vision/laser relative distance at 1 cm σ |
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
@@ -40,6 +44,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
                 accel: lit(0.01),
                 platform: lit(0.01),
                 omega: lit(0.005),
+                accel_bias: lit(ACCEL_BIAS_DENSITY),
             },
             range_sigma: lit(0.01),
             sigma: SigmaConfig {
@@ -172,7 +177,7 @@ impl<T: Real> LanderConfig<T> {
         self.limits.validate()?;
         self.estimator.noise.validate()?;
         check_positive("estimator.range_sigma", self.estimator.range_sigma)?;
-        self.estimator.sigma.validate(5)?;
+        self.estimator.sigma.validate(crate::estimation::PLATFORM_STATES)?;
         if let Some(g) = self.estimator.gate {
             check_positive("estimator.gate", g)?;
         }

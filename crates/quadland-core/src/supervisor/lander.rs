@@ -452,6 +452,7 @@ impl<T: Real> Lander<T> {
             T::zero(),
             T::zero(),
             T::zero(),
+            self.observer.accel_bias(),
         );
         MotionEstimate::from_state(&x, &PlatformMatrix::<T>::identity())
     }
@@ -652,16 +653,20 @@ impl<T: Real> Lander<T> {
                     T::zero(),
                     T::zero(),
                     w0,
+                    self.observer.accel_bias(),
                 );
                 let sz = lit::<T>(2.0) * r;
                 let sv: T = lit(0.05);
                 let sw = w0 * lit(0.5);
+                // The observer's bias after a window of several 1/ω_c: σ 0.05 m/s².
+                let sb: T = lit(0.05);
                 let p0 = PlatformMatrix::<T>::from_diagonal(&PlatformVector::<T>::new(
                     sz * sz,
                     sv * sv,
                     r * r,
                     r * r,
                     sw * sw,
+                    sb * sb,
                 ));
                 Ok((x0, p0))
             }
