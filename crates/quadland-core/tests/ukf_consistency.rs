@@ -2,7 +2,15 @@
 //!
 //! The truth is generated from the filter's own model (eq. 18, exactly discretised) with
 //! the same Q(dt) (from the same noise densities), the same R, and an initial state drawn
-//! from N(x̂0, P0): the only setting in which "NEES ~ χ²(5)" is a meaningful claim.
+//! from N(x̂0, P0): the only setting in which "NEES ~ χ²(6)" is a meaningful claim. The
+//! state includes the accelerometer bias (x6), drawn from its prior and random-walking.
+//!
+//! What is asserted, and why it is a derived bound: at a step k fixed in advance, the
+//! average of the NEES of R independent runs is χ²(6R)/R for a consistent filter (the runs
+//! are independent; the steps of one run are not). We check 10 steps fixed in advance
+//! (every 100th) against the two-sided band of probability 1 − 0.01/10 each, so a
+//! consistent filter fails any of them with probability ≤ 1 % (Bonferroni). This replaces
+//! a "fraction of steps inside the 95 % band ≥ 0.85" whose 0.85 was a measured value.
 use nalgebra::{Cholesky, SMatrix, SVector};
 use quadland_core::{Model, SigmaConfig};
 use quadland_core::{NoiseDensities, PlatformModel, PlatformUkf};
@@ -21,8 +29,8 @@ fn chi2_quantile_wh(k: f64, z_p: f64) -> f64 {
     k * (1.0 - a + z_p * a.sqrt()).powi(3)
 }
 
-fn normal5(rng: &mut StdRng) -> SVector<f64, 5> {
-    SVector::<f64, 5>::from_fn(|_, _| StandardNormal.sample(rng))
+fn normal6(rng: &mut StdRng) -> SVector<f64, 6> {
+    SVector::<f64, 6>::from_fn(|_, _| StandardNormal.sample(rng))
 }
 
 /// Per-run, per-step NEES e_kᵀ P_k⁻¹ e_k after each update (Merwe α=1, β=2, κ=0, no gate).
@@ -32,22 +40,24 @@ fn nees_runs(runs: usize, seed_base: u64) -> Vec<Vec<f64>> {
         accel: 0.02,
         platform: 0.005,
         omega: 0.01,
+        accel_bias: 0.01,
     };
     let Q = dens.process_noise(DT);
     let LQ = Cholesky::new(Q).expect("Q pd").l();
-    let x_hat0 = SVector::<f64, 5>::new(2.0, 0.0, 0.0, 0.1, 2.0 * core::f64::consts::PI * 0.3);
-    let P0 = SMatrix::<f64, 5, 5>::from_diagonal(&SVector::<f64, 5>::new(
+    let x_hat0 = SVector::<f64, 6>::new(2.0, 0.0, 0.0, 0.1, 2.0 * core::f64::consts::PI * 0.3, 0.0);
+    let P0 = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::<f64, 6>::new(
         0.05f64.powi(2),
         0.05f64.powi(2),
         0.02f64.powi(2),
         0.02f64.powi(2),
+        0.05f64.powi(2),
         0.05f64.powi(2),
     ));
     let LP = Cholesky::new(P0).expect("P0 pd").l();
     let mut all = Vec::with_capacity(runs);
     for run in 0..runs {
         let mut rng = StdRng::seed_from_u64(seed_base + run as u64);
-        let mut x = x_hat0 + LP * normal5(&mut rng);
+        let mut x = x_hat0 + LP * normal6(&mut rng);
         let mut ukf = PlatformUkf::from_noise_densities(
             x_hat0,
             P0,
@@ -60,7 +70,7 @@ fn nees_runs(runs: usize, seed_base: u64) -> Vec<Vec<f64>> {
         let mut nees = Vec::with_capacity(STEPS);
         for k in 0..STEPS {
             let a = 0.01 * (0.4 * k as f64 * DT).sin();
-            x = Model::<f64, 5, 1>::propagate(&PlatformModel, &x, &a, DT) + LQ * normal5(&mut rng);
+            x = Model::<f64, 6, 1>::propagate(&PlatformModel, &x, &a, DT) + LQ * normal6(&mut rng);
             let ny: f64 = StandardNormal.sample(&mut rng);
             let y = x.x - x.z + SIGMA_Y * ny;
             ukf.predict(DT, a).expect("predict");
@@ -74,28 +84,45 @@ fn nees_runs(runs: usize, seed_base: u64) -> Vec<Vec<f64>> {
     all
 }
 
-/// Checks the run-averaged NEES of `runs` runs against the 95 % band of χ²(5·runs)/runs.
-/// Returns (band, fraction of steps inside, time-mean, final value).
-fn check(runs: usize, seed_base: u64) -> ((f64, f64), f64, f64, f64) {
+/// The standard normal quantile z_p for an upper tail p ∈ (0, 0.5), by bisection on
+/// erfc (the Abramowitz–Stegun 7.1.26 approximation of erfc, |error| < 1.5·10⁻⁷).
+fn z_upper(p: f64) -> f64 {
+    let erfc = |x: f64| {
+        let t = 1.0 / (1.0 + 0.3275911 * x);
+        let poly = t
+            * (0.254829592
+                + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+        poly * (-x * x).exp()
+    };
+    let tail = |z: f64| 0.5 * erfc(z / core::f64::consts::SQRT_2);
+    let (mut lo, mut hi) = (0.0, 10.0);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if tail(m) > p { lo = m } else { hi = m }
+    }
+    lo
+}
+
+/// Checks the run-averaged NEES of `runs` runs at every 100th step against the band of
+/// χ²(6·runs)/runs of probability 1 − 0.01/10 (see the module docs). Returns the number of
+/// steps checked.
+fn check(runs: usize, seed_base: u64) -> usize {
     let all = nees_runs(runs, seed_base);
     let r = runs as f64;
-    let k = 5.0 * r;
-    // 95 % two-sided band: χ²(5·runs) quantiles at 2.5 % and 97.5 % (z = ∓1.959964), / runs.
-    let lo = chi2_quantile_wh(k, -1.959964) / r;
-    let hi = chi2_quantile_wh(k, 1.959964) / r;
-    let avg: Vec<f64> = (0..STEPS)
-        .map(|i| all.iter().map(|v| v[i]).sum::<f64>() / r)
-        .collect();
-    let inside = avg.iter().filter(|v| (lo..=hi).contains(*v)).count() as f64 / STEPS as f64;
-    let mean = avg.iter().sum::<f64>() / STEPS as f64;
-    let last = avg[STEPS - 1];
-    eprintln!(
-        "{runs} runs: band [{lo:.3}, {hi:.3}], time-mean {mean:.3}, final {last:.3}, \
-         steps inside {inside:.3}, min {:.3}, max {:.3}",
-        avg.iter().cloned().fold(f64::INFINITY, f64::min),
-        avg.iter().cloned().fold(0.0, f64::max)
-    );
-    ((lo, hi), inside, mean, last)
+    let k = 6.0 * r;
+    let checks: Vec<usize> = (1..=10).map(|i| i * STEPS / 10 - 1).collect();
+    let z = z_upper(0.01 / checks.len() as f64 / 2.0);
+    let lo = chi2_quantile_wh(k, -z) / r;
+    let hi = chi2_quantile_wh(k, z) / r;
+    for &i in &checks {
+        let avg = all.iter().map(|v| v[i]).sum::<f64>() / r;
+        eprintln!("{runs} runs, step {i}: average NEES {avg:.3} in [{lo:.3}, {hi:.3}]?");
+        assert!(
+            (lo..=hi).contains(&avg),
+            "{runs} runs, step {i}: average NEES {avg} outside [{lo}, {hi}]"
+        );
+    }
+    checks.len()
 }
 
 #[test]
@@ -104,34 +131,20 @@ fn wilson_hilferty_matches_tabulated_chi2() {
     assert!((chi2_quantile_wh(500.0, 1.959964) - 563.85).abs() < 0.1);
     assert!((chi2_quantile_wh(500.0, -1.959964) - 439.94).abs() < 0.1);
     assert!((chi2_quantile_wh(5.0, 1.959964) - 12.83).abs() < 0.1);
+    // z quantiles: 2.5 % → 1.959964, 0.05 % → 3.290527. The erfc approximation's 1.5·10⁻⁷
+    // error moves z by ≤ 0.75·10⁻⁷/φ(z): 1.3·10⁻⁶ at 1.96, 4·10⁻⁵ at 3.29.
+    assert!((z_upper(0.025) - 1.959964).abs() < 1e-5);
+    assert!((z_upper(0.0005) - 3.290527).abs() < 1e-4);
 }
 
-/// 100 runs, 1000 steps each (20 s at 50 Hz). For a consistent filter each step's average
-/// lies in the band with probability 0.95; the steps are strongly correlated in time (the
-/// ω and phase errors persist), so the fraction of steps inside fluctuates between seed
-/// sets (measured 0.885, 0.93, 0.93 for three sets): we require ≥ 0.85, and the time-mean
-/// of the average NEES (expected 5) inside the band.
+/// 100 runs of 1000 steps (20 s at 50 Hz).
 #[test]
-fn average_nees_100_runs_inside_95_percent_band() {
-    let ((lo, hi), inside, mean, _last) = check(100, 1000);
-    assert!(inside >= 0.85, "only {inside} of steps inside [{lo}, {hi}]");
-    assert!(
-        (lo..=hi).contains(&mean),
-        "time-mean NEES {mean} outside [{lo}, {hi}]"
-    );
+fn average_nees_100_runs_inside_its_chi2_band() {
+    assert_eq!(check(100, 1000), 10);
 }
 
-/// 400 runs: a tighter band; we additionally require the final step inside it.
+/// 400 runs: a band half as wide.
 #[test]
-fn average_nees_400_runs_inside_95_percent_band() {
-    let ((lo, hi), inside, mean, last) = check(400, 20_000);
-    assert!(inside >= 0.85, "only {inside} of steps inside [{lo}, {hi}]");
-    assert!(
-        (lo..=hi).contains(&mean),
-        "time-mean NEES {mean} outside [{lo}, {hi}]"
-    );
-    assert!(
-        (lo..=hi).contains(&last),
-        "final NEES {last} outside [{lo}, {hi}]"
-    );
+fn average_nees_400_runs_inside_its_chi2_band() {
+    assert_eq!(check(400, 20_000), 10);
 }

@@ -3,9 +3,12 @@
 //! accelerometer 0.02 m/s²/√Hz), in f64 and f32, with outliers and with dropouts.
 //!
 //! Where the bounds come from (σ_y = 10 mm is the relative-distance noise):
-//! * from `T_CONV` = 5 s after initialisation, |ẑ_d − z_d| ≤ 2σ_y = 20 mm at every step
-//!   (the filter's own σ̂_zd at 5 s is 4.7–9.8 mm over seeds 0–19, so this is tighter than
-//!   its 3σ̂ there); measured worst 17.9 mm;
+//! * from `T_CONV` = 5 s after initialisation, |ẑ_d − z_d| ≤ 5σ̂_zd(t) at every step (a
+//!   Gaussian error exceeds 5σ with probability 5.7·10⁻⁷: over the 20 × 1250 steps of the
+//!   f64 test, a 1.4 % chance of one exceedance even if the steps were independent), and
+//!   σ̂_zd ≤ σ_y there (physical: after 5 s, 250 relative-distance samples, the filter must
+//!   know the deck better than one raw sample tells it). These replace a fixed 20 mm that
+//!   was a measured 17.9 mm plus a margin;
 //! * the instantaneous error stays within the filter's own 3σ̂_zd(t) at ≥ 99 % of steps
 //!   from 5 s on (measured 100 %);
 //! * the RMS error from 5 s on is ≤ 0.6σ_y = 6 mm (the filter must beat the raw sensor);
@@ -15,8 +18,8 @@
 mod ukf_common;
 use ukf_common::*;
 
-/// Bound on |ẑ_d − z_d| from `T_CONV` on: 2σ_y.
-const BOUND: f64 = 0.020;
+/// The relative-distance noise σ_y, m (the scenario's).
+const SIGMA_Y: f64 = 0.010;
 /// Steady bound (≈ 3 × steady σ̂_zd) and the time by which it must hold for good.
 const STEADY: f64 = 0.015;
 const T_STEADY: f64 = 15.0;
@@ -46,10 +49,18 @@ fn assert_converged(st: &RunStats, what: &str) {
         "{what}: settles at {}",
         st.settle_time(STEADY)
     );
+    let worst_ratio = st
+        .trace
+        .iter()
+        .filter(|r| r.0 >= T_CONV)
+        .map(|r| r.1 / r.2)
+        .fold(0.0, f64::max);
     assert!(
-        max <= BOUND,
-        "{what}: max error {max} > {BOUND} after {T_CONV} s"
+        worst_ratio <= 5.0,
+        "{what}: error {worst_ratio} σ̂ after {T_CONV} s (max {max})"
     );
+    let sig = st.max_sigma_after(T_CONV);
+    assert!(sig <= SIGMA_Y, "{what}: σ̂_zd {sig} > σ_y after {T_CONV} s");
     assert!(rms <= RMS_BOUND, "{what}: rms error {rms} > {RMS_BOUND} m");
     assert!(in3 >= 0.99, "{what}: only {in3} of steps within 3σ̂");
 }

@@ -5,8 +5,8 @@ use quadland_core::error::InputError;
 use quadland_core::{Model, SigmaConfig, Ukf, UkfError};
 use quadland_core::{NoiseDensities, PlatformUkf};
 
-type V5 = SVector<f64, 5>;
-type M5 = SMatrix<f64, 5, 5>;
+type V5 = SVector<f64, 6>;
+type M5 = SMatrix<f64, 6, 6>;
 
 fn bits(f: &PlatformUkf<f64>) -> Vec<u64> {
     f.x()
@@ -17,11 +17,11 @@ fn bits(f: &PlatformUkf<f64>) -> Vec<u64> {
 }
 
 fn p0() -> M5 {
-    M5::from_diagonal(&V5::new(0.01, 0.01, 0.001, 0.001, 0.01))
+    M5::from_diagonal(&V5::new(0.01, 0.01, 0.001, 0.001, 0.01, 0.01))
 }
 
 fn x0() -> V5 {
-    V5::new(2.0, 0.0, 0.05, 0.08, 1.9)
+    V5::new(2.0, 0.0, 0.05, 0.08, 1.9, 0.0)
 }
 
 /// Both noise flavours, after a few steps so that P has off-diagonal terms.
@@ -30,6 +30,7 @@ fn filters() -> Vec<PlatformUkf<f64>> {
         accel: 0.02,
         platform: 1e-3,
         omega: 1e-3,
+        accel_bias: 1e-4,
     };
     let fixed = PlatformUkf::new(
         x0(),
@@ -121,7 +122,7 @@ fn non_pd_covariance_is_refused_by_cholesky() {
         let mut p = *f.P();
         p[(4, 4)] = -1.0; // not positive definite
         assert_eq!(f.set_state(*f.x(), p), Err(UkfError::NotPositiveDefinite));
-        let singular = M5::from_diagonal(&V5::new(1.0, 1.0, 1.0, 1.0, 0.0));
+        let singular = M5::from_diagonal(&V5::new(1.0, 1.0, 1.0, 1.0, 1.0, 0.0));
         assert_eq!(
             f.set_state(*f.x(), singular),
             Err(UkfError::NotPositiveDefinite)
@@ -286,9 +287,9 @@ fn configuration_is_validated() {
             Err("alpha")
         );
     }
-    // n + κ ≤ 0 makes n + λ = α²(n + κ) ≤ 0.
+    // n + κ ≤ 0 makes n + λ = α²(n + κ) ≤ 0 (n = 6).
     assert_eq!(
-        ok(x0(), p0(), q, 1e-4, SigmaConfig { kappa: -5.0, ..d }, None),
+        ok(x0(), p0(), q, 1e-4, SigmaConfig { kappa: -6.0, ..d }, None),
         Err("kappa")
     );
     assert_eq!(
@@ -312,10 +313,17 @@ fn configuration_is_validated() {
         accel: -1.0,
         platform: 0.0,
         omega: 0.0,
+        accel_bias: 0.0,
     };
     let e = PlatformUkf::from_noise_densities(x0(), p0(), bad, 1e-4, d, None).unwrap_err();
     assert_eq!(e.field, "accel");
     assert!(e.to_string().contains("accel"));
+    let bad = NoiseDensities {
+        accel_bias: -1.0,
+        ..NoiseDensities { accel: 0.0, ..bad }
+    };
+    let e = PlatformUkf::from_noise_densities(x0(), p0(), bad, 1e-4, d, None).unwrap_err();
+    assert_eq!(e.field, "accel_bias");
 }
 
 #[test]

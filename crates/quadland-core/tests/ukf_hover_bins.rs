@@ -73,7 +73,10 @@ fn check_rate<T: Real>(dt: f64, seeds: core::ops::Range<u64>) {
         let err = to_f64(f.x0.a) - omega_true(&sc);
         let s = sigma_fit(&f);
         eprintln!("dt {dt} seed {seed}: ω err {err:+.5} rad/s, σ_fit {s:.5}");
-        assert!(err.abs() <= 4.0 * s, "dt {dt} seed {seed}: ω err {err} > 4σ {s}");
+        assert!(
+            err.abs() <= 4.0 * s,
+            "dt {dt} seed {seed}: ω err {err} > 4σ {s}"
+        );
     }
 }
 
@@ -107,7 +110,10 @@ fn fixed_length_bins_were_wrong_at_50_hz() {
     let steps = generate(&sc);
     let f = fit_fixed_bins(&sc, &steps);
     let err = f.x0.a - omega_true(&sc);
-    eprintln!("fixed bins: ω err {err:+.4} ({:.1} %)", 100.0 * err / omega_true(&sc));
+    eprintln!(
+        "fixed bins: ω err {err:+.4} ({:.1} %)",
+        100.0 * err / omega_true(&sc)
+    );
     assert!(err.abs() > 4.0 * sigma_fit(&f));
     assert!((err / omega_true(&sc) - 0.2).abs() < 0.02);
 }
@@ -147,7 +153,10 @@ fn check_long_window(freq: f64, amp: f64, seeds: core::ops::Range<u64>) {
             100.0 * err / omega_true(&sc),
             f.amplitude()
         );
-        assert!(err.abs() <= 4.0 * s, "f {freq} seed {seed}: ω err {err} > 4σ {s}");
+        assert!(
+            err.abs() <= 4.0 * s,
+            "f {freq} seed {seed}: ω err {err} > 4σ {s}"
+        );
     }
 }
 

@@ -4,25 +4,52 @@ use nalgebra::{Cholesky, SVector};
 use quadland_core::{HoverInitConfig, HoverInitError, HoverInitializer};
 use ukf_common::*;
 
-fn truth_at_end(sc: &Scenario, steps: &[Step]) -> SVector<f64, 5> {
+fn truth_at_end(sc: &Scenario, steps: &[Step]) -> SVector<f64, 6> {
     let nh = (sc.hover_secs / sc.dt).round() as usize;
     let s = &steps[nh - 1];
     let w = 2.0 * core::f64::consts::PI * sc.freq;
     let ph = w * s.t + sc.phase0;
-    SVector::<f64, 5>::new(s.z, s.z_dot, sc.amp * ph.sin(), sc.amp * ph.cos(), w)
+    SVector::<f64, 6>::new(
+        s.z,
+        s.z_dot,
+        sc.amp * ph.sin(),
+        sc.amp * ph.cos(),
+        w,
+        sc.accel_bias,
+    )
 }
 
-/// Fits the hover window of 20 seeds with accelerometer density `q_accel`; asserts the
-/// joint NEES eᵀP0⁻¹e of x0 below the χ²(5) 99.9 % quantile (20.5) for every seed (P0
-/// covers the error), and every normalised component |e_i|/σ_i ≤ 4; returns the worst
-/// |frequency error| (Hz) and |z_d error| (m). Measured with q_a = 0.02: NEES ≤ 2 for 18
-/// seeds, 6.6 for seed 14 and 19.97 for seed 10 (its c component is 3.85σ off: the
-/// integrated accelerometer noise at the window's end is a heavy-tailed error source).
-fn check_fits(q_accel: f64) -> (f64, f64) {
+/// The χ²(6) upper-tail quantile: P(χ²(6) > x) = e^(−x/2)·(1 + x/2 + x²/8) exactly (even
+/// degrees of freedom), inverted by bisection.
+fn chi2_6_upper(tail: f64) -> f64 {
+    let q = |x: f64| (-x / 2.0).exp() * (1.0 + x / 2.0 + x * x / 8.0);
+    let (mut lo, mut hi) = (0.0, 200.0);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if q(m) > tail { lo = m } else { hi = m }
+    }
+    lo
+}
+
+/// The bound on each seed's init NEES: the χ²(6) quantile at 1 − 0.001/20 (= 29.45), so
+/// that the largest of 20 NEES of a consistent P0 exceeds it with probability 0.001.
+/// P0 carries the inflation 3² on the fit's covariance, so a consistent fit has NEES well
+/// below this; the bound is what P0 promises, not a measured value plus a margin.
+fn nees_bound() -> f64 {
+    chi2_6_upper(0.001 / 20.0)
+}
+
+/// Fits the hover window of 20 seeds with accelerometer density `q_accel` and bias `bias`;
+/// asserts the joint NEES eᵀP0⁻¹e of x0 = [z, ż, s, c, ω, b] below [`nees_bound`] for
+/// every seed (P0 covers the error), and every normalised component |e_i|/σ_i ≤ 4 (120
+/// components: a Gaussian one exceeds 4σ with probability 6·10⁻⁵, so any of them with
+/// 0.8 %); returns the worst |frequency error| (Hz) and |z_d error| (m).
+fn check_fits(q_accel: f64, bias: f64) -> (f64, f64) {
     let (mut worst_f, mut worst_zd, mut worst_nees, mut worst_z) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for seed in 0..20 {
         let mut sc = Scenario::paper(seed);
         sc.q_accel = q_accel;
+        sc.accel_bias = bias;
         let steps = generate(&sc);
         let fit = hover_fit::<f64>(&sc, &steps);
         let truth = truth_at_end(&sc, &steps);
@@ -31,11 +58,11 @@ fn check_fits(q_accel: f64) -> (f64, f64) {
         worst_nees = worst_nees.max(nees);
         worst_f = worst_f.max((fit.frequency_hz() - 0.3).abs());
         worst_zd = worst_zd.max(e.z.abs());
-        let z: Vec<f64> = (0..5).map(|i| e[i] / fit.p0[(i, i)].sqrt()).collect();
+        let z: Vec<f64> = (0..6).map(|i| e[i] / fit.p0[(i, i)].sqrt()).collect();
         eprintln!("seed {seed}: normalised errors {z:.2?}, NEES {nees:.2}");
         worst_z = worst_z.max(z.iter().fold(0.0f64, |m, v| m.max(v.abs())));
         assert!(worst_z <= 4.0, "seed {seed}: normalised error {worst_z}");
-        assert!(nees < 20.5, "seed {seed}: init NEES {nees}");
+        assert!(nees < nees_bound(), "seed {seed}: init NEES {nees}");
         assert!(fit.f_stat > 100.0, "seed {seed}: F {}", fit.f_stat);
     }
     eprintln!(
@@ -49,15 +76,34 @@ fn check_fits(q_accel: f64) -> (f64, f64) {
 /// accelerometer noise dominates the fit: frequency within 3 %, z_d within 3 cm.
 #[test]
 fn fit_recovers_the_paper_platform_with_a_noisy_accelerometer() {
-    let (f, zd) = check_fits(0.02);
+    let (f, zd) = check_fits(0.02, 0.0);
     assert!(f < 0.009 && zd < 0.03, "f err {f}, zd err {zd}");
 }
 
 /// With a 0.002 m/s²/√Hz (200 µg/√Hz) accelerometer: frequency within 1 %, z_d within 1 cm.
 #[test]
 fn fit_recovers_the_paper_platform_with_a_good_accelerometer() {
-    let (f, zd) = check_fits(0.002);
+    let (f, zd) = check_fits(0.002, 0.0);
     assert!(f < 0.003 && zd < 0.01, "f err {f}, zd err {zd}");
+}
+
+/// A ±0.3 m/s² accelerometer bias (½·b·t² = 22 m of drift over the 12 s window) is fitted
+/// as the window's parabola: x0's bias within P0 (the same NEES and 4σ checks), and the
+/// platform as accurate as without a bias (the parabola is nearly orthogonal to the 0.3 Hz
+/// sine over 3.6 periods).
+#[test]
+fn fit_recovers_an_accelerometer_bias() {
+    for b in [0.3, -0.3] {
+        let (f, zd) = check_fits(0.02, b);
+        assert!(f < 0.009 && zd < 0.03, "bias {b}: f err {f}, zd err {zd}");
+    }
+}
+
+#[test]
+fn chi2_6_quantile_matches_the_table() {
+    // Tabulated: χ²_0.95(6) = 12.592, χ²_0.999(6) = 22.458.
+    assert!((chi2_6_upper(0.05) - 12.592).abs() < 1e-3);
+    assert!((chi2_6_upper(0.001) - 22.458).abs() < 1e-3);
 }
 
 fn cfg() -> HoverInitConfig<f64> {
@@ -143,7 +189,7 @@ fn ring_buffer_keeps_the_newest_window() {
     let e = fit.x0 - truth_at_end(&sc, &steps);
     let nees = e.dot(&Cholesky::new(fit.p0).unwrap().solve(&e));
     assert!(
-        nees < 20.5 && e.z.abs() < 0.03 && (fit.frequency_hz() - 0.3).abs() < 0.009,
+        nees < nees_bound() && e.z.abs() < 0.03 && (fit.frequency_hz() - 0.3).abs() < 0.009,
         "{e}"
     );
 }
@@ -182,7 +228,7 @@ fn fit_works_in_f32() {
     assert!((fit.frequency_hz() as f64 - 0.3).abs() < 0.009);
     assert!((fit.x0.z as f64 - truth.z).abs() < 0.03);
     // f32 and f64 agree to well inside the fit's own uncertainty.
-    for i in 0..5 {
+    for i in 0..6 {
         let d = (fit.x0[i] as f64 - f64fit.x0[i]).abs();
         assert!(d < 0.1 * f64fit.p0[(i, i)].sqrt(), "component {i}: {d}");
     }

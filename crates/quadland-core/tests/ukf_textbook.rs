@@ -120,25 +120,28 @@ fn ukf_equals_kalman_filter_on_a_linear_model() {
 
 #[test]
 fn platform_model_is_the_exact_discretisation_of_eq_18() {
-    // Propagating 100 × dt equals one step of 100·dt, and equals the closed form.
-    let x0 = SVector::<f64, 5>::new(2.0, 0.3, 0.06, 0.08, 1.8);
+    // Propagating 100 × dt equals one step of 100·dt, and equals the closed form; the
+    // bias b = x6 is subtracted from the measured acceleration.
+    let b = 0.2;
+    let x0 = SVector::<f64, 6>::new(2.0, 0.3, 0.06, 0.08, 1.8, b);
     let a = 0.7;
     let mut x = x0;
     for _ in 0..100 {
-        x = Model::<f64, 5, 1>::propagate(&PlatformModel, &x, &a, 0.01);
+        x = Model::<f64, 6, 1>::propagate(&PlatformModel, &x, &a, 0.01);
     }
     let t = 1.0;
     let phi0 = 0.06f64.atan2(0.08);
     let amp = 0.1;
-    let want = SVector::<f64, 5>::new(
-        2.0 + 0.3 * t + 0.5 * a * t * t,
-        0.3 + a * t,
+    let want = SVector::<f64, 6>::new(
+        2.0 + 0.3 * t + 0.5 * (a - b) * t * t,
+        0.3 + (a - b) * t,
         amp * (1.8 * t + phi0).sin(),
         amp * (1.8 * t + phi0).cos(),
         1.8,
+        b,
     );
     assert!((x - want).norm() < 1e-12, "{x} vs {want}");
-    let y = Model::<f64, 5, 1>::observe(&PlatformModel, &x);
+    let y = Model::<f64, 6, 1>::observe(&PlatformModel, &x);
     assert!((y.x - (x.x - x.z)).abs() < 1e-15);
 }
 
@@ -148,6 +151,7 @@ fn continuous_white_noise_q_matches_its_formula() {
         accel: 0.1,
         platform: 0.01,
         omega: 0.02,
+        accel_bias: 0.0,
     };
     let q = d.process_noise(0.5);
     let qa: f64 = 0.01;
@@ -159,13 +163,49 @@ fn continuous_white_noise_q_matches_its_formula() {
     assert!((q[(3, 3)] - 1e-4 * 0.5).abs() < 1e-15);
     assert!((q[(4, 4)] - 4e-4 * 0.5).abs() < 1e-15);
     assert_eq!(q[(0, 2)], 0.0);
+    assert_eq!(q[(5, 5)], 0.0);
+}
+
+/// The bias random walk's Q is the exact covariance of its effect over dt: compare with a
+/// Monte-Carlo-free quadrature of ∫ Φ(dt − s) G G' Φ(dt − s)' ds for the (z, ż, b) chain
+/// ż̇ = −b, ḃ = w_b (Φ(τ) = [[1, τ, −τ²/2], [0, 1, −τ], [0, 0, 1]], G = e_b).
+#[test]
+fn bias_random_walk_q_is_exact() {
+    let qb = 0.3;
+    let d = NoiseDensities::<f64> {
+        accel: 0.0,
+        platform: 0.0,
+        omega: 0.0,
+        accel_bias: qb,
+    };
+    let dt = 0.7;
+    let q = d.process_noise(dt);
+    let n = 20_000;
+    let mut m = SMatrix::<f64, 3, 3>::zeros();
+    for k in 0..n {
+        let tau = dt * (k as f64 + 0.5) / n as f64;
+        let g = SVector::<f64, 3>::new(-tau * tau / 2.0, -tau, 1.0);
+        m += g * g.transpose() * (qb * qb * dt / n as f64);
+    }
+    let idx = [0usize, 1, 5];
+    for (i, &a) in idx.iter().enumerate() {
+        for (j, &b) in idx.iter().enumerate() {
+            assert!(
+                (q[(a, b)] - m[(i, j)]).abs() < 1e-8 * (1.0 + m[(i, j)].abs()),
+                "Q[{a},{b}] = {} vs {}",
+                q[(a, b)],
+                m[(i, j)]
+            );
+        }
+    }
 }
 
 #[test]
 fn estimate_is_eq_19_with_first_order_sigmas() {
-    let x = SVector::<f64, 5>::new(2.0, 0.1, 0.06, 0.08, 1.9);
-    let mut p =
-        SMatrix::<f64, 5, 5>::from_diagonal(&SVector::<f64, 5>::new(1e-4, 4e-4, 1e-5, 2e-5, 1e-3));
+    let x = SVector::<f64, 6>::new(2.0, 0.1, 0.06, 0.08, 1.9, 0.05);
+    let mut p = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::<f64, 6>::new(
+        1e-4, 4e-4, 1e-5, 2e-5, 1e-3, 9e-4,
+    ));
     p[(2, 4)] = 1e-6;
     p[(4, 2)] = 1e-6;
     let e = MotionEstimate::from_state(&x, &p);
@@ -177,9 +217,11 @@ fn estimate_is_eq_19_with_first_order_sigmas() {
     assert!((e.sigma_z - 1e-2).abs() < 1e-15);
     assert!((e.sigma_omega - 1e-3f64.sqrt()).abs() < 1e-15);
     // σ by numerical gradients of g through P.
-    let num = |g: &dyn Fn(&SVector<f64, 5>) -> f64| {
+    assert_eq!(e.accel_bias, 0.05);
+    assert!((e.sigma_accel_bias - 0.03).abs() < 1e-15);
+    let num = |g: &dyn Fn(&SVector<f64, 6>) -> f64| {
         let h = 1e-7;
-        let grad = SVector::<f64, 5>::from_fn(|i, _| {
+        let grad = SVector::<f64, 6>::from_fn(|i, _| {
             let mut xp = x;
             xp[i] += h;
             let mut xm = x;
@@ -199,6 +241,6 @@ fn estimate_is_eq_19_with_first_order_sigmas() {
     assert_eq!(e.platform.omega, 1.9);
     assert!((e.relative_distance() - 1.94).abs() < 1e-15);
     // A = 0: no NaN.
-    let e0 = MotionEstimate::from_state(&SVector::<f64, 5>::new(0.0, 0.0, 0.0, 0.0, 1.0), &p);
+    let e0 = MotionEstimate::from_state(&SVector::<f64, 6>::new(0.0, 0.0, 0.0, 0.0, 1.0, 0.0), &p);
     assert!(e0.sigma_amplitude.is_finite() && e0.sigma_phase.is_finite());
 }

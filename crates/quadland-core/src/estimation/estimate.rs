@@ -13,8 +13,8 @@
 //! then σ_A = √max(P33, P44) and σ_ψ = π/√3 (the σ of a uniformly unknown phase).
 
 use crate::estimation::PlatformState;
-use crate::scalar::{Real, lit};
 use crate::estimation::{PlatformMatrix, PlatformVector};
+use crate::scalar::{Real, lit};
 
 /// Eq. (19) outputs of the motion estimator with standard deviations.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,14 +83,8 @@ impl<T: Real> MotionEstimate<T> {
             (sd(d.z.max(d.w)), T::pi() / lit::<T>(3.0).sqrt())
         };
         let gv = PlatformVector::<T>::new(zero, zero, zero, x5, x4, zero);
-        let gacc = PlatformVector::<T>::new(
-            zero,
-            zero,
-            -x5 * x5,
-            zero,
-            -lit::<T>(2.0) * x3 * x5,
-            zero,
-        );
+        let gacc =
+            PlatformVector::<T>::new(zero, zero, -x5 * x5, zero, -lit::<T>(2.0) * x3 * x5, zero);
         Self {
             z: x1,
             z_dot: x2,

@@ -328,7 +328,11 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     }
 
     fn newest(&self) -> Option<&Sample<T>> {
-        let i = if self.head == 0 { W.checked_sub(1)? } else { self.head - 1 };
+        let i = if self.head == 0 {
+            W.checked_sub(1)?
+        } else {
+            self.head - 1
+        };
         (self.len > 0).then(|| self.buf.get(i)).flatten()
     }
 
@@ -555,14 +559,8 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             let u = tau * inv_span;
             let (s, c) = (theta.b * tau).sin_cos();
             let f = theta.x + theta.y * u + theta.z * u * u + theta.w * s + theta.a * c;
-            let j = SVector::<T, 6>::new(
-                T::one(),
-                u,
-                u * u,
-                s,
-                c,
-                tau * (theta.w * c - theta.a * s),
-            );
+            let j =
+                SVector::<T, 6>::new(T::one(), u, u * u, s, c, tau * (theta.w * c - theta.a * s));
             (f, j)
         };
         // Jacobian normal equations and residual sum at θ.
@@ -650,7 +648,11 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 for (tj, _) in data() {
                     let uj = tj - tau_min;
                     let (m, mx) = if ui < uj { (ui, uj) } else { (uj, ui) };
-                    acc.axpy(m * m * (three * mx - m) / six, &model(&theta, tj).1, T::one());
+                    acc.axpy(
+                        m * m * (three * mx - m) / six,
+                        &model(&theta, tj).1,
+                        T::one(),
+                    );
                 }
                 jkj.ger(qa, &ji, &acc, T::one());
             }

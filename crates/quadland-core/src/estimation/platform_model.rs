@@ -17,19 +17,21 @@
 //! that drift and the deck. Nothing but the deck model separates the two: z_d is a
 //! zero-mean narrow-band oscillation near ω (eq. 3), so y's content near ω is the deck and
 //! its slow content (the ½bt² drift) is the vehicle. The bias is therefore observable
-//! through the low-frequency part of y only, and learned slowly: on the low-frequency
-//! part the filter is the (z, ż, b) triple integrator measured by y with range noise of
-//! density r = σ_y²·dt (m²·s) against the accelerometer white noise q_a. Its
-//! steady-state bias bandwidth is that of the Kalman filter for z̈ = −b + w, y = z + v:
-//! with bias random walk q_b ≪ q_a the bias pole is at ω_b ≈ (q_b²/r)^(1/6)… once the
-//! transient has passed; from a prior σ_b0 the transient is the least-squares fit of a
-//! parabola ½bt² to y, whose σ after a time T of n = T/dt samples is
-//! σ_b(T) ≈ 2·√(180/n)·σ_y/T² for white range noise, and √(q_a²·12/(5T)) ≈ 1.5·q_a/√T
-//! once the accelerometer noise (a random walk in ż) dominates the parabola's curvature.
-//! The deck's own uncertainty adds to neither as long as ω is well inside y's spectrum
-//! (≥ 3 resolution steps 2π/T from 0). At the defaults (σ_y = 1 cm, 50 Hz, q_a = 0.01)
-//! σ_b is 0.01 m/s² after ≈ 2 s and the absolute height estimate, not the relative
-//! distance y, is the weak state while b is being learned.
+//! through the low-frequency part of y only, and learned no faster than the
+//! accelerometer's own noise allows: on the low-frequency
+//! part the filter is the (z, ż, b) triple integrator measured by y. The bias is the
+//! drift of ż, and ż's own uncertainty is the accelerometer's random walk (density q_a):
+//! the best estimate of the drift of a random walk observed for a time T has
+//! σ_b(T) = q_a/√T, whatever the initial velocity; the range noise adds only the parabola
+//! fit's 2·√(180/n)·σ_y/T² (n = T/dt samples), negligible after a second. So the bias is
+//! learned with the time constant T(σ_b) = (q_a/σ_b)²: 1 s to 0.01 m/s² at the default
+//! q_a = 0.01, 12.5 s (the hover window) to 0.003 m/s². The bias random walk q_b sets the
+//! floor σ_b,∞ ≈ √(q_a·q_b) (10⁻³ m/s² at the defaults), where learning and wander
+//! balance. The deck does not slow this down as long as ω is well inside y's spectrum
+//! (≥ 3 resolution steps 2π/T from 0); a very long period (T_p ≳ T) competes with the
+//! ½bt² parabola and both lose accuracy. While b is being learned, the absolute height
+//! ẑ (and ẑ_d with it), not the relative
+//! distance y, is the weak state.
 
 use crate::error::{ConfigError, InputError, check_input, check_non_negative, check_positive};
 use crate::estimation::MotionEstimate;

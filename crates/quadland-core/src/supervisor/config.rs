@@ -177,7 +177,9 @@ impl<T: Real> LanderConfig<T> {
         self.limits.validate()?;
         self.estimator.noise.validate()?;
         check_positive("estimator.range_sigma", self.estimator.range_sigma)?;
-        self.estimator.sigma.validate(crate::estimation::PLATFORM_STATES)?;
+        self.estimator
+            .sigma
+            .validate(crate::estimation::PLATFORM_STATES)?;
         if let Some(g) = self.estimator.gate {
             check_positive("estimator.gate", g)?;
         }

@@ -44,9 +44,7 @@ use crate::error::{ConfigError, InputError, check_dt, check_input};
 use crate::estimation::HoverObserver;
 use crate::estimation::MotionEstimate;
 use crate::estimation::ScalarInnovation;
-use crate::estimation::{
-    HOVER_INIT_CAPACITY, HoverInitConfig, HoverInitError, HoverInitializer,
-};
+use crate::estimation::{HOVER_INIT_CAPACITY, HoverInitConfig, HoverInitError, HoverInitializer};
 use crate::estimation::{PlatformMatrix, PlatformUkf, PlatformVector};
 use crate::reference::{GeneratorError, InfeasibleReason, Plan, TrajectoryGenerator};
 use crate::reference::{Phase, Reference};

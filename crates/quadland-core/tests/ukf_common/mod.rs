@@ -3,8 +3,9 @@
 //! The UAV hovers at 2 m above the platform's mean height while drifting slowly
 //! (z = 2 + 0.05·sin(0.4 t), so its true acceleration is known analytically); the platform
 //! follows eq. (20): z_d = A sin(2π f t + φ0) with A = 0.1 m, f = 0.3 Hz. The accelerometer
-//! (bias-free) reports the true acceleration at the middle of each step plus white noise of
-//! density `q_accel` (per-sample σ = q_accel/√dt); the relative distance y = z − z_d has
+//! reports the true acceleration at the middle of each step plus a constant bias
+//! `accel_bias` (0 unless a test sets it) plus white noise of density `q_accel` (per-sample
+//! σ = q_accel/√dt); the relative distance y = z − z_d has
 //! white noise σ_y, may drop out or carry outliers.
 #![allow(dead_code)]
 
@@ -27,6 +28,8 @@ pub struct Scenario {
     pub phase0: f64,
     pub sigma_y: f64,
     pub q_accel: f64,
+    /// Constant accelerometer bias, m/s² (measured = true + bias).
+    pub accel_bias: f64,
     pub hover_secs: f64,
     pub run_secs: f64,
     pub dropout: f64,
@@ -45,6 +48,7 @@ impl Scenario {
             phase0: 0.7,
             sigma_y: 0.01,
             q_accel: 0.02,
+            accel_bias: 0.0,
             hover_secs: 12.0,
             run_secs: 30.0,
             dropout: 0.0,
@@ -59,6 +63,7 @@ impl Scenario {
             accel: lit(self.q_accel),
             platform: lit(1e-3),
             omega: lit(1e-3),
+            accel_bias: lit(1e-4),
         }
     }
 }
@@ -89,7 +94,7 @@ pub fn generate(sc: &Scenario) -> Vec<Step> {
         let tm = t - 0.5 * sc.dt;
         let a_true = -0.05 * 0.16 * (0.4 * tm).sin();
         let na: f64 = StandardNormal.sample(&mut rng);
-        let accel = a_true + na * sc.q_accel / sc.dt.sqrt();
+        let accel = a_true + sc.accel_bias + na * sc.q_accel / sc.dt.sqrt();
         let z = 2.0 + 0.05 * (0.4 * t).sin();
         let z_dot = 0.05 * 0.4 * (0.4 * t).cos();
         let ph = w * t + sc.phase0;
@@ -137,6 +142,8 @@ pub fn hover_fit<T: Real>(sc: &Scenario, steps: &[Step]) -> HoverFit<T> {
 pub struct RunStats {
     /// (t since init, |ẑ_d − z_d|, σ̂_zd, |ẑ − z|, |ż̂_d − ż_d|)
     pub trace: Vec<(f64, f64, f64, f64, f64)>,
+    /// (t since init, ẑ_d − z_d, b̂ − b, σ̂_b)
+    pub bias: Vec<(f64, f64, f64, f64)>,
     pub outliers: usize,
     pub outliers_rejected: usize,
     pub nominal: usize,
@@ -221,6 +228,12 @@ pub fn run_steps<T: Real>(
             }
         }
         let e = ukf.estimate();
+        st.bias.push((
+            s.t - t_init,
+            to_f64(e.zd) - s.zd,
+            to_f64(e.accel_bias) - sc.accel_bias,
+            to_f64(e.sigma_accel_bias),
+        ));
         st.trace.push((
             s.t - t_init,
             (to_f64(e.zd) - s.zd).abs(),

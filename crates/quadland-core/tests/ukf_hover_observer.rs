@@ -1,0 +1,106 @@
+//! The hover observer (third-order complementary filter, exactly discretised): zero
+//! steady-state height error under an accelerometer bias, at any control rate.
+use quadland_core::HoverObserver;
+
+/// A still vehicle (true acceleration 0) over a still deck: y = 2 m, accel = b. The error
+/// poles are −ω_c and −ω_c(1 ± i√3)/2 (Butterworth), so the slowest decays as e^(−0.15 t)
+/// at ω_c = 0.3: after 200 s e^(−30) ≈ 10⁻¹³ of the initial transient (≈ b/ω_c² = 3 m) is
+/// left. Then the height error must be 0 to rounding, b̂ = b, ẑ̇ = 0, at dt = 0.002, 0.01
+/// and 0.02 (the old second-order observer held ẑ off by b/ω_c², by an amount that also
+/// depended on dt).
+#[test]
+fn steady_state_height_error_with_a_bias_is_zero_at_every_rate() {
+    for dt in [0.002, 0.01, 0.02] {
+        for b in [0.05, -0.3, 0.3] {
+            let mut o = HoverObserver::<f64>::new(0.3);
+            let n = (200.0 / dt) as usize;
+            for _ in 0..n {
+                o.step(dt, b, Some(2.0)).unwrap();
+            }
+            eprintln!(
+                "dt {dt} b {b}: ẑ − y {:+.2e} m, ẑ̇ {:+.2e}, b̂ − b {:+.2e}",
+                o.z() - 2.0,
+                o.z_dot(),
+                o.accel_bias() - b
+            );
+            // 3 m·10⁻¹³ of transient plus rounding over n ≤ 10⁵ steps.
+            assert!(
+                (o.z() - 2.0).abs() < 1e-9,
+                "dt {dt} b {b}: ẑ off by {}",
+                o.z() - 2.0
+            );
+            assert!(o.z_dot().abs() < 1e-9);
+            assert!((o.accel_bias() - b).abs() < 1e-9);
+        }
+    }
+}
+
+/// Rate invariance: with piecewise-constant inputs (constant over 0.02 s) the exact
+/// discretisation gives the same state at the common instants whatever dt divides 0.02.
+#[test]
+fn trajectories_agree_across_rates() {
+    let input = |k: usize| {
+        let t = k as f64 * 0.02;
+        (
+            0.1 + 0.2 * (0.7 * t).sin(),
+            Some(2.0 + 0.1 * (1.9 * t).sin()),
+        )
+    };
+    let run = |sub: usize| {
+        let dt = 0.02 / sub as f64;
+        let mut o = HoverObserver::<f64>::new(0.3);
+        let mut out = Vec::new();
+        for k in 0..1500 {
+            let (a, y) = input(k);
+            for _ in 0..sub {
+                o.step(dt, a, y).unwrap();
+            }
+            out.push((o.z(), o.z_dot(), o.accel_bias()));
+        }
+        out
+    };
+    let (r1, r2, r10) = (run(1), run(2), run(10));
+    for k in 0..r1.len() {
+        // Holding y over the sub-steps equals holding it over the whole 0.02 s (ZOH); the
+        // one difference is the first sample, which initialises ẑ = y. Agreement to 1e-9
+        // is rounding over 15 000 steps.
+        for (a, b) in [(r1[k], r2[k]), (r1[k], r10[k])] {
+            assert!(
+                (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9,
+                "step {k}"
+            );
+            assert!((a.2 - b.2).abs() < 1e-9, "step {k}");
+        }
+    }
+}
+
+/// A missing y propagates the kinematics with the bias removed; bad input is refused and
+/// changes nothing.
+#[test]
+fn dropouts_and_bad_input() {
+    let mut o = HoverObserver::<f64>::new(0.3);
+    for _ in 0..20_000 {
+        o.step(0.01, 0.2, Some(1.0)).unwrap();
+    }
+    let (z, v, b) = (o.z(), o.z_dot(), o.accel_bias());
+    o.step(0.01, 0.2 + 1.0, None).unwrap();
+    assert!((o.z_dot() - (v + 1.0 * 0.01)).abs() < 1e-12);
+    assert!((o.z() - (z + v * 0.01 + 0.5 * 1.0 * 1e-4)).abs() < 1e-12);
+    assert_eq!(o.accel_bias(), b);
+    let before = o;
+    assert!(o.step(0.0, 0.0, Some(1.0)).is_err());
+    assert!(o.step(0.01, f64::NAN, Some(1.0)).is_err());
+    assert!(o.step(0.01, 0.0, Some(f64::INFINITY)).is_err());
+    assert_eq!(o, before);
+}
+
+/// f32: the same steady state to f32 rounding.
+#[test]
+fn steady_state_in_f32() {
+    let mut o = HoverObserver::<f32>::new(0.3);
+    for _ in 0..20_000 {
+        o.step(0.01, 0.3, Some(2.0)).unwrap();
+    }
+    assert!((o.z() - 2.0).abs() < 1e-4, "{}", o.z());
+    assert!((o.accel_bias() - 0.3).abs() < 1e-4);
+}
