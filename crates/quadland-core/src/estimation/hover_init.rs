@@ -95,6 +95,10 @@ pub struct HoverInitConfig<T> {
     pub p0_inflation: T,
     /// Most grid points in the coarse scan (≥ 3). Default 1024.
     pub max_grid: usize,
+    /// Range latency, s (in [0, 0.05]; default 0): each y is dated `latency` before the
+    /// push that delivers it, with Δz there extrapolated from the current Δz, Δv and
+    /// acceleration (error of order ȧ·τ³, negligible at 50 ms).
+    pub latency: T,
 }
 
 impl<T: Real> HoverInitConfig<T> {
@@ -110,6 +114,7 @@ impl<T: Real> HoverInitConfig<T> {
             min_f_stat: lit(25.0),
             p0_inflation: lit(3.0),
             max_grid: 1024,
+            latency: T::zero(),
         }
     }
 
@@ -140,6 +145,7 @@ impl<T: Real> HoverInitConfig<T> {
                 "finite and >= 1",
             ));
         }
+        crate::estimation::check_latency("latency", self.latency)?;
         if self.max_grid < 3 {
             return Err(ConfigError::new(
                 "max_grid",
@@ -376,11 +382,12 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         self.t += dt;
         self.bin_elapsed += dt;
         if let Some(y) = y {
+            let tau = self.cfg.latency;
             self.bin_y = Some(Sample {
-                t: self.t,
+                t: self.t - tau,
                 y: Some(y),
-                dz: self.dz,
-                dv: self.dv,
+                dz: self.dz - self.dv * tau + lit::<T>(0.5) * accel * tau * tau,
+                dv: self.dv - accel * tau,
             });
         }
         // The first tick at or past the nominal length (to a rounding tolerance of dt/1000,

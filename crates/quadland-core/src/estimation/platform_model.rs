@@ -172,12 +172,91 @@ enum Noise<T> {
     Densities(NoiseDensities<T>),
 }
 
+/// Accelerometer samples kept for latency compensation: 64, i.e. 64 ms at 1 kHz (more at
+/// lower rates), enough for [`MAX_RANGE_LATENCY`] at any control rate up to 1 kHz.
+pub const LATENCY_RING: usize = 64;
+/// Largest range latency [`PlatformUkf::set_latency`] accepts, s.
+pub const MAX_RANGE_LATENCY: f64 = 0.05;
+
+/// Checks a range latency: finite and in [0, [`MAX_RANGE_LATENCY`]] s.
+pub fn check_latency<T: Real>(field: &'static str, latency: T) -> Result<(), ConfigError> {
+    if latency.is_finite() && latency >= T::zero() && latency <= lit(MAX_RANGE_LATENCY) {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, latency, "within [0, 0.05] s"))
+    }
+}
+
+/// The last [`LATENCY_RING`] (accelerometer, dt) pairs, newest at `head − 1`.
+#[derive(Debug, Clone, Copy)]
+struct AccelRing<T> {
+    buf: [(T, T); LATENCY_RING],
+    head: usize,
+    len: usize,
+}
+
+impl<T: Real> AccelRing<T> {
+    fn new() -> Self {
+        Self {
+            buf: [(T::zero(), T::zero()); LATENCY_RING],
+            head: 0,
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, a: T, dt: T) {
+        if let Some(slot) = self.buf.get_mut(self.head) {
+            *slot = (a, dt);
+            self.head = (self.head + 1) % LATENCY_RING;
+            self.len = (self.len + 1).min(LATENCY_RING);
+        }
+    }
+
+    /// Newest first.
+    fn newest_first(&self) -> impl Iterator<Item = &(T, T)> + '_ {
+        let (a, b) = self.buf.split_at(self.head.min(LATENCY_RING));
+        a.iter().rev().chain(b.iter().rev()).take(self.len)
+    }
+
+    /// D = ∫_{t−τ}^{t} (s − (t − τ))·a_m(s) ds over the measured accelerations (a sample
+    /// older than the ring is taken equal to the oldest one held; none held: D = 0).
+    fn delay_integral(&self, tau: T) -> T {
+        let half: T = lit(0.5);
+        let prim = |u: T| tau * u - half * u * u; // ∫ (τ − u) du
+        let (mut back, mut d, mut last) = (T::zero(), T::zero(), T::zero());
+        for &(a, dt) in self.newest_first() {
+            if back >= tau {
+                return d;
+            }
+            let end = (back + dt).min(tau);
+            d += a * (prim(end) - prim(back));
+            back += dt;
+            last = a;
+        }
+        if back < tau {
+            d += last * (prim(tau) - prim(back));
+        }
+        d
+    }
+}
+
 /// The motion-estimation UKF of §V: [`Ukf`] over [`PlatformModel`] with a scalar
-/// relative-distance measurement.
+/// relative-distance measurement, optionally taken `latency` seconds before it is fused.
+///
+/// **Latency.** A range measurement that arrives at t was taken at t − τ. It is fused with
+/// the measurement model of the state propagated back by τ: the deck part is the rotation
+/// of (s, c) by −ωτ (exact for the model), the vehicle part is
+/// z(t − τ) = z − ż·τ + D − b·τ²/2 with D = ∫_{t−τ}^{t}(s − t + τ)·a_m(s) ds from a fixed
+/// ring of the last [`LATENCY_RING`] accelerometer samples (exact for the zero-order hold
+/// the filter uses). The process noise over τ, which the back-propagation cannot know, is
+/// added to R: q_a²τ³/3 (the vehicle's) + q_p²τ (the deck's) — 10⁻⁹ m² and 5·10⁻⁶ m² at
+/// 50 ms and the defaults, against R = 10⁻⁴ m².
 #[derive(Debug, Clone)]
 pub struct PlatformUkf<T: Real> {
     ukf: Ukf<T, PlatformModel, PLATFORM_STATES, 1>,
     noise: Noise<T>,
+    latency: T,
+    ring: AccelRing<T>,
 }
 
 #[allow(non_snake_case)]
@@ -206,6 +285,8 @@ impl<T: Real> PlatformUkf<T> {
         Ok(Self {
             ukf,
             noise: Noise::Fixed,
+            latency: T::zero(),
+            ring: AccelRing::new(),
         })
     }
 
@@ -226,6 +307,25 @@ impl<T: Real> PlatformUkf<T> {
         Ok(f)
     }
 
+    /// The same filter fusing range measurements taken `latency` seconds before they are
+    /// passed to [`PlatformUkf::update`] (see the type docs); 0 = none (the default).
+    pub fn with_latency(mut self, latency: T) -> Result<Self, ConfigError> {
+        self.set_latency(latency)?;
+        Ok(self)
+    }
+
+    /// Sets the range latency, s (in [0, [`MAX_RANGE_LATENCY`]]); an error changes nothing.
+    pub fn set_latency(&mut self, latency: T) -> Result<(), ConfigError> {
+        check_latency("latency", latency)?;
+        self.latency = latency;
+        Ok(())
+    }
+
+    /// The range latency compensated, s.
+    pub fn latency(&self) -> T {
+        self.latency
+    }
+
     /// The default NIS gate: 16 (a 4σ innovation for the scalar measurement; the χ²(1)
     /// tail beyond it has probability 6·10⁻⁵).
     pub fn default_gate() -> Option<T> {
@@ -243,12 +343,39 @@ impl<T: Real> PlatformUkf<T> {
                 self.ukf
                     .predict_with_noise(dt, &accel, &d.process_noise(dt))
             }
-        }
+        }?;
+        self.ring.push(accel, dt);
+        Ok(())
     }
 
-    /// Measurement update with the relative distance y = z − z_d (m).
+    /// Measurement update with the relative distance y = z − z_d (m), taken
+    /// [`PlatformUkf::latency`] seconds ago (see the type docs).
     pub fn update(&mut self, rel_distance: T) -> Result<ScalarInnovation<T>, UkfError> {
-        self.ukf.update_scalar(rel_distance)
+        let tau = self.latency;
+        if tau <= T::zero() {
+            return self.ukf.update_scalar(rel_distance);
+        }
+        let d = self.ring.delay_integral(tau);
+        let half: T = lit(0.5);
+        let h = move |_: &PlatformModel, x: &PlatformVector<T>| {
+            let (sn, cs) = (x.a * tau).sin_cos();
+            let z_past = x.x - x.y * tau + d - half * x.b * tau * tau;
+            let zd_past = cs * x.z - sn * x.w;
+            SVector::<T, 1>::new(z_past - zd_past)
+        };
+        let extra = match self.noise {
+            Noise::Densities(n) => {
+                n.accel * n.accel * tau * tau * tau / lit(3.0) + n.platform * n.platform * tau
+            }
+            Noise::Fixed => T::zero(),
+        };
+        self.ukf
+            .update_with(
+                &SVector::<T, 1>::new(rel_distance),
+                h,
+                &SMatrix::<T, 1, 1>::new(extra),
+            )
+            .map(Into::into)
     }
 
     /// The state x = [z, ż, s, c, ω, b].

@@ -541,7 +541,21 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
     /// [`UkfError::NotPositiveDefinite`] (P or P⁺), [`UkfError::InnovationSingular`] (S),
     /// [`UkfError::NonFinite`].
     pub fn update(&mut self, y: &SVector<T, M>) -> Result<Innovation<T, M>, UkfError> {
-        if !all_finite(y) {
+        let zero = SMatrix::<T, M, M>::zeros();
+        self.update_with(y, |m, x| m.observe(x), &zero)
+    }
+
+    /// [`Ukf::update`] with another measurement function `h(model, x)` and `extra_r` added
+    /// to R for this update (e.g. a measurement taken earlier than the state's time, whose
+    /// model propagates x back; the process noise over that interval goes into `extra_r`).
+    /// Same errors and guarantees as [`Ukf::update`]; `extra_r` must be finite.
+    pub fn update_with(
+        &mut self,
+        y: &SVector<T, M>,
+        h: impl Fn(&Mo, &SVector<T, N>) -> SVector<T, M>,
+        extra_r: &SMatrix<T, M, M>,
+    ) -> Result<Innovation<T, M>, UkfError> {
+        if !all_finite(y) || !all_finite(extra_r) {
             return Err(InputError::NonFinite {
                 name: "measurement",
             }
@@ -549,12 +563,12 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         }
         let w = self.weights;
         let sigma = SigmaPoints::merwe(&self.x, &self.P, &w)?;
-        let ys = sigma.map(|s| self.model.observe(s));
+        let ys = sigma.map(|s| h(&self.model, s));
         if !ys.is_finite() {
             return Err(UkfError::NonFinite);
         }
         let y_hat = ys.mean(&w);
-        let S = symmetrise(&(ys.covariance(&y_hat, &w) + self.R));
+        let S = symmetrise(&(ys.covariance(&y_hat, &w) + self.R + extra_r));
         let Pxy = sigma.cross_covariance(&self.x, &ys, &y_hat, &w);
         if !all_finite(&S) || !all_finite(&Pxy) {
             return Err(UkfError::NonFinite);

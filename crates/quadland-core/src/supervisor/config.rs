@@ -24,8 +24,10 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `range_sigma` | 0.01 | m | vision/laser relative distance at 1 cm σ |
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
+/// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct EstimatorConfig<T> {
     /// Process-noise densities from which Q(dt) is built every predict.
     pub noise: NoiseDensities<T>,
@@ -35,6 +37,8 @@ pub struct EstimatorConfig<T> {
     pub sigma: SigmaConfig<T>,
     /// NIS gate for outlier rejection; `None` disables it.
     pub gate: Option<T>,
+    /// Range latency compensated by the estimator, s (in [0, 0.05]; see `PlatformUkf`).
+    pub range_latency: T,
 }
 
 impl<T: Real> Default for EstimatorConfig<T> {
@@ -53,6 +57,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
                 kappa: T::zero(),
             },
             gate: Some(lit(16.0)),
+            range_latency: T::zero(),
         }
     }
 }
@@ -180,6 +185,7 @@ impl<T: Real> LanderConfig<T> {
         self.estimator
             .sigma
             .validate(crate::estimation::PLATFORM_STATES)?;
+        crate::estimation::check_latency("estimator.range_latency", self.estimator.range_latency)?;
         if let Some(g) = self.estimator.gate {
             check_positive("estimator.gate", g)?;
         }

@@ -328,6 +328,7 @@ impl<T: Real> Lander<T> {
         // The lowest frequency searched is the one whose period fills the window.
         init_cfg.f_min = T::one() / config.init_window;
         init_cfg.min_samples = 100;
+        init_cfg.latency = config.estimator.range_latency;
         let init = HoverInitializer::new(init_cfg)?;
         let generator = TrajectoryGenerator::new(config.limits)?;
         let arc = ArcController::new(config.arc)?;
@@ -680,7 +681,9 @@ impl<T: Real> Lander<T> {
                     e.range_sigma * e.range_sigma,
                     e.sigma,
                     e.gate,
-                ) {
+                )
+                .and_then(|u| u.with_latency(e.range_latency))
+                {
                     Ok(ukf) => {
                         self.estimator = Estimator::Running(ukf);
                         self.init_failure = None;

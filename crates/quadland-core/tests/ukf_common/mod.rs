@@ -30,6 +30,10 @@ pub struct Scenario {
     pub q_accel: f64,
     /// Constant accelerometer bias, m/s² (measured = true + bias).
     pub accel_bias: f64,
+    /// Age of each relative distance when delivered, s (the truth's latency).
+    pub latency: f64,
+    /// Latency the estimator is configured to compensate, s.
+    pub comp_latency: f64,
     pub hover_secs: f64,
     pub run_secs: f64,
     pub dropout: f64,
@@ -49,6 +53,8 @@ impl Scenario {
             sigma_y: 0.01,
             q_accel: 0.02,
             accel_bias: 0.0,
+            latency: 0.0,
+            comp_latency: 0.0,
             hover_secs: 12.0,
             run_secs: 30.0,
             dropout: 0.0,
@@ -107,7 +113,10 @@ pub fn generate(sc: &Scenario) -> Vec<Step> {
         let drop = rng.random::<f64>() < sc.dropout;
         let outlier = rng.random::<f64>() < sc.outlier_prob;
         let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
-        let mut y = z - zd + sc.sigma_y * ny;
+        // The relative distance delivered at t was taken at t − latency.
+        let tl = t - sc.latency;
+        let y_true = 2.0 + 0.05 * (0.4 * tl).sin() - sc.amp * (w * tl + sc.phase0).sin();
+        let mut y = y_true + sc.sigma_y * ny;
         if outlier {
             y += sign * sc.outlier_size;
         }
@@ -130,6 +139,7 @@ pub fn generate(sc: &Scenario) -> Vec<Step> {
 pub fn hover_fit<T: Real>(sc: &Scenario, steps: &[Step]) -> HoverFit<T> {
     let mut cfg = HoverInitConfig::new(lit::<T>(sc.dt), lit(sc.q_accel));
     cfg.f_min = lit(0.1);
+    cfg.latency = lit(sc.comp_latency);
     let mut init = HoverInitializer::<T, W>::new(cfg).expect("config");
     let nh = (sc.hover_secs / sc.dt).round() as usize;
     for s in &steps[..nh] {
@@ -211,6 +221,7 @@ pub fn run_steps<T: Real>(
         SigmaConfig::default(),
         gate,
     )
+    .and_then(|u| u.with_latency(lit(sc.comp_latency)))
     .expect("ukf");
     let nh = (sc.hover_secs / sc.dt).round() as usize;
     let t_init = steps[nh - 1].t;
