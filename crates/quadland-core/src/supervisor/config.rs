@@ -27,7 +27,6 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default))]
 pub struct EstimatorConfig<T> {
     /// Process-noise densities from which Q(dt) is built every predict.
     pub noise: NoiseDensities<T>,
