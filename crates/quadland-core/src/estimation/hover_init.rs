@@ -8,13 +8,15 @@
 //! ## Method
 //! Each sample k carries the relative distance y_k = z_k − z_d,k (or `None` when it was
 //! missing) and the doubly integrated acceleration Δz_k (same exact zero-order-hold
-//! integration as the filter: Δz += Δv·dt + ½a·dt², Δv += a·dt). With τ_k = t_k − t_last ≤ 0
-//! and z(t) = z(t_last) − Δz_last + Δz(t) + (linear drift), eq. (3) with n = 1 gives
+//! integration as the filter: Δz += Δv·dt + ½a·dt², Δv += a·dt, at the control rate). Samples
+//! are decimated into bins (see [`HoverInitializer::push_timed`]) and each keeps the real
+//! time t_k at which its y was measured. With τ_k = t_k − t_now ≤ 0 (t_now: the last push)
+//! and z(t) = z(t_now) − Δz_now + Δz(t) + (linear drift), eq. (3) with n = 1 gives
 //!
 //! r_k = y_k − Δz_k = c0 + c1·τ_k − (x4·sin ωτ_k + x3·cos ωτ_k),
 //!
-//! where x3 = z_d and x4 = A cos(ωt + φ) at the last sample (so that z_d(τ) =
-//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_last and c1 = x2 − Δv_last.
+//! where x3 = z_d and x4 = A cos(ωt + φ) at t_now (so that z_d(τ) =
+//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_now and c1 = x2 − Δv_now.
 //!
 //! 1. For ω on a grid over the band [2π f_min, 2π f_max] with step 2π/(4·span), the linear
 //!    least-squares fit of r on [1, τ, sin ωτ, cos ωτ] gives a residual sum of squares;
@@ -30,7 +32,13 @@
 //!    height, as the sinusoid has zero mean), and P0 = `p0_inflation`² · σ̂²(JᵀJ)⁻¹, the
 //!    Gauss–Newton covariance of the fit mapped to x, with σ̂² = RSS/(n − 5)·(1 + ρ)/(1 − ρ)
 //!    where ρ ∈ [0, 0.99] is the lag-1 autocorrelation of the residuals (the AR(1)
-//!    effective-sample-size correction for correlated residuals). The inflation
+//!    effective-sample-size correction for correlated residuals), plus the covariance the
+//!    doubly integrated accelerometer noise gives the fit: r carries n(t), the double
+//!    integral of white noise of density q_a from the window's start, with
+//!    Cov(n(u), n(v)) = q_a²·m²(3M − m)/6 (m = min(u, v), M = max(u, v)); a red (∝ 1/ω⁴)
+//!    error that dominates the range noise at long heave periods and that the AR(1)
+//!    factor does not describe. Its effect on the linearised fit is the sandwich
+//!    (JᵀJ)⁻¹ JᵀKJ (JᵀJ)⁻¹ with K_ij = Cov(n(u_i), n(u_j)) (O(n²), once per fit). The inflation
 //!    (default 3) covers what the white-residual model ignores (slow platform variation,
 //!    correlated residuals). The accelerometer noise integrated into Δz over the window
 //!    (span T) is added to the (z, ż) block as q_a²·[[T³/3, T²/2], [T²/2, T]]: without it
@@ -44,16 +52,32 @@ use core::fmt;
 use core::ops::AddAssign;
 use nalgebra::{Cholesky, SMatrix, SVector};
 
-/// Sample period of the hover window handed to the initializer, s (20 Hz).
+/// Shortest bin of the hover window handed to the initializer, s (20 Hz).
 pub const HOVER_INIT_DT: f64 = 0.05;
-/// Capacity of the hover window, samples: 256 at 20 Hz = 12.8 s.
+/// Capacity of the hover window, bins: 256 at 20 Hz = 12.8 s; longer windows use longer
+/// bins ([`hover_bin_length`]), so the memory stays fixed.
 pub const HOVER_INIT_CAPACITY: usize = 256;
+/// Longest hover window, s: with bins of 60/256 = 0.23 s the Nyquist frequency is 2.1 Hz,
+/// just above the default band's 2 Hz.
+pub const HOVER_INIT_MAX_WINDOW: f64 = 60.0;
+
+/// The bin length for a hover window of `window` seconds in [`HOVER_INIT_CAPACITY`] bins:
+/// max(`HOVER_INIT_DT`, window/capacity) — decimation, so that a window long enough for
+/// 15 s heave periods (e.g. 30 s = two periods) fits the same fixed memory. Bins are
+/// never shorter than this (see [`HoverInitializer::push_timed`]), so the ring spans at
+/// least `window`.
+pub fn hover_bin_length<T: Real>(window: T) -> T {
+    let min: T = lit(HOVER_INIT_DT);
+    (window / lit(HOVER_INIT_CAPACITY as f64)).max(min)
+}
 
 /// Configuration of [`HoverInitializer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct HoverInitConfig<T> {
-    /// Sample period, s (> 0). Samples are assumed evenly spaced (a missing y is `None`).
+    /// Nominal bin length, s (> 0): [`HoverInitializer::push_timed`] decimates control-rate
+    /// samples into bins of about this length (each sample keeps its real time, so bins need
+    /// not be even); [`HoverInitializer::push`] adds one bin of exactly this length.
     pub dt: T,
     /// Accelerometer white-noise density q_a, m/s²/√Hz (≥ 0), as in
     /// [`NoiseDensities::accel`](crate::estimation::NoiseDensities). Adds the
@@ -71,6 +95,10 @@ pub struct HoverInitConfig<T> {
     pub p0_inflation: T,
     /// Most grid points in the coarse scan (≥ 3). Default 1024.
     pub max_grid: usize,
+    /// Range latency, s (in [0, 0.05]; default 0): each y is dated `latency` before the
+    /// push that delivers it, with Δz there extrapolated from the current Δz, Δv and
+    /// acceleration (error of order ȧ·τ³, negligible at 50 ms).
+    pub latency: T,
 }
 
 impl<T: Real> HoverInitConfig<T> {
@@ -86,6 +114,7 @@ impl<T: Real> HoverInitConfig<T> {
             min_f_stat: lit(25.0),
             p0_inflation: lit(3.0),
             max_grid: 1024,
+            latency: T::zero(),
         }
     }
 
@@ -116,6 +145,7 @@ impl<T: Real> HoverInitConfig<T> {
                 "finite and >= 1",
             ));
         }
+        crate::estimation::check_latency("latency", self.latency)?;
         if self.max_grid < 3 {
             return Err(ConfigError::new(
                 "max_grid",
@@ -186,7 +216,7 @@ impl core::error::Error for HoverInitError {}
 /// The fitted initial state with its covariance and diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoverFit<T: Real> {
-    /// x0 = [z, ż, s, c, ω] at the last sample.
+    /// x0 = [z, ż, s, c, ω] at the time of the last push (t_now).
     pub x0: PlatformVector<T>,
     /// P0 (symmetric positive definite).
     pub p0: PlatformMatrix<T>,
@@ -212,9 +242,23 @@ impl<T: Real> HoverFit<T> {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Sample<T> {
-    k: u32,
+    /// Time of the sample (of its y when it has one), s, on the initializer's clock.
+    t: T,
     y: Option<T>,
+    /// Δz and Δv at `t`.
     dz: T,
+    dv: T,
+}
+
+impl<T: Real> Sample<T> {
+    fn zero() -> Self {
+        Self {
+            t: T::zero(),
+            y: None,
+            dz: T::zero(),
+            dv: T::zero(),
+        }
+    }
 }
 
 /// Accumulates up to `W` hover samples (a ring: the newest `W` are kept) and fits the
@@ -225,14 +269,19 @@ pub struct HoverInitializer<T: Real, const W: usize> {
     buf: [Sample<T>; W],
     head: usize,
     len: usize,
-    k: u32,
+    /// The initializer's clock (time since the last reset, rebased when the ring wraps), s.
+    t: T,
     dz: T,
     dv: T,
+    /// Time accumulated in the open bin, s.
+    bin_elapsed: T,
+    /// The newest y of the open bin, with its time and Δz, Δv.
+    bin_y: Option<Sample<T>>,
 }
 
-/// Linear fit of the centred residuals at one ω: (RSS, [c0, c1, p, q]) with
-/// r ≈ c0 + c1 τ + p sin ωτ + q cos ωτ.
-type LinFit<T> = (T, SVector<T, 4>);
+/// Linear fit of the centred residuals at one ω: (RSS, [c0, c1, c2, p, q]) with
+/// r ≈ c0 + c1 u + c2 u² + p sin ωτ + q cos ωτ, u = τ/span.
+type LinFit<T> = (T, SVector<T, 5>);
 
 impl<T: Real, const W: usize> HoverInitializer<T, W> {
     /// An empty initializer. Fails if the configuration is invalid or `W·dt < 1/f_min`
@@ -246,19 +295,16 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 ">= 1/(W dt), the window length",
             ));
         }
-        let zero = Sample {
-            k: 0,
-            y: None,
-            dz: T::zero(),
-        };
         Ok(Self {
             cfg,
-            buf: [zero; W],
+            buf: [Sample::zero(); W],
             head: 0,
             len: 0,
-            k: 0,
+            t: T::zero(),
             dz: T::zero(),
             dv: T::zero(),
+            bin_elapsed: T::zero(),
+            bin_y: None,
         })
     }
 
@@ -271,9 +317,29 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     pub fn reset(&mut self) {
         self.head = 0;
         self.len = 0;
-        self.k = 0;
+        self.t = T::zero();
         self.dz = T::zero();
         self.dv = T::zero();
+        self.bin_elapsed = T::zero();
+        self.bin_y = None;
+    }
+
+    /// Time spanned by the samples held, s (0 with fewer than two).
+    pub fn span(&self) -> T {
+        let mut it = self.chrono();
+        match (it.next(), self.newest()) {
+            (Some(a), Some(b)) => b.t - a.t,
+            _ => T::zero(),
+        }
+    }
+
+    fn newest(&self) -> Option<&Sample<T>> {
+        let i = if self.head == 0 {
+            W.checked_sub(1)?
+        } else {
+            self.head - 1
+        };
+        (self.len > 0).then(|| self.buf.get(i)).flatten()
     }
 
     /// Samples held (with or without y).
@@ -286,28 +352,89 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         self.len == 0
     }
 
-    /// Adds one sample period: `accel` (m/s², gravity removed) acted over the last dt, then
-    /// `y` (relative distance, m, `None` if missing) was measured. Mirrors the filter's
-    /// `predict(dt, accel)` then `update(y)`. Bad input is refused and nothing changes.
+    /// Adds one bin of exactly `cfg.dt`: `accel` (m/s², gravity removed) acted over it, then
+    /// `y` (relative distance, m, `None` if missing) was measured. The same as
+    /// [`HoverInitializer::push_timed`] with dt = `cfg.dt`. Bad input is refused and nothing
+    /// changes.
     pub fn push(&mut self, accel: T, y: Option<T>) -> Result<(), InputError> {
+        self.push_timed(self.cfg.dt, accel, y)
+    }
+
+    /// Adds one control period of length `dt` (s): `accel` (m/s², gravity removed) acted
+    /// over it, then `y` (relative distance, m, `None` if missing) was measured. Mirrors the
+    /// filter's `predict(dt, accel)` then `update(y)`.
+    ///
+    /// Δz, Δv are integrated exactly (zero-order hold) at the control rate, and the clock
+    /// accumulates the real dt. A bin of nominal length `cfg.dt` closes at the tick nearest
+    /// to its nominal end (when the time in it reaches `cfg.dt − dt/2`); the bin's sample is
+    /// its newest y **at the time that y was measured** (with Δz there), so the fit uses
+    /// the real sample times whatever the control rate (a bin of 0.06 s at dt = 0.02, or
+    /// five f32 steps of 0.01 summing to 0.049999997, are no longer taken for 0.05 s).
+    /// Bad input is refused and nothing changes.
+    pub fn push_timed(&mut self, dt: T, accel: T, y: Option<T>) -> Result<(), InputError> {
+        crate::error::check_dt(dt)?;
         check_input("accel", accel)?;
         if let Some(y) = y {
             check_input("rel_distance", y)?;
         }
-        let dt = self.cfg.dt;
         self.dz += self.dv * dt + lit::<T>(0.5) * accel * dt * dt;
         self.dv += accel * dt;
-        self.k = self.k.saturating_add(1);
+        self.t += dt;
+        self.bin_elapsed += dt;
+        if let Some(y) = y {
+            let tau = self.cfg.latency;
+            self.bin_y = Some(Sample {
+                t: self.t - tau,
+                y: Some(y),
+                dz: self.dz - self.dv * tau + lit::<T>(0.5) * accel * tau * tau,
+                dv: self.dv - accel * tau,
+            });
+        }
+        // The first tick at or past the nominal length (to a rounding tolerance of dt/1000,
+        // so that five f32 steps of 0.01 close a 0.05 s bin): bins are never shorter than
+        // `cfg.dt`, so W bins always span at least W·`cfg.dt`.
+        if self.bin_elapsed < self.cfg.dt - dt * lit(1e-3) {
+            return Ok(());
+        }
+        let sample = self.bin_y.take().unwrap_or(Sample {
+            t: self.t,
+            y: None,
+            dz: self.dz,
+            dv: self.dv,
+        });
+        self.bin_elapsed = T::zero();
         if let Some(slot) = self.buf.get_mut(self.head) {
-            *slot = Sample {
-                k: self.k,
-                y,
-                dz: self.dz,
-            };
+            *slot = sample;
             self.head = if self.head + 1 >= W { 0 } else { self.head + 1 };
             self.len = (self.len + 1).min(W);
+            if self.head == 0 {
+                self.rebase();
+            }
         }
         Ok(())
+    }
+
+    /// Moves the origin of the clock and of Δz, Δv to the oldest sample (every W bins), so
+    /// that t, Δz and Δv stay bounded however long the hover lasts (f32 keeps its
+    /// resolution). The fit is unchanged: a constant and a linear trend are part of it.
+    fn rebase(&mut self) {
+        let Some(o) = self.chrono().next().copied() else {
+            return;
+        };
+        let shift = |s: &mut Sample<T>| {
+            s.dz -= o.dz + o.dv * (s.t - o.t);
+            s.dv -= o.dv;
+            s.t -= o.t;
+        };
+        for s in self.buf.iter_mut() {
+            shift(s);
+        }
+        if let Some(b) = self.bin_y.as_mut() {
+            shift(b);
+        }
+        self.dz -= o.dz + o.dv * (self.t - o.t);
+        self.dv -= o.dv;
+        self.t -= o.t;
     }
 
     /// The samples held, oldest first.
@@ -323,13 +450,12 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             .chain(a.iter().take(self.len))
     }
 
-    /// (τ, y − Δz) of the samples with a measurement, oldest first.
+    /// (τ, y − Δz) of the samples with a measurement, oldest first; τ = t − now ≤ 0 is the
+    /// real time of the sample relative to the last [`HoverInitializer::push_timed`].
     fn valid(&self) -> impl Iterator<Item = (T, T)> + '_ {
-        let last = self.k;
-        let dt = self.cfg.dt;
-        self.chrono().filter_map(move |s| {
-            s.y.map(|y| (-lit::<T>(last.saturating_sub(s.k) as f64) * dt, y - s.dz))
-        })
+        let now = self.t;
+        self.chrono()
+            .filter_map(move |s| s.y.map(|y| (s.t - now, y - s.dz)))
     }
 
     /// Fits the initial state from the samples held (see the module docs).
@@ -356,14 +482,17 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             });
         }
         let data = || self.valid().map(move |(tau, r)| (tau, r - mean));
+        // The polynomial part in the scaled time u = τ/span ∈ [−1, 0] (conditioning, f32).
+        let inv_span = T::one() / span;
 
-        // Trend-only fit (RSS₀).
+        // Trend-only fit (RSS₀): constant, velocity and bias parabola.
         let rss0 = {
-            let mut a = SMatrix::<T, 2, 2>::zeros();
-            let mut b = SVector::<T, 2>::zeros();
+            let mut a = SMatrix::<T, 3, 3>::zeros();
+            let mut b = SVector::<T, 3>::zeros();
             let mut rr = T::zero();
             for (tau, r) in data() {
-                let phi = SVector::<T, 2>::new(T::one(), tau);
+                let u = tau * inv_span;
+                let phi = SVector::<T, 3>::new(T::one(), u, u * u);
                 a.ger(T::one(), &phi, &phi, T::one());
                 b.axpy(r, &phi, T::one());
                 rr += r * r;
@@ -373,12 +502,13 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         };
 
         let lin = |omega: T| -> Option<LinFit<T>> {
-            let mut a = SMatrix::<T, 4, 4>::zeros();
-            let mut b = SVector::<T, 4>::zeros();
+            let mut a = SMatrix::<T, 5, 5>::zeros();
+            let mut b = SVector::<T, 5>::zeros();
             let mut rr = T::zero();
             for (tau, r) in data() {
+                let u = tau * inv_span;
                 let (s, c) = (omega * tau).sin_cos();
-                let phi = SVector::<T, 4>::new(T::one(), tau, s, c);
+                let phi = SVector::<T, 5>::new(T::one(), u, u * u, s, c);
                 a.ger(T::one(), &phi, &phi, T::one());
                 b.axpy(r, &phi, T::one());
                 rr += r * r;
@@ -429,18 +559,25 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         };
         let mut omega = grid(ib) + delta * step;
         let (mut rss, th) = lin(omega).ok_or(HoverInitError::Singular)?;
-        let mut theta = SVector::<T, 5>::new(th.x, th.y, th.z, th.w, omega);
+        // θ = (c0, c1, c2, p, q, ω): r ≈ c0 + c1·u + c2·u² + p·sin ωτ + q·cos ωτ.
+        let mut theta = SVector::<T, 6>::new(th.x, th.y, th.z, th.w, th.a, omega);
 
-        // Jacobian normal equations and residual sum at θ = (c0, c1, p, q, ω).
-        let gn = |theta: &SVector<T, 5>| -> (SMatrix<T, 5, 5>, SVector<T, 5>, T) {
-            let mut a = SMatrix::<T, 5, 5>::zeros();
-            let mut b = SVector::<T, 5>::zeros();
+        let model = |theta: &SVector<T, 6>, tau: T| {
+            let u = tau * inv_span;
+            let (s, c) = (theta.b * tau).sin_cos();
+            let f = theta.x + theta.y * u + theta.z * u * u + theta.w * s + theta.a * c;
+            let j =
+                SVector::<T, 6>::new(T::one(), u, u * u, s, c, tau * (theta.w * c - theta.a * s));
+            (f, j)
+        };
+        // Jacobian normal equations and residual sum at θ.
+        let gn = |theta: &SVector<T, 6>| -> (SMatrix<T, 6, 6>, SVector<T, 6>, T) {
+            let mut a = SMatrix::<T, 6, 6>::zeros();
+            let mut b = SVector::<T, 6>::zeros();
             let mut rr = T::zero();
             for (tau, r) in data() {
-                let (s, c) = (theta.a * tau).sin_cos();
-                let e = r - (theta.x + theta.y * tau + theta.z * s + theta.w * c);
-                let j =
-                    SVector::<T, 5>::new(T::one(), tau, s, c, tau * (theta.z * c - theta.w * s));
+                let (f, j) = model(theta, tau);
+                let e = r - f;
                 a.ger(T::one(), &j, &j, T::one());
                 b.axpy(e, &j, T::one());
                 rr += e * e;
@@ -459,13 +596,13 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 break;
             }
         }
-        omega = theta.a;
+        omega = theta.b;
         let (jtj, _, rss_final) = gn(&theta);
         rss = rss_final.max(T::zero());
 
         // 3. Significance.
         let nf = lit::<T>(n as f64);
-        let f_stat = ((rss0 - rss) * half) / (rss / (nf - lit(4.0)));
+        let f_stat = ((rss0 - rss) * half) / (rss / (nf - lit(5.0)));
         let f_ok = f_stat >= cfg.min_f_stat; // false for NaN; +Inf (noise-free data) passes
         if !f_ok {
             return Err(HoverInitError::NoClearPeak {
@@ -473,21 +610,23 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             });
         }
 
-        // 4. State and covariance at the last sample.
+        // 4. State and covariance at t_now. The bias: Δz carries ½·b·τ² more than z, so
+        // r's curvature is c2/span² = −b/2.
+        let two: T = lit(2.0);
         let x0 = PlatformVector::<T>::new(
             theta.x + mean + self.dz,
-            theta.y + self.dv,
+            theta.y * inv_span + self.dv,
+            -theta.a,
             -theta.w,
-            -theta.z,
             omega,
+            -two * theta.z * inv_span * inv_span,
         );
         // Residuals are not white (integrated accelerometer noise, unmodelled motion):
         // scale σ̂² by the AR(1) variance-inflation factor (1 + ρ)/(1 − ρ) of their lag-1
         // autocorrelation ρ (clamped to [0, 0.99]), i.e. use the effective sample size.
         let (mut num, mut den2, mut prev) = (T::zero(), T::zero(), None);
         for (tau, r) in data() {
-            let (s, c) = (theta.a * tau).sin_cos();
-            let e = r - (theta.x + theta.y * tau + theta.z * s + theta.w * c);
+            let e = r - model(&theta, tau).0;
             if let Some(p) = prev {
                 num += e * p;
             }
@@ -499,28 +638,52 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         } else {
             T::zero()
         };
-        let sigma2 = rss / (nf - lit(5.0)) * (T::one() + rho) / (T::one() - rho);
-        let cov = Cholesky::new(jtj)
+        let sigma2 = rss / (nf - lit(6.0)) * (T::one() + rho) / (T::one() - rho);
+        let jtj_inv = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?
-            .inverse()
-            * sigma2;
-        // x = G θ + const with G = rows [e1, e2, −e4, −e3, e5].
-        // (`new` takes the 25 entries row by row: no slice, no length check to panic.)
+            .inverse();
+        // The integrated-accelerometer sandwich (see the module docs).
+        let qa = cfg.accel_density * cfg.accel_density;
+        let mut jkj = SMatrix::<T, 6, 6>::zeros();
+        if qa > T::zero() {
+            let six: T = lit(6.0);
+            let three: T = lit(3.0);
+            for (ti, _) in data() {
+                let ji = model(&theta, ti).1;
+                let ui = ti - tau_min;
+                let mut acc = SVector::<T, 6>::zeros();
+                for (tj, _) in data() {
+                    let uj = tj - tau_min;
+                    let (m, mx) = if ui < uj { (ui, uj) } else { (uj, ui) };
+                    acc.axpy(
+                        m * m * (three * mx - m) / six,
+                        &model(&theta, tj).1,
+                        T::one(),
+                    );
+                }
+                jkj.ger(qa, &ji, &acc, T::one());
+            }
+        }
+        let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
+        // x = G θ + const (see x0 above).
+        // (`new` takes the 36 entries row by row: no slice, no length check to panic.)
         let (o, z) = (T::one(), T::zero());
+        let (is, bb) = (inv_span, -two * inv_span * inv_span);
         #[rustfmt::skip]
         let g = PlatformMatrix::<T>::new(
-            o, z, z, z, z,
-            z, o, z, z, z,
-            z, z, z, -o, z,
-            z, z, -o, z, z,
-            z, z, z, z, o,
+            o, z, z, z, z, z,
+            z, is, z, z, z, z,
+            z, z, z, z, -o, z,
+            z, z, z, -o, z, z,
+            z, z, z, z, z, o,
+            z, z, bb, z, z, z,
         );
         let k2 = cfg.p0_inflation * cfg.p0_inflation;
         let mut p0 = g * cov * g.transpose() * k2;
         // Accelerometer noise integrated over the window (continuous white-noise
-        // acceleration over the span, the (z, ż) block of NoiseDensities::process_noise).
-        // An upper bound: the fitted trend removes part of it.
-        let qa = cfg.accel_density * cfg.accel_density;
+        // acceleration over the span, the (z, ż) block of NoiseDensities::process_noise):
+        // the error of extrapolating the random walk to t_now. An upper bound: the fitted
+        // trend removes part of it.
         let s2 = span * span;
         p0.fixed_view_mut::<2, 2>(0, 0)
             .add_assign(&SMatrix::<T, 2, 2>::new(

@@ -1,13 +1,37 @@
-//! The paper's 5-state motion model (eq. 18) as a [`Model`], and [`PlatformUkf`], the
-//! motion-estimation module of §V.
+//! The paper's 5-state motion model (eq. 18), extended by the accelerometer bias, as a
+//! [`Model`], and [`PlatformUkf`], the motion-estimation module of §V.
 //!
-//! State x = [x1, x2, x3, x4, x5] = [z, ż, s, c, ω] with s = A·sin(ωt + φ) = z_d,
-//! c = A·cos(ωt + φ); input v = measured vertical acceleration of the UAV with gravity
-//! removed (m/s²); measurement y = x1 − x3 (relative distance, m).
+//! State x = [x1, …, x6] = [z, ż, s, c, ω, b] with s = A·sin(ωt + φ) = z_d,
+//! c = A·cos(ωt + φ), b the accelerometer bias (m/s²); input v = measured vertical
+//! acceleration of the UAV with gravity removed (m/s²), whose truth is v − b; measurement
+//! y = x1 − x3 (relative distance, m).
 //!
 //! The continuous dynamics (18) are discretised **exactly** over dt, holding v constant:
-//! x1 += x2·dt + ½·v·dt², x2 += v·dt, (x3, x4) rotated by the angle x5·dt
-//! (x3' = cos·x3 + sin·x4, x4' = −sin·x3 + cos·x4), x5 unchanged.
+//! x1 += x2·dt + ½·(v − b)·dt², x2 += (v − b)·dt, (x3, x4) rotated by the angle x5·dt
+//! (x3' = cos·x3 + sin·x4, x4' = −sin·x3 + cos·x4), x5 and x6 unchanged. With b ≡ 0 this
+//! is the paper's model.
+//!
+//! ## Observability of the bias
+//! Only y = z − z_d is measured, and the accelerometer gives z̈ + b. A bias b makes the
+//! doubly integrated accelerometer drift by ½bt² away from z; what y sees is the sum of
+//! that drift and the deck. Nothing but the deck model separates the two: z_d is a
+//! zero-mean narrow-band oscillation near ω (eq. 3), so y's content near ω is the deck and
+//! its slow content (the ½bt² drift) is the vehicle. The bias is therefore observable
+//! through the low-frequency part of y only, and learned no faster than the
+//! accelerometer's own noise allows: on the low-frequency
+//! part the filter is the (z, ż, b) triple integrator measured by y. The bias is the
+//! drift of ż, and ż's own uncertainty is the accelerometer's random walk (density q_a):
+//! the best estimate of the drift of a random walk observed for a time T has
+//! σ_b(T) = q_a/√T, whatever the initial velocity; the range noise adds only the parabola
+//! fit's 2·√(180/n)·σ_y/T² (n = T/dt samples), negligible after a second. So the bias is
+//! learned with the time constant T(σ_b) = (q_a/σ_b)²: 1 s to 0.01 m/s² at the default
+//! q_a = 0.01, 12.5 s (the hover window) to 0.003 m/s². The bias random walk q_b sets the
+//! floor σ_b,∞ ≈ √(q_a·q_b) (10⁻³ m/s² at the defaults), where learning and wander
+//! balance. The deck does not slow this down as long as ω is well inside y's spectrum
+//! (≥ 3 resolution steps 2π/T from 0); a very long period (T_p ≳ T) competes with the
+//! ½bt² parabola and both lose accuracy. While b is being learned, the absolute height
+//! ẑ (and ẑ_d with it), not the relative
+//! distance y, is the weak state.
 
 use crate::error::{ConfigError, InputError, check_input, check_non_negative, check_positive};
 use crate::estimation::MotionEstimate;
@@ -16,31 +40,35 @@ use crate::estimation::{Model, ScalarInnovation, SigmaConfig, Ukf, UkfError};
 use crate::scalar::{Real, lit};
 use nalgebra::{SMatrix, SVector};
 
-/// The state x = [z, ż, s, c, ω] of eq. (18).
-pub type PlatformVector<T> = SVector<T, 5>;
-/// A 5 × 5 covariance of [`PlatformVector`].
-pub type PlatformMatrix<T> = SMatrix<T, 5, 5>;
+/// Size of the state: [z, ż, s, c, ω, b].
+pub const PLATFORM_STATES: usize = 6;
+/// The state x = [z, ż, s, c, ω, b] of eq. (18) with the accelerometer bias b appended.
+pub type PlatformVector<T> = SVector<T, PLATFORM_STATES>;
+/// A 6 × 6 covariance of [`PlatformVector`].
+pub type PlatformMatrix<T> = SMatrix<T, PLATFORM_STATES, PLATFORM_STATES>;
 
-/// Eq. (18), exactly discretised (see the module docs). Input: vertical acceleration, m/s².
+/// Eq. (18) with the accelerometer bias, exactly discretised (see the module docs).
+/// Input: measured vertical acceleration, m/s².
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PlatformModel;
 
-impl<T: Real> Model<T, 5, 1> for PlatformModel {
+impl<T: Real> Model<T, PLATFORM_STATES, 1> for PlatformModel {
     type Input = T;
 
-    fn propagate(&self, x: &SVector<T, 5>, a: &T, dt: T) -> SVector<T, 5> {
-        let a = *a;
+    fn propagate(&self, x: &PlatformVector<T>, a: &T, dt: T) -> PlatformVector<T> {
+        let a = *a - x.b;
         let (sn, cs) = (x.a * dt).sin_cos();
-        SVector::<T, 5>::new(
+        PlatformVector::<T>::new(
             x.x + x.y * dt + lit::<T>(0.5) * a * dt * dt,
             x.y + a * dt,
             cs * x.z + sn * x.w,
             -sn * x.z + cs * x.w,
             x.a,
+            x.b,
         )
     }
 
-    fn observe(&self, x: &SVector<T, 5>) -> SVector<T, 1> {
+    fn observe(&self, x: &PlatformVector<T>) -> SVector<T, 1> {
         SVector::<T, 1>::new(x.x - x.z)
     }
 
@@ -57,6 +85,10 @@ impl<T: Real> Model<T, 5, 1> for PlatformModel {
 ///   each, modelling slowly varying amplitude and phase): Q_ss = Q_cc = q_p²·dt. This is
 ///   exact for the rotating (s, c) because the rotation preserves an isotropic covariance.
 /// * `omega` — ω random-walk density q_ω, rad/s/√s: Q_ωω = q_ω²·dt.
+/// * `accel_bias` — accelerometer-bias random-walk density q_b, m/s²/√s (the bias
+///   instability of a MEMS part: its bias wanders by q_b·√t). Exactly integrated through
+///   ż̇ = v − b: Q_bb = q_b²dt, Q_żb = −q_b²dt²/2, Q_zb = −q_b²dt³/6, and it adds
+///   q_b²·[[dt⁵/20, dt⁴/8], [dt⁴/8, dt³/3]] to the (z, ż) block.
 ///
 /// The ω–(s, c) coupling of the exact discretisation (of order q_ω²A²dt³) is neglected.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +100,8 @@ pub struct NoiseDensities<T> {
     pub platform: T,
     /// q_ω, rad/s/√s (≥ 0).
     pub omega: T,
+    /// q_b, m/s²/√s (≥ 0). 0 holds the bias at its initial estimate.
+    pub accel_bias: T,
 }
 
 impl<T: Real> NoiseDensities<T> {
@@ -75,7 +109,8 @@ impl<T: Real> NoiseDensities<T> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_non_negative("accel", self.accel)?;
         check_non_negative("platform", self.platform)?;
-        check_non_negative("omega", self.omega)
+        check_non_negative("omega", self.omega)?;
+        check_non_negative("accel_bias", self.accel_bias)
     }
 
     /// The discrete process noise Q(dt) (see the type docs).
@@ -98,6 +133,32 @@ impl<T: Real> NoiseDensities<T> {
                 qp,
                 self.omega * self.omega * dt,
             )));
+        let qb = self.accel_bias * self.accel_bias;
+        if qb > T::zero() {
+            let dt3 = dt2 * dt;
+            let (zz, zv, vv) = (
+                qb * dt3 * dt2 / lit(20.0),
+                qb * dt2 * dt2 / lit(8.0),
+                qb * dt3 / lit(3.0),
+            );
+            let (zb, vb) = (-qb * dt3 / lit(6.0), -qb * dt2 / lit(2.0));
+            let mut add = |i: usize, j: usize, v: T| {
+                if let Some(e) = Q.get_mut((i, j)) {
+                    *e += v;
+                }
+                if i != j {
+                    if let Some(e) = Q.get_mut((j, i)) {
+                        *e += v;
+                    }
+                }
+            };
+            add(0, 0, zz);
+            add(0, 1, zv);
+            add(1, 1, vv);
+            add(0, 5, zb);
+            add(1, 5, vb);
+            add(5, 5, qb * dt);
+        }
         Q
     }
 }
@@ -111,12 +172,91 @@ enum Noise<T> {
     Densities(NoiseDensities<T>),
 }
 
+/// Accelerometer samples kept for latency compensation: 64, i.e. 64 ms at 1 kHz (more at
+/// lower rates), enough for [`MAX_RANGE_LATENCY`] at any control rate up to 1 kHz.
+pub const LATENCY_RING: usize = 64;
+/// Largest range latency [`PlatformUkf::set_latency`] accepts, s.
+pub const MAX_RANGE_LATENCY: f64 = 0.05;
+
+/// Checks a range latency: finite and in [0, [`MAX_RANGE_LATENCY`]] s.
+pub fn check_latency<T: Real>(field: &'static str, latency: T) -> Result<(), ConfigError> {
+    if latency.is_finite() && latency >= T::zero() && latency <= lit(MAX_RANGE_LATENCY) {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, latency, "within [0, 0.05] s"))
+    }
+}
+
+/// The last [`LATENCY_RING`] (accelerometer, dt) pairs, newest at `head − 1`.
+#[derive(Debug, Clone, Copy)]
+struct AccelRing<T> {
+    buf: [(T, T); LATENCY_RING],
+    head: usize,
+    len: usize,
+}
+
+impl<T: Real> AccelRing<T> {
+    fn new() -> Self {
+        Self {
+            buf: [(T::zero(), T::zero()); LATENCY_RING],
+            head: 0,
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, a: T, dt: T) {
+        if let Some(slot) = self.buf.get_mut(self.head) {
+            *slot = (a, dt);
+            self.head = (self.head + 1) % LATENCY_RING;
+            self.len = (self.len + 1).min(LATENCY_RING);
+        }
+    }
+
+    /// Newest first.
+    fn newest_first(&self) -> impl Iterator<Item = &(T, T)> + '_ {
+        let (a, b) = self.buf.split_at(self.head.min(LATENCY_RING));
+        a.iter().rev().chain(b.iter().rev()).take(self.len)
+    }
+
+    /// D = ∫_{t−τ}^{t} (s − (t − τ))·a_m(s) ds over the measured accelerations (a sample
+    /// older than the ring is taken equal to the oldest one held; none held: D = 0).
+    fn delay_integral(&self, tau: T) -> T {
+        let half: T = lit(0.5);
+        let prim = |u: T| tau * u - half * u * u; // ∫ (τ − u) du
+        let (mut back, mut d, mut last) = (T::zero(), T::zero(), T::zero());
+        for &(a, dt) in self.newest_first() {
+            if back >= tau {
+                return d;
+            }
+            let end = (back + dt).min(tau);
+            d += a * (prim(end) - prim(back));
+            back += dt;
+            last = a;
+        }
+        if back < tau {
+            d += last * (prim(tau) - prim(back));
+        }
+        d
+    }
+}
+
 /// The motion-estimation UKF of §V: [`Ukf`] over [`PlatformModel`] with a scalar
-/// relative-distance measurement.
+/// relative-distance measurement, optionally taken `latency` seconds before it is fused.
+///
+/// **Latency.** A range measurement that arrives at t was taken at t − τ. It is fused with
+/// the measurement model of the state propagated back by τ: the deck part is the rotation
+/// of (s, c) by −ωτ (exact for the model), the vehicle part is
+/// z(t − τ) = z − ż·τ + D − b·τ²/2 with D = ∫_{t−τ}^{t}(s − t + τ)·a_m(s) ds from a fixed
+/// ring of the last [`LATENCY_RING`] accelerometer samples (exact for the zero-order hold
+/// the filter uses). The process noise over τ, which the back-propagation cannot know, is
+/// added to R: q_a²τ³/3 (the vehicle's) + q_p²τ (the deck's) — 10⁻⁹ m² and 5·10⁻⁶ m² at
+/// 50 ms and the defaults, against R = 10⁻⁴ m².
 #[derive(Debug, Clone)]
 pub struct PlatformUkf<T: Real> {
-    ukf: Ukf<T, PlatformModel, 5, 1>,
+    ukf: Ukf<T, PlatformModel, PLATFORM_STATES, 1>,
     noise: Noise<T>,
+    latency: T,
+    ring: AccelRing<T>,
 }
 
 #[allow(non_snake_case)]
@@ -145,6 +285,8 @@ impl<T: Real> PlatformUkf<T> {
         Ok(Self {
             ukf,
             noise: Noise::Fixed,
+            latency: T::zero(),
+            ring: AccelRing::new(),
         })
     }
 
@@ -165,6 +307,25 @@ impl<T: Real> PlatformUkf<T> {
         Ok(f)
     }
 
+    /// The same filter fusing range measurements taken `latency` seconds before they are
+    /// passed to [`PlatformUkf::update`] (see the type docs); 0 = none (the default).
+    pub fn with_latency(mut self, latency: T) -> Result<Self, ConfigError> {
+        self.set_latency(latency)?;
+        Ok(self)
+    }
+
+    /// Sets the range latency, s (in [0, [`MAX_RANGE_LATENCY`]]); an error changes nothing.
+    pub fn set_latency(&mut self, latency: T) -> Result<(), ConfigError> {
+        check_latency("latency", latency)?;
+        self.latency = latency;
+        Ok(())
+    }
+
+    /// The range latency compensated, s.
+    pub fn latency(&self) -> T {
+        self.latency
+    }
+
     /// The default NIS gate: 16 (a 4σ innovation for the scalar measurement; the χ²(1)
     /// tail beyond it has probability 6·10⁻⁵).
     pub fn default_gate() -> Option<T> {
@@ -182,15 +343,42 @@ impl<T: Real> PlatformUkf<T> {
                 self.ukf
                     .predict_with_noise(dt, &accel, &d.process_noise(dt))
             }
-        }
+        }?;
+        self.ring.push(accel, dt);
+        Ok(())
     }
 
-    /// Measurement update with the relative distance y = z − z_d (m).
+    /// Measurement update with the relative distance y = z − z_d (m), taken
+    /// [`PlatformUkf::latency`] seconds ago (see the type docs).
     pub fn update(&mut self, rel_distance: T) -> Result<ScalarInnovation<T>, UkfError> {
-        self.ukf.update_scalar(rel_distance)
+        let tau = self.latency;
+        if tau <= T::zero() {
+            return self.ukf.update_scalar(rel_distance);
+        }
+        let d = self.ring.delay_integral(tau);
+        let half: T = lit(0.5);
+        let h = move |_: &PlatformModel, x: &PlatformVector<T>| {
+            let (sn, cs) = (x.a * tau).sin_cos();
+            let z_past = x.x - x.y * tau + d - half * x.b * tau * tau;
+            let zd_past = cs * x.z - sn * x.w;
+            SVector::<T, 1>::new(z_past - zd_past)
+        };
+        let extra = match self.noise {
+            Noise::Densities(n) => {
+                n.accel * n.accel * tau * tau * tau / lit(3.0) + n.platform * n.platform * tau
+            }
+            Noise::Fixed => T::zero(),
+        };
+        self.ukf
+            .update_with(
+                &SVector::<T, 1>::new(rel_distance),
+                h,
+                &SMatrix::<T, 1, 1>::new(extra),
+            )
+            .map(Into::into)
     }
 
-    /// The state x = [z, ż, s, c, ω].
+    /// The state x = [z, ż, s, c, ω, b].
     pub fn x(&self) -> &PlatformVector<T> {
         self.ukf.x()
     }
@@ -242,12 +430,12 @@ impl<T: Real> PlatformUkf<T> {
     }
 
     /// The underlying generic filter.
-    pub fn inner(&self) -> &Ukf<T, PlatformModel, 5, 1> {
+    pub fn inner(&self) -> &Ukf<T, PlatformModel, PLATFORM_STATES, 1> {
         &self.ukf
     }
 
     /// The underlying generic filter, mutably (gate, R, state).
-    pub fn inner_mut(&mut self) -> &mut Ukf<T, PlatformModel, 5, 1> {
+    pub fn inner_mut(&mut self) -> &mut Ukf<T, PlatformModel, PLATFORM_STATES, 1> {
         &mut self.ukf
     }
 }

@@ -10,6 +10,9 @@ use crate::scalar::{GRAVITY, Real, lit};
 use crate::supervisor::NIS_MEAN_THRESHOLD_999;
 use crate::supervisor::TriggerConfig;
 
+/// Default accelerometer-bias random-walk density, m/s²/√s (see [`EstimatorConfig`]).
+pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
+
 /// The motion estimator's noise model and tuning (§V).
 ///
 /// | field | default | unit | why |
@@ -17,9 +20,11 @@ use crate::supervisor::TriggerConfig;
 /// | `noise.accel` | 0.01 | m/s²/√Hz | a MEMS accelerometer (≈ 100–400 µg/√Hz) with margin for vibration; larger values make ẑ follow the range noise
 /// | `noise.platform` | 0.01 | m/√s | slowly varying amplitude/phase of a real heave |
 /// | `noise.omega` | 0.005 | rad/s/√s | slowly drifting wave frequency |
+/// | `noise.accel_bias` | 1·10⁻⁴ | m/s²/√s | bias random walk: a MEMS bias wanders ≈ 0.01 m/s² (1 mg) per 3 h… ×100 for temperature and vibration; small enough that b̂ is not pulled by the deck (see `platform_model`) |
 /// | `range_sigma` | 0.01 | m | vision/laser relative distance at 1 cm σ |
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
+/// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EstimatorConfig<T> {
@@ -31,6 +36,8 @@ pub struct EstimatorConfig<T> {
     pub sigma: SigmaConfig<T>,
     /// NIS gate for outlier rejection; `None` disables it.
     pub gate: Option<T>,
+    /// Range latency compensated by the estimator, s (in [0, 0.05]; see `PlatformUkf`).
+    pub range_latency: T,
 }
 
 impl<T: Real> Default for EstimatorConfig<T> {
@@ -40,6 +47,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
                 accel: lit(0.01),
                 platform: lit(0.01),
                 omega: lit(0.005),
+                accel_bias: lit(ACCEL_BIAS_DENSITY),
             },
             range_sigma: lit(0.01),
             sigma: SigmaConfig {
@@ -48,6 +56,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
                 kappa: T::zero(),
             },
             gate: Some(lit(16.0)),
+            range_latency: T::zero(),
         }
     }
 }
@@ -64,8 +73,8 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.sigma_sc_max` | 0.02 | m | platform height known to 2 cm (1σ) |
 /// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s… |
 /// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
-/// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 12.8 s: the window's capacity) |
-/// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs. Its proportional correction passes y at first order, \|H(jω)\| ≈ 2ζω_c/ω for ω ≫ ω_c: a 0.3 Hz heave reaches ẑ attenuated ≈ 4.4× (0.23), not (ω_c/ω)²; the hover hold only needs a rough height |
+/// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
+/// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter before the UKF runs; the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c (a 0.1 m, 0.3 Hz heave moves ẑ by ≈ 3 cm): the hover hold only needs a rough height |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
 /// | `flare_height` | 0.015 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |
@@ -172,7 +181,10 @@ impl<T: Real> LanderConfig<T> {
         self.limits.validate()?;
         self.estimator.noise.validate()?;
         check_positive("estimator.range_sigma", self.estimator.range_sigma)?;
-        self.estimator.sigma.validate(5)?;
+        self.estimator
+            .sigma
+            .validate(crate::estimation::PLATFORM_STATES)?;
+        crate::estimation::check_latency("estimator.range_latency", self.estimator.range_latency)?;
         if let Some(g) = self.estimator.gate {
             check_positive("estimator.gate", g)?;
         }
@@ -181,8 +193,7 @@ impl<T: Real> LanderConfig<T> {
         check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
         check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;
         check_positive("trigger.horizon", self.trigger.horizon)?;
-        let cap: T =
-            lit(crate::estimation::HOVER_INIT_CAPACITY as f64 * crate::estimation::HOVER_INIT_DT);
+        let cap: T = lit(crate::estimation::HOVER_INIT_MAX_WINDOW);
         if !(self.init_window.is_finite()
             && self.init_window >= lit(1.0)
             && self.init_window <= cap)
@@ -190,7 +201,7 @@ impl<T: Real> LanderConfig<T> {
             return Err(ConfigError::new(
                 "init_window",
                 self.init_window,
-                "within [1, 12.8] s (the hover window's capacity at 20 Hz)",
+                "within [1, 60] s (HOVER_INIT_MAX_WINDOW)",
             ));
         }
         check_positive("hover_bandwidth", self.hover_bandwidth)?;

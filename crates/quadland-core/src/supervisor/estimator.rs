@@ -5,8 +5,8 @@
 
 use crate::error::ConfigError;
 use crate::estimation::{
-    HOVER_INIT_CAPACITY, HOVER_INIT_DT, HoverInitConfig, HoverInitError, HoverInitializer,
-    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, ScalarInnovation,
+    HOVER_INIT_CAPACITY, HoverInitConfig, HoverInitError, HoverInitializer, HoverObserver,
+    MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, ScalarInnovation,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{
@@ -14,16 +14,10 @@ use crate::supervisor::{
     TriggerConfig, Waiting,
 };
 
-/// The hover window's bookkeeping while it fills: the running decimation bin and the time
-/// collected so far.
+/// The hover window's bookkeeping while it fills (the binning itself is the
+/// initializer's): the time collected so far.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct HoverWindow<T> {
-    /// ∫ a dt over the open bin, m/s.
-    accel_sum: T,
-    /// Length of the open bin, s.
-    elapsed: T,
-    /// Latest relative distance in the open bin.
-    y: Option<T>,
     /// Hover data pushed into the initializer, s.
     collected: T,
     /// Why the last fit on a full window failed (`None` before the first fit).
@@ -33,9 +27,6 @@ pub(super) struct HoverWindow<T> {
 impl<T: Real> HoverWindow<T> {
     fn new() -> Self {
         Self {
-            accel_sum: T::zero(),
-            elapsed: T::zero(),
-            y: None,
             collected: T::zero(),
             failure: None,
         }
@@ -101,10 +92,14 @@ pub(super) struct EstimatorStage<T: Real> {
 
 impl<T: Real> EstimatorStage<T> {
     pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
-        let mut init_cfg = HoverInitConfig::new(lit(HOVER_INIT_DT), config.estimator.noise.accel);
+        let mut init_cfg = HoverInitConfig::new(
+            crate::estimation::hover_bin_length(config.init_window),
+            config.estimator.noise.accel,
+        );
         // The lowest frequency searched is the one whose period fills the window.
         init_cfg.f_min = T::one() / config.init_window;
         init_cfg.min_samples = 100;
+        init_cfg.latency = config.estimator.range_latency;
         Ok(Self {
             config: config.estimator,
             init_window: config.init_window,
@@ -155,28 +150,15 @@ impl<T: Real> EstimatorStage<T> {
         }
     }
 
-    /// Decimates the control-rate samples to the initializer's fixed period (the mean
-    /// acceleration over each `HOVER_INIT_DT` and the latest relative distance in it) and,
-    /// once `init_window` of data is in, fits the initial state and starts the UKF.
+    /// Feeds the hover window (the initializer bins the control-rate samples by real time,
+    /// [`HoverInitializer::push_timed`]) and, once `init_window` of data is in, fits the
+    /// initial state and starts the UKF.
     fn collect_hover(&mut self, dt: T, accel: T, y: Option<T>) {
         let Filter::Collecting(w) = &mut self.filter else {
             return;
         };
-        w.accel_sum += accel * dt;
-        w.elapsed += dt;
-        if y.is_some() {
-            w.y = y;
-        }
-        let period: T = lit(HOVER_INIT_DT);
-        if w.elapsed < period {
-            return;
-        }
-        let a = w.accel_sum / w.elapsed;
-        let _ = self.init.push(a, w.y); // finite by construction
-        w.collected += w.elapsed;
-        w.accel_sum = T::zero();
-        w.elapsed = T::zero();
-        w.y = None;
+        let _ = self.init.push_timed(dt, accel, y); // finite by construction
+        w.collected += dt;
         if w.collected < self.init_window {
             return;
         }
@@ -190,6 +172,7 @@ impl<T: Real> EstimatorStage<T> {
                 e.sigma,
                 e.gate,
             )
+            .and_then(|u| u.with_latency(e.range_latency))
         });
         let init_window = self.init_window;
         match (start, &mut self.filter) {
@@ -226,16 +209,20 @@ impl<T: Real> EstimatorStage<T> {
                     T::zero(),
                     T::zero(),
                     w0,
+                    self.observer.accel_bias(),
                 );
                 let sz = lit::<T>(2.0) * r;
                 let sv: T = lit(0.05);
                 let sw = w0 * lit(0.5);
+                // The observer's bias after a window of several 1/ω_c: σ 0.05 m/s².
+                let sb: T = lit(0.05);
                 let p0 = PlatformMatrix::<T>::from_diagonal(&PlatformVector::<T>::new(
                     sz * sz,
                     sv * sv,
                     r * r,
                     r * r,
                     sw * sw,
+                    sb * sb,
                 ));
                 Ok((x0, p0))
             }
@@ -263,6 +250,7 @@ impl<T: Real> EstimatorStage<T> {
                     T::zero(),
                     T::zero(),
                     T::zero(),
+                    self.observer.accel_bias(),
                 );
                 MotionEstimate::from_state(&x, &PlatformMatrix::<T>::identity())
             }
