@@ -52,6 +52,7 @@ pub mod baseline;
 pub mod error;
 pub mod figures;
 pub mod log;
+pub mod overrides;
 pub mod plant;
 pub mod platform;
 pub mod scenario;
@@ -61,6 +62,7 @@ pub mod sweep;
 
 pub use error::{Result, SimError};
 pub use log::{LogMeta, Logger};
+pub use overrides::OverrideError;
 pub use plant::{Contact, Plant, PlantParams, PlantState};
 pub use platform::{Platform, PlatformSpec, Sinusoid};
 pub use scenario::{Controller, Scenario, ScenarioError};

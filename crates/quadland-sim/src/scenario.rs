@@ -1,11 +1,13 @@
 //! Scenarios: one TOML file says everything a run needs (vehicle, platform, sensors, the
 //! lander's configuration, timing); a run is reproducible from (scenario, seed).
 //!
-//! Files name only what they change: a file is deep-merged onto [`Scenario::default`]
-//! (tables key by key; the `platform` table is replaced whole, as its `kind` decides its
+//! Files name only what they change: a file is merged onto [`Scenario::default`] by
+//! [`crate::overrides::apply`], the one override path that `--set` uses too (tables key by
+//! key; a `platform` table with a `kind` is replaced whole, as its `kind` decides its
 //! fields). A key that the result does not contain is an error naming it.
 
 use crate::baseline::DivergenceParams;
+use crate::overrides::{self, OverrideError};
 use crate::plant::PlantParams;
 use crate::platform::PlatformSpec;
 use crate::sensors::SensorParams;
@@ -162,51 +164,12 @@ fn inv(key: &str, value: f64, bound: &str) -> ScenarioError {
     }
 }
 
-/// Deep-merges `over` onto `base` (tables key by key; `platform` replaced whole).
-fn merge(base: &mut toml::Value, over: toml::Value, path: &str) {
-    match (base, over) {
-        (toml::Value::Table(b), toml::Value::Table(o)) => {
-            for (k, v) in o {
-                let p = if path.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{path}.{k}")
-                };
-                match b.get_mut(&k) {
-                    Some(slot) if p != "platform" => merge(slot, v, &p),
-                    _ => {
-                        b.insert(k, v);
-                    }
-                }
-            }
+impl From<OverrideError> for ScenarioError {
+    fn from(e: OverrideError) -> Self {
+        match e {
+            OverrideError::UnknownKey { key } => ScenarioError::UnknownKey(key),
+            e => ScenarioError::Parse(e.to_string()),
         }
-        (b, o) => *b = o,
-    }
-}
-
-/// Every leaf key path of `v` missing from `full` (the first one found).
-fn first_missing(v: &toml::Value, full: &toml::Value, path: &str) -> Option<String> {
-    match (v, full) {
-        (toml::Value::Table(o), toml::Value::Table(f)) => {
-            for (k, sub) in o {
-                let p = if path.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{path}.{k}")
-                };
-                match f.get(k) {
-                    None => return Some(p),
-                    Some(fs) => {
-                        if let Some(m) = first_missing(sub, fs, &p) {
-                            return Some(m);
-                        }
-                    }
-                }
-            }
-            None
-        }
-        (toml::Value::Table(_), _) => Some(path.to_string()),
-        _ => None,
     }
 }
 
@@ -230,27 +193,14 @@ impl Scenario {
         Self::from_toml_str(Self::builtin_toml(name)?)
     }
 
-    /// Parses a scenario file (deep-merged onto the defaults) and validates it.
+    /// Parses a scenario file and validates it: each top-level entry of the file is a patch
+    /// merged onto [`Scenario::default`] by [`overrides::apply`] (the same path as
+    /// [`Scenario::set`]).
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        let over: toml::Value = toml::from_str::<toml::Table>(text)
-            .map(toml::Value::Table)
-            .map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        let mut base = toml::Value::try_from(Self::default())
-            .map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        merge(&mut base, over.clone(), "");
-        Self::from_value(base, &over)
-    }
-
-    fn from_value(v: toml::Value, check: &toml::Value) -> Result<Self, ScenarioError> {
-        let s: Self = v
-            .try_into()
-            .map_err(|e: toml::de::Error| ScenarioError::Parse(e.to_string()))?;
-        let full = toml::Value::try_from(&s).map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        if let Some(k) = first_missing(check, &full, "") {
-            return Err(ScenarioError::UnknownKey(k));
-        }
-        s.validate()?;
-        Ok(s)
+        let file: toml::Table =
+            toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        let patches: Vec<(String, toml::Value)> = file.into_iter().collect();
+        Self::default().with_overrides(&patches)
     }
 
     /// The scenario as TOML (complete: every key written out).
@@ -258,35 +208,20 @@ impl Scenario {
         toml::to_string(self).map_err(|e| ScenarioError::Parse(e.to_string()))
     }
 
+    /// This scenario with `patches` (dotted key, value) applied by [`overrides::apply`],
+    /// validated.
+    pub fn with_overrides(&self, patches: &[(String, toml::Value)]) -> Result<Self, ScenarioError> {
+        let s = overrides::apply(self, patches)?;
+        s.validate()?;
+        Ok(s)
+    }
+
     /// Overrides one (nested) key, `--set key=value` style: `key` is a dotted path
-    /// (`lander.limits.v_max`), `value` is parsed as TOML (`1.5`, `true`, `"x"`, `[1, 2]`)
-    /// or, failing that, taken as a string. The result is re-validated; on error `self`
-    /// is unchanged.
+    /// (`lander.limits.v_max`), `value` is parsed by [`overrides::parse_value`] (a TOML
+    /// value, `1.5`, `true`, `"x"`, `[1, 2]`, or else the text as a string). The result
+    /// is re-validated; on error `self` is unchanged.
     pub fn set(&mut self, key: &str, value: &str) -> Result<(), ScenarioError> {
-        let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(value.to_string()));
-        // Build the override as a nested table and merge it.
-        let mut over = parsed;
-        for part in key.rsplit('.') {
-            if part.is_empty() {
-                return Err(ScenarioError::UnknownKey(key.into()));
-            }
-            let mut t = toml::Table::new();
-            t.insert(part.to_string(), over);
-            over = toml::Value::Table(t);
-        }
-        let mut base =
-            toml::Value::try_from(&*self).map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        // A key must exist already unless its parent exists (Option fields are omitted
-        // when None); the re-serialisation check below catches the rest.
-        merge_set(&mut base, &over, key)?;
-        let s = Self::from_value(base, &over).map_err(|e| match e {
-            ScenarioError::Parse(m) => ScenarioError::Parse(format!("{key} = {value}: {m}")),
-            e => e,
-        })?;
-        *self = s;
+        *self = self.with_overrides(&[(key.to_string(), overrides::parse_value(value))])?;
         Ok(())
     }
 
@@ -382,31 +317,4 @@ impl Scenario {
         }
         Ok(())
     }
-}
-
-/// Merges a `--set` override; errors when an intermediate key is not a table.
-fn merge_set(base: &mut toml::Value, over: &toml::Value, key: &str) -> Result<(), ScenarioError> {
-    // Walk: every intermediate segment must exist as a table (else unknown key).
-    let parts: Vec<&str> = key.split('.').collect();
-    let mut cur = &mut *base;
-    for (i, p) in parts.iter().enumerate() {
-        let last = i + 1 == parts.len();
-        let toml::Value::Table(t) = cur else {
-            return Err(ScenarioError::UnknownKey(key.into()));
-        };
-        if last {
-            let mut o = over;
-            for q in &parts {
-                o = o
-                    .get(q)
-                    .ok_or_else(|| ScenarioError::UnknownKey(key.into()))?;
-            }
-            t.insert((*p).to_string(), o.clone());
-            return Ok(());
-        }
-        cur = t
-            .get_mut(*p)
-            .ok_or_else(|| ScenarioError::UnknownKey(key.into()))?;
-    }
-    Ok(())
 }

@@ -81,20 +81,30 @@ fn load(
     file: Option<PathBuf>,
     sets: &[String],
 ) -> Result<Scenario, Box<dyn std::error::Error>> {
-    let mut sc = match file {
-        Some(f) => Scenario::from_toml_str(&std::fs::read_to_string(&f)?)?,
+    let sc = match file {
+        Some(f) => {
+            let text = std::fs::read_to_string(&f)
+                .map_err(|e| format!("cannot read scenario file {}: {e}", f.display()))?;
+            Scenario::from_toml_str(&text).map_err(|e| format!("{}: {e}", f.display()))?
+        }
         None => Scenario::builtin(
             name.as_deref()
                 .unwrap_or(quadland_sim::scenario::DEFAULT_SCENARIO),
         )?,
     };
+    // All `--set`s form one patch list, validated once (so two keys that must agree, like
+    // plant.u_max and lander.arc.u_max, can be changed together).
+    let mut patches = Vec::with_capacity(sets.len());
     for s in sets {
         let (k, v) = s
             .split_once('=')
             .ok_or_else(|| format!("--set {s}: expected KEY=VALUE"))?;
-        sc.set(k.trim(), v.trim())?;
+        patches.push((
+            k.trim().to_string(),
+            quadland_sim::overrides::parse_value(v.trim()),
+        ));
     }
-    Ok(sc)
+    Ok(sc.with_overrides(&patches)?)
 }
 
 fn print_summary(s: &Summary) {
