@@ -49,6 +49,7 @@
 #![deny(missing_docs)]
 
 pub mod baseline;
+pub mod controller;
 pub mod error;
 pub mod figures;
 pub mod log;
@@ -67,5 +68,8 @@ pub use plant::{Contact, Plant, PlantParams, PlantState};
 pub use platform::{Platform, PlatformSpec, Sinusoid};
 pub use scenario::{Controller, Scenario, ScenarioError};
 pub use sensors::{SensorParams, SensorReading, Sensors};
-pub use simulate::{MODE_NAMES, PHASE_NAMES, SimResult, Summary, Trace, simulate, simulate_with};
+pub use simulate::{
+    MODE_NAMES, MODES, PHASE_NAMES, PHASES, SimResult, Summary, Trace, mode_code, phase_code,
+    simulate, simulate_with,
+};
 pub use sweep::{SweepRow, sweep};

@@ -6,7 +6,7 @@
 //! key; a `platform` table with a `kind` is replaced whole, as its `kind` decides its
 //! fields). A key that the result does not contain is an error naming it.
 
-use crate::baseline::DivergenceParams;
+use crate::baseline::{ConstantSpeedParams, DivergenceParams};
 use crate::overrides::{self, OverrideError};
 use crate::plant::PlantParams;
 use crate::platform::PlatformSpec;
@@ -24,6 +24,8 @@ pub enum Controller {
     Proposed,
     /// The constant optical-flow-divergence landing of Herissé et al. 2012 (paper's ref. 1).
     Divergence,
+    /// A PX4/ArduPilot-style constant-speed descent with their land detector.
+    Px4,
 }
 
 /// A complete run description (TOML, see the module docs).
@@ -64,6 +66,9 @@ pub struct Scenario {
     /// The divergence baseline's gains (used when `controller = "divergence"`).
     #[serde(default)]
     pub baseline: DivergenceParams,
+    /// The constant-speed baseline's settings (used when `controller = "px4"`).
+    #[serde(default)]
+    pub px4: ConstantSpeedParams,
 }
 
 fn default_control_dt() -> f64 {
@@ -85,6 +90,7 @@ impl Default for Scenario {
             sensors: SensorParams::default(),
             lander: LanderConfig::default(),
             baseline: DivergenceParams::default(),
+            px4: ConstantSpeedParams::default(),
         }
     }
 }
@@ -278,6 +284,7 @@ impl Scenario {
         self.baseline
             .validate()
             .map_err(|e| invalid("baseline.", e))?;
+        self.px4.validate().map_err(|e| invalid("px4.", e))?;
         // Plant ↔ controller consistency.
         if self.plant.u_max != l.arc.u_max {
             return Err(inv(

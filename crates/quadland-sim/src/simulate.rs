@@ -1,17 +1,16 @@
 //! The closed loop: sensors → controller → plant, at the scenario's control rate, driving
 //! the core exactly as firmware would (one `Lander::step` per period).
 
-use crate::baseline::{DivergenceLander, DivergenceMode};
+use crate::Result;
+use crate::controller::{self, Frame, StepRecord};
 use crate::log::{
     ControlMsg, EstimateMsg, LogMeta, Logger, ModeMsg, ReferenceMsg, SensorsMsg, TruthMsg,
 };
-use crate::plant::Plant;
+use crate::plant::{Contact, Plant, PlantState};
 use crate::platform::Platform;
-use crate::scenario::{Controller, Scenario};
-use crate::sensors::Sensors;
-use crate::{Result, SimError};
-use quadland_core::Phase;
-use quadland_core::{Lander, Mode};
+use crate::scenario::Scenario;
+use crate::sensors::{SensorReading, Sensors};
+use quadland_core::{Mode, Phase, PlatformMotion};
 use serde::Serialize;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -81,9 +80,26 @@ trace!(
     accel_meas,
 );
 
-/// `mode` column integer → name (index).
+/// The `mode` column's codes: `MODES[k]` is the mode written as `k` (names: [`MODE_NAMES`]).
+pub const MODES: [Mode; 5] = [
+    Mode::Hover,
+    Mode::Landing,
+    Mode::Touchdown,
+    Mode::Off,
+    Mode::Abort,
+];
+/// `mode` column integer → name: `MODE_NAMES[k] == MODES[k].as_str()` (a test checks).
 pub const MODE_NAMES: [&str; 5] = ["hover", "landing", "touchdown", "off", "abort"];
-/// `phase` column integer → name (index).
+/// The `phase` column's codes: `PHASES[k]` is the phase written as `k`.
+pub const PHASES: [Phase; 6] = [
+    Phase::Accelerate,
+    Phase::Coast,
+    Phase::Decelerate,
+    Phase::Landed,
+    Phase::Hold,
+    Phase::Flare,
+];
+/// `phase` column integer → name: `PHASE_NAMES[k] == PHASES[k].as_str()` (a test checks).
 pub const PHASE_NAMES: [&str; 6] = [
     "accelerate",
     "coast",
@@ -93,25 +109,20 @@ pub const PHASE_NAMES: [&str; 6] = [
     "flare",
 ];
 
-fn mode_index(m: Mode) -> usize {
-    match m {
-        Mode::Hover => 0,
-        Mode::Landing => 1,
-        Mode::Touchdown => 2,
-        Mode::Off => 3,
-        Mode::Abort => 4,
-    }
+/// The `mode` column's code of `m` (its index in [`MODES`]; NaN for a mode not listed).
+pub fn mode_code(m: Mode) -> f64 {
+    MODES
+        .iter()
+        .position(|x| *x == m)
+        .map_or(f64::NAN, |k| k as f64)
 }
 
-fn phase_index(p: Phase) -> usize {
-    match p {
-        Phase::Accelerate => 0,
-        Phase::Coast => 1,
-        Phase::Decelerate => 2,
-        Phase::Landed => 3,
-        Phase::Hold => 4,
-        Phase::Flare => 5,
-    }
+/// The `phase` column's code of `p` (its index in [`PHASES`]; NaN for a phase not listed).
+pub fn phase_code(p: Phase) -> f64 {
+    PHASES
+        .iter()
+        .position(|x| *x == p)
+        .map_or(f64::NAN, |k| k as f64)
 }
 
 /// The numbers a run is judged by.
@@ -149,9 +160,72 @@ pub struct Summary {
     pub sim_time: f64,
     /// The run was interrupted.
     pub interrupted: bool,
+    /// Time `request_landing()` was called, s (NaN if never).
+    pub request_time: f64,
+    /// Every contact with the platform (the touchdown, bounces, contacts while hovering).
+    pub contacts: u32,
+    /// Contacts while the controller was not landing (hover, go-around, climb): the
+    /// safety invariant says there are none.
+    pub contacts_outside_landing: u32,
+    /// Largest |ż − ż_d| over all contacts, m/s (NaN without contact).
+    pub worst_contact_speed: f64,
+    /// The controller's mode at the first contact ("" without contact).
+    pub contact_mode: String,
+    /// The last mode change's reason ("" if none).
+    pub last_reason: String,
+    /// Why a pending request still waited at the end ("" if it did not wait).
+    pub final_waiting: String,
+    /// z − z_d at the end, m.
+    pub final_clearance: f64,
+    /// ż at the end, m/s.
+    pub final_z_dot: f64,
+    /// A non-finite number appeared in the controller's outputs (thrust, estimate,
+    /// reference).
+    pub non_finite: bool,
 }
 
 impl Summary {
+    /// The names of [`Summary::to_pairs`], in order.
+    pub fn pair_names() -> Vec<&'static str> {
+        Self::empty()
+            .to_pairs()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect()
+    }
+
+    /// A summary of a run that did nothing yet (NaN metrics, no contact).
+    pub fn empty() -> Self {
+        Self {
+            landed: false,
+            landing_time: f64::NAN,
+            planned_landing_time: f64::NAN,
+            trigger_time: f64::NAN,
+            touchdown_velocity: f64::NAN,
+            min_clearance: f64::NAN,
+            max_tracking_error: f64::NAN,
+            final_tracking_error: f64::NAN,
+            zd_error_rms: f64::NAN,
+            zd_error_max: f64::NAN,
+            attempts: 0,
+            aborts: 0,
+            abort_reasons: Vec::new(),
+            final_mode: String::new(),
+            sim_time: 0.0,
+            interrupted: false,
+            request_time: f64::NAN,
+            contacts: 0,
+            contacts_outside_landing: 0,
+            worst_contact_speed: f64::NAN,
+            contact_mode: String::new(),
+            last_reason: String::new(),
+            final_waiting: String::new(),
+            final_clearance: f64::NAN,
+            final_z_dot: f64::NAN,
+            non_finite: false,
+        }
+    }
+
     /// The numeric fields as (name, value); booleans as 0/1.
     pub fn to_pairs(&self) -> Vec<(&'static str, f64)> {
         vec![
@@ -168,6 +242,16 @@ impl Summary {
             ("attempts", f64::from(self.attempts)),
             ("aborts", f64::from(self.aborts)),
             ("sim_time", self.sim_time),
+            ("request_time", self.request_time),
+            ("contacts", f64::from(self.contacts)),
+            (
+                "contacts_outside_landing",
+                f64::from(self.contacts_outside_landing),
+            ),
+            ("worst_contact_speed", self.worst_contact_speed),
+            ("final_clearance", self.final_clearance),
+            ("final_z_dot", self.final_z_dot),
+            ("non_finite", f64::from(u8::from(self.non_finite))),
         ]
     }
 }
@@ -229,262 +313,181 @@ pub fn simulate_with(
     res
 }
 
-enum Ctl {
-    Proposed(Box<Lander<f64>>),
-    Divergence(DivergenceLander),
+/// The one recorder: turns each step's truth, sensors and [`StepRecord`] into the trace,
+/// the MCAP log and the metrics of the [`Summary`].
+struct Recorder<'a> {
+    trace: Trace,
+    log: Option<&'a mut Logger>,
+    request_time: Option<f64>,
+    trigger: Option<f64>,
+    planned: f64,
+    aborts: u32,
+    abort_reasons: Vec<String>,
+    last_reason: String,
+    waiting: Option<&'static str>,
+    min_clear: f64,
+    max_err: f64,
+    final_err: f64,
+    zd_err2: f64,
+    zd_err_n: usize,
+    zd_err_max: f64,
+    mode: Option<Mode>,
+    reached_touchdown: bool,
+    contacts: u32,
+    contacts_outside: u32,
+    worst_contact: f64,
+    contact_mode: String,
+    non_finite: bool,
 }
 
-fn run_loop(
-    sc: &Scenario,
-    platform: &Platform,
-    plant: &mut Plant,
-    sensors: &mut Sensors,
-    mut log: Option<&mut Logger>,
-    stop: Option<&AtomicBool>,
-) -> Result<SimResult> {
-    let dt = sc.control_dt;
-    let arc = sc.lander.arc;
-    let mut ctl = match sc.controller {
-        Controller::Proposed => Ctl::Proposed(Box::new(
-            Lander::new(sc.lander).map_err(|e| SimError::Lander(e.to_string()))?,
-        )),
-        Controller::Divergence => Ctl::Divergence(DivergenceLander::new(
-            sc.baseline,
-            arc.mass,
-            sc.plant.gravity,
-            arc.u_min,
-            arc.u_max,
-        )),
-    };
-    let n = (sc.duration / dt).ceil() as usize;
-    let mut tr = Trace::default();
-    let mut requested = false;
-    let mut trigger: Option<f64> = None;
-    let mut planned = f64::NAN;
-    let mut aborts = 0u32;
-    let mut abort_reasons = Vec::new();
-    let mut min_clear = f64::INFINITY;
-    let mut max_err: f64 = 0.0;
-    let mut final_err: f64 = 0.0;
-    let (mut e2, mut ecount, mut emax) = (0.0, 0usize, 0.0f64);
-    let mut final_mode = String::new();
-    let mut off_since: Option<f64> = None;
-    let mut interrupted = false;
-    let mut t = 0.0;
-    let mut reached_touchdown = false;
-    for k in 0..n {
-        if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-            interrupted = true;
-            break;
+/// NaN/∞ → 0 for the log's fixed-size arrays.
+fn fin(v: f64) -> f64 {
+    if v.is_finite() { v } else { 0.0 }
+}
+
+impl<'a> Recorder<'a> {
+    fn new(log: Option<&'a mut Logger>) -> Self {
+        Self {
+            trace: Trace::default(),
+            log,
+            request_time: None,
+            trigger: None,
+            planned: f64::NAN,
+            aborts: 0,
+            abort_reasons: Vec::new(),
+            last_reason: String::new(),
+            waiting: None,
+            min_clear: f64::INFINITY,
+            max_err: 0.0,
+            final_err: 0.0,
+            zd_err2: 0.0,
+            zd_err_n: 0,
+            zd_err_max: 0.0,
+            mode: None,
+            reached_touchdown: false,
+            contacts: 0,
+            contacts_outside: 0,
+            worst_contact: f64::NAN,
+            contact_mode: String::new(),
+            non_finite: false,
         }
-        t = k as f64 * dt;
-        let s = plant.state();
-        let m = platform.motion(t);
-        let rd = sensors.update(t, s.z - m.zd, plant.acceleration())?;
-        if plant.touchdown().is_none() {
-            min_clear = min_clear.min(s.z - m.zd);
+    }
+
+    /// One control period: the truth before the plant step, the sensor reading the
+    /// controller got, and what it returned. `touched` says whether the plant has
+    /// touched the platform before this step.
+    fn record(
+        &mut self,
+        t: f64,
+        s: &PlantState,
+        m: &PlatformMotion<f64>,
+        rd: &SensorReading,
+        touched: bool,
+        rec: &StepRecord,
+    ) -> Result<()> {
+        let clearance = s.z - m.zd;
+        if !touched {
+            self.min_clear = self.min_clear.min(clearance);
         }
-        if !requested && t >= sc.land_request_at {
-            requested = true;
-            match &mut ctl {
-                Ctl::Proposed(l) => l.request_landing(),
-                Ctl::Divergence(d) => d.request_landing(),
+        self.mode = Some(rec.mode);
+        self.waiting = rec.waiting;
+        self.reached_touchdown |= matches!(rec.mode, Mode::Touchdown | Mode::Off);
+        let e = &rec.estimate;
+        let r = &rec.reference;
+        self.non_finite |= ![rec.thrust, e.z, e.z_dot, r.z, r.z_dot, r.z_ddot]
+            .iter()
+            .all(|v| v.is_finite());
+        if let Some(c) = &rec.change {
+            if c.to == Mode::Landing {
+                self.trigger = Some(t);
+                self.planned = rec.planned_duration.unwrap_or(f64::NAN);
+            }
+            if c.to == Mode::Abort {
+                self.aborts += 1;
+                self.abort_reasons.push(format!("t={t:.2}: {}", c.reason));
+            }
+            self.last_reason.clone_from(&c.reason);
+            if let Some(lg) = self.log.as_deref_mut() {
+                lg.write(&ModeMsg {
+                    t,
+                    mode: c.to.as_str().into(),
+                    reason: c.reason.clone(),
+                })?;
             }
         }
-        let (thrust, mode_i, landing);
-        match &mut ctl {
-            Ctl::Proposed(l) => {
-                let cmd = l
-                    .step(dt, rd.accel, rd.rel_distance)
-                    .map_err(|e| SimError::Lander(e.to_string()))?;
-                thrust = cmd.thrust;
-                mode_i = mode_index(cmd.mode);
-                landing = cmd.mode == Mode::Landing;
-                reached_touchdown |= matches!(cmd.mode, Mode::Touchdown | Mode::Off);
-                final_mode = cmd.mode.as_str().to_string();
-                if let Some(c) = cmd.change {
-                    if c.to == Mode::Landing {
-                        trigger = Some(t);
-                        if let Some(rec) = l.landing() {
-                            planned = rec.planned_duration;
-                        }
-                    }
-                    if c.to == Mode::Abort {
-                        aborts += 1;
-                        abort_reasons.push(format!("t={t:.2}: {}", c.reason));
-                    }
-                    if let Some(lg) = log.as_deref_mut() {
-                        lg.write(&ModeMsg {
-                            t,
-                            mode: c.to.as_str().into(),
-                            reason: c.reason.to_string(),
-                        })?;
-                    }
-                }
-                let diag = l
-                    .diagnostics()
-                    .copied()
-                    .ok_or_else(|| SimError::Lander("no diagnostics after a step".into()))?;
-                let e = diag.estimate;
-                let r = diag.reference;
-                let ready = diag.estimator_ready;
-                let nan = f64::NAN;
-                tr.z_hat.push(e.z);
-                tr.z_dot_hat.push(e.z_dot);
-                tr.zd_hat.push(if ready { e.zd } else { nan });
-                tr.zd_dot_hat.push(if ready { e.zd_dot } else { nan });
-                tr.omega_hat.push(if ready { e.omega } else { nan });
-                tr.z_ref.push(r.z);
-                tr.z_ref_dot.push(r.z_dot);
-                tr.z_ref_ddot.push(r.z_ddot);
-                tr.phase.push(phase_index(r.phase) as f64);
-                let c = diag.control;
-                tr.theta_hat.push(c.map_or(nan, |c| c.theta_hat));
-                tr.w1.push(c.map_or(nan, |c| c.w1));
-                tr.w2.push(c.map_or(nan, |c| c.w2));
-                tr.nis.push(diag.innovation.map_or(nan, |i| i.nis));
-                if ready && plant.touchdown().is_none() {
-                    let err = e.zd - m.zd;
-                    e2 += err * err;
-                    ecount += 1;
-                    emax = emax.max(err.abs());
-                }
-                if landing {
-                    let te = (s.z - r.z).abs();
-                    max_err = max_err.max(te);
-                    if s.z - m.zd <= 0.3 {
-                        final_err = final_err.max(te);
-                    }
-                }
-                if let Some(lg) = log.as_deref_mut() {
-                    let (x, p) = match l.ukf() {
-                        Some(u) => {
-                            let x = u.x();
-                            let p = u.P();
-                            (
-                                [x[0], x[1], x[2], x[3], x[4]],
-                                [p[(0, 0)], p[(1, 1)], p[(2, 2)], p[(3, 3)], p[(4, 4)]],
-                            )
-                        }
-                        None => ([nan; 5], [nan; 5]),
-                    };
-                    let fin = |v: f64| if v.is_finite() { v } else { 0.0 };
-                    lg.write(&EstimateMsg {
-                        t,
-                        x: x.map(fin),
-                        p_diag: p.map(fin),
-                        nis: diag.innovation.map(|i| i.nis),
-                        z: e.z,
-                        z_dot: e.z_dot,
-                        zd: e.zd,
-                        zd_dot: e.zd_dot,
-                        zd_ddot: e.zd_ddot,
-                    })?;
-                    lg.write(&ReferenceMsg {
-                        t,
-                        z: r.z,
-                        z_dot: r.z_dot,
-                        z_ddot: r.z_ddot,
-                        phase: r.phase.as_str().into(),
-                    })?;
-                    lg.write(&ControlMsg {
-                        t,
-                        u: cmd.thrust,
-                        theta_hat: c.map_or(0.0, |c| c.theta_hat),
-                        w1: c.map_or(0.0, |c| c.w1),
-                        w2: c.map_or(0.0, |c| c.w2),
-                        saturated: c.is_some_and(|c| c.saturated),
-                    })?;
-                }
-            }
-            Ctl::Divergence(d) => {
-                let before = d.mode();
-                let o = d.step(dt, rd.accel, rd.rel_distance);
-                thrust = o.thrust;
-                mode_i = match o.mode {
-                    DivergenceMode::Hold => 0,
-                    DivergenceMode::Descend => 1,
-                    DivergenceMode::Touchdown => 2,
-                    DivergenceMode::Off => 3,
-                };
-                landing = o.mode == DivergenceMode::Descend;
-                reached_touchdown |= mode_i >= 2;
-                final_mode = MODE_NAMES[mode_i].to_string();
-                if before != o.mode {
-                    if o.mode == DivergenceMode::Descend {
-                        trigger = Some(t);
-                    }
-                    if let Some(lg) = log.as_deref_mut() {
-                        lg.write(&ModeMsg {
-                            t,
-                            mode: MODE_NAMES[mode_i].into(),
-                            reason: "divergence baseline".into(),
-                        })?;
-                    }
-                }
-                let nan = f64::NAN;
-                // Heights are relative to the platform's mean: ẑ = ŷ (+ unknown z_d).
-                tr.z_hat.push(o.y_hat);
-                tr.z_dot_hat.push(o.y_dot_hat);
-                tr.zd_hat.push(nan);
-                tr.zd_dot_hat.push(nan);
-                tr.omega_hat.push(nan);
-                let zr = if d.z_ref.is_finite() {
-                    d.z_ref
-                } else {
-                    o.y_hat
-                };
-                tr.z_ref.push(zr);
-                tr.z_ref_dot.push(o.y_ref_dot);
-                tr.z_ref_ddot.push(-sc.baseline.divergence * o.y_ref_dot);
-                tr.phase.push(4.0);
-                tr.theta_hat.push(nan);
-                tr.w1.push(nan);
-                tr.w2.push(nan);
-                tr.nis.push(nan);
-                if landing {
-                    max_err = max_err.max((s.z - m.zd - zr).abs());
-                }
-                if let Some(lg) = log.as_deref_mut() {
-                    lg.write(&EstimateMsg {
-                        t,
-                        x: [o.y_hat, o.y_dot_hat, 0.0, 0.0, 0.0],
-                        p_diag: [0.0; 5],
-                        nis: None,
-                        z: o.y_hat,
-                        z_dot: o.y_dot_hat,
-                        zd: 0.0,
-                        zd_dot: 0.0,
-                        zd_ddot: 0.0,
-                    })?;
-                    lg.write(&ReferenceMsg {
-                        t,
-                        z: zr,
-                        z_dot: o.y_ref_dot,
-                        z_ddot: 0.0,
-                        phase: "hold".into(),
-                    })?;
-                    lg.write(&ControlMsg {
-                        t,
-                        u: o.thrust,
-                        theta_hat: arc.mass,
-                        w1: 0.0,
-                        w2: 0.0,
-                        saturated: false,
-                    })?;
-                }
+        // Metrics.
+        if e.ready && !touched {
+            let err = e.zd - m.zd;
+            self.zd_err2 += err * err;
+            self.zd_err_n += 1;
+            self.zd_err_max = self.zd_err_max.max(err.abs());
+        }
+        if rec.mode == Mode::Landing {
+            let te = match r.frame {
+                Frame::Absolute => (s.z - r.z).abs(),
+                Frame::Relative => (clearance - r.z).abs(),
+            };
+            self.max_err = self.max_err.max(te);
+            if clearance <= 0.3 {
+                self.final_err = self.final_err.max(te);
             }
         }
+        // Trace.
+        let nan = f64::NAN;
+        let ready = |v: f64| if e.ready { v } else { nan };
+        let c = rec.control;
+        let tr = &mut self.trace;
         tr.t.push(t);
         tr.z.push(s.z);
         tr.z_dot.push(s.z_dot);
         tr.zd.push(m.zd);
         tr.zd_dot.push(m.zd_dot);
-        tr.u.push(thrust);
-        tr.mode.push(mode_i as f64);
-        tr.rel_distance.push(rd.rel_distance.unwrap_or(f64::NAN));
+        tr.z_hat.push(e.z);
+        tr.z_dot_hat.push(e.z_dot);
+        tr.zd_hat.push(ready(e.zd));
+        tr.zd_dot_hat.push(ready(e.zd_dot));
+        tr.omega_hat.push(ready(e.omega));
+        tr.z_ref.push(r.z);
+        tr.z_ref_dot.push(r.z_dot);
+        tr.z_ref_ddot.push(r.z_ddot);
+        tr.u.push(rec.thrust);
+        tr.theta_hat.push(c.map_or(nan, |c| c.theta_hat));
+        tr.w1.push(c.map_or(nan, |c| c.w1));
+        tr.w2.push(c.map_or(nan, |c| c.w2));
+        tr.nis.push(rec.nis.unwrap_or(nan));
+        tr.mode.push(mode_code(rec.mode));
+        tr.phase.push(phase_code(r.phase));
+        tr.rel_distance.push(rd.rel_distance.unwrap_or(nan));
         tr.accel_meas.push(rd.accel);
-        if let Some(lg) = log.as_deref_mut() {
+        // Log.
+        if let Some(lg) = self.log.as_deref_mut() {
+            let (x, p) = e.state.unwrap_or(([nan; 5], [nan; 5]));
+            lg.write(&EstimateMsg {
+                t,
+                x: x.map(fin),
+                p_diag: p.map(fin),
+                nis: rec.nis,
+                z: e.z,
+                z_dot: e.z_dot,
+                zd: e.zd,
+                zd_dot: e.zd_dot,
+                zd_ddot: e.zd_ddot,
+            })?;
+            lg.write(&ReferenceMsg {
+                t,
+                z: r.z,
+                z_dot: r.z_dot,
+                z_ddot: r.z_ddot,
+                phase: r.phase.as_str().into(),
+            })?;
+            lg.write(&ControlMsg {
+                t,
+                u: rec.thrust,
+                theta_hat: c.map_or(0.0, |c| c.theta_hat),
+                w1: c.map_or(0.0, |c| c.w1),
+                w2: c.map_or(0.0, |c| c.w2),
+                saturated: c.is_some_and(|c| c.saturated),
+            })?;
             lg.write(&TruthMsg {
                 t,
                 z: s.z,
@@ -499,45 +502,120 @@ fn run_loop(
                 accel: rd.accel,
             })?;
         }
-        plant.step(dt, thrust, platform, t)?;
+        Ok(())
+    }
+
+    /// A new contact (the plant reached the platform during the step after `mode`).
+    fn contact(&mut self, c: &Contact, mode: Mode) {
+        self.contacts += 1;
+        if self.contacts == 1 {
+            self.contact_mode = mode.as_str().to_string();
+        }
+        if !matches!(mode, Mode::Landing | Mode::Touchdown | Mode::Off) {
+            self.contacts_outside += 1;
+        }
+        let v = c.rel_velocity.abs();
+        self.worst_contact = if self.worst_contact.is_nan() {
+            v
+        } else {
+            self.worst_contact.max(v)
+        };
+    }
+
+    fn summary(
+        self,
+        plant: &Plant,
+        platform: &Platform,
+        t: f64,
+        attempts: u32,
+        interrupted: bool,
+    ) -> (Trace, Summary) {
+        let contact = plant.touchdown();
+        let lt = match (contact, self.trigger) {
+            (Some(c), Some(tg)) => c.t - tg,
+            _ => f64::NAN,
+        };
+        let st = plant.state();
+        let n = self.zd_err_n;
+        let summary = Summary {
+            landed: contact.is_some() && self.reached_touchdown,
+            landing_time: lt,
+            planned_landing_time: self.planned,
+            trigger_time: self.trigger.unwrap_or(f64::NAN),
+            touchdown_velocity: contact.map_or(f64::NAN, |c| c.rel_velocity),
+            min_clearance: self.min_clear,
+            max_tracking_error: self.max_err,
+            final_tracking_error: self.final_err,
+            zd_error_rms: if n > 0 {
+                (self.zd_err2 / n as f64).sqrt()
+            } else {
+                f64::NAN
+            },
+            zd_error_max: if n > 0 { self.zd_err_max } else { f64::NAN },
+            attempts,
+            aborts: self.aborts,
+            abort_reasons: self.abort_reasons,
+            final_mode: self.mode.map_or("", |m| m.as_str()).to_string(),
+            sim_time: t,
+            interrupted,
+            request_time: self.request_time.unwrap_or(f64::NAN),
+            contacts: self.contacts,
+            contacts_outside_landing: self.contacts_outside,
+            worst_contact_speed: self.worst_contact,
+            contact_mode: self.contact_mode,
+            last_reason: self.last_reason,
+            final_waiting: self.waiting.unwrap_or("").to_string(),
+            final_clearance: st.z - platform.zd(st.t),
+            final_z_dot: st.z_dot,
+            non_finite: self.non_finite,
+        };
+        (self.trace, summary)
+    }
+}
+
+fn run_loop(
+    sc: &Scenario,
+    platform: &Platform,
+    plant: &mut Plant,
+    sensors: &mut Sensors,
+    log: Option<&mut Logger>,
+    stop: Option<&AtomicBool>,
+) -> Result<SimResult> {
+    let dt = sc.control_dt;
+    let mut ctl = controller::for_scenario(sc)?;
+    let mut rec = Recorder::new(log);
+    let n = (sc.duration / dt).ceil() as usize;
+    let (mut t, mut off_since, mut interrupted) = (0.0, None::<f64>, false);
+    for k in 0..n {
+        if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            interrupted = true;
+            break;
+        }
+        t = k as f64 * dt;
+        let s = plant.state();
+        let m = platform.motion(t);
+        let rd = sensors.update(t, s.z - m.zd, plant.acceleration())?;
+        if rec.request_time.is_none() && t >= sc.land_request_at {
+            rec.request_time = Some(t);
+            ctl.request_landing();
+        }
+        let out = ctl.step(dt, rd.accel, rd.rel_distance)?;
+        rec.record(t, &s, &m, &rd, plant.touchdown().is_some(), &out)?;
+        let contacts = plant.contact_count();
+        plant.step(dt, out.thrust, platform, t)?;
+        if plant.contact_count() > contacts {
+            if let Some(c) = plant.last_contact() {
+                rec.contact(&c, out.mode);
+            }
+        }
         // Stop half a second after the motors are off.
-        if mode_i == 3 {
+        if out.mode == Mode::Off {
             let since = *off_since.get_or_insert(t);
             if t - since >= 0.5 {
                 break;
             }
         }
     }
-    let contact = plant.touchdown();
-    let attempts = match &ctl {
-        Ctl::Proposed(l) => u32::from(l.attempts()),
-        Ctl::Divergence(_) => u32::from(trigger.is_some()),
-    };
-    let lt = match (contact, trigger) {
-        (Some(c), Some(tg)) => c.t - tg,
-        _ => f64::NAN,
-    };
-    let summary = Summary {
-        landed: contact.is_some() && reached_touchdown,
-        landing_time: lt,
-        planned_landing_time: planned,
-        trigger_time: trigger.unwrap_or(f64::NAN),
-        touchdown_velocity: contact.map_or(f64::NAN, |c| c.rel_velocity),
-        min_clearance: min_clear,
-        max_tracking_error: max_err,
-        final_tracking_error: final_err,
-        zd_error_rms: if ecount > 0 {
-            (e2 / ecount as f64).sqrt()
-        } else {
-            f64::NAN
-        },
-        zd_error_max: if ecount > 0 { emax } else { f64::NAN },
-        attempts,
-        aborts,
-        abort_reasons,
-        final_mode,
-        sim_time: t,
-        interrupted,
-    };
-    Ok(SimResult { trace: tr, summary })
+    let (trace, summary) = rec.summary(plant, platform, t, ctl.attempts(), interrupted);
+    Ok(SimResult { trace, summary })
 }

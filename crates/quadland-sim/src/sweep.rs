@@ -57,7 +57,7 @@ impl SweepRow {
             "rotor_radius",
             "infeasible_by_rule",
         ];
-        let s = Summary::default_pairs_names();
+        let s = Summary::pair_names();
         h.extend(s);
         h.push("final_mode");
         h.join(",")
@@ -77,26 +77,6 @@ impl SweepRow {
         v.extend(self.summary.to_pairs().iter().map(|(_, x)| format!("{x}")));
         v.push(self.summary.final_mode.clone());
         v.join(",")
-    }
-}
-
-impl Summary {
-    fn default_pairs_names() -> Vec<&'static str> {
-        vec![
-            "landed",
-            "landing_time",
-            "planned_landing_time",
-            "trigger_time",
-            "touchdown_velocity",
-            "min_clearance",
-            "max_tracking_error",
-            "final_tracking_error",
-            "zd_error_rms",
-            "zd_error_max",
-            "attempts",
-            "aborts",
-            "sim_time",
-        ]
     }
 }
 
@@ -137,29 +117,6 @@ pub fn sweep_case(base: &Scenario, index: usize, seed: u64) -> (Scenario, SweepR
         summary: Summary::empty(),
     };
     (sc, row)
-}
-
-impl Summary {
-    fn empty() -> Self {
-        Self {
-            landed: false,
-            landing_time: f64::NAN,
-            planned_landing_time: f64::NAN,
-            trigger_time: f64::NAN,
-            touchdown_velocity: f64::NAN,
-            min_clearance: f64::NAN,
-            max_tracking_error: f64::NAN,
-            final_tracking_error: f64::NAN,
-            zd_error_rms: f64::NAN,
-            zd_error_max: f64::NAN,
-            attempts: 0,
-            aborts: 0,
-            abort_reasons: Vec::new(),
-            final_mode: String::new(),
-            sim_time: 0.0,
-            interrupted: false,
-        }
-    }
 }
 
 /// Runs `n` randomized copies of `scenario` (see the module docs) on `threads` threads

@@ -137,3 +137,35 @@ fn small_sweep_is_reproducible_across_thread_counts() {
     );
     print!("{}", quadland_sim::sweep::report(&a));
 }
+
+#[test]
+fn trace_codes_are_the_core_names() {
+    use quadland_sim::{MODE_NAMES, MODES, PHASE_NAMES, PHASES, mode_code, phase_code};
+    for (k, m) in MODES.iter().enumerate() {
+        assert_eq!(MODE_NAMES[k], m.as_str());
+        assert_eq!(mode_code(*m), k as f64);
+    }
+    for (k, p) in PHASES.iter().enumerate() {
+        assert_eq!(PHASE_NAMES[k], p.as_str());
+        assert_eq!(phase_code(*p), k as f64);
+    }
+}
+
+#[test]
+fn px4_baseline_descends_and_its_land_detector_fires() {
+    let mut s = Scenario::builtin("fig3-divergence").unwrap();
+    s.set("controller", "px4").unwrap();
+    let r = simulate(&s, 1, None).unwrap().summary;
+    println!("{r:#?}");
+    assert!(r.landed, "{r:?}");
+    assert_eq!(r.final_mode, "off");
+    // 0.5 m/s from 3 m with the heave: about 6 s, the relative speed at contact is the
+    // commanded 0.5 m/s plus what the deck adds (|ż_d| ≤ 0.19 m/s on eq. 20).
+    assert!(
+        r.landing_time > 4.0 && r.landing_time < 9.0,
+        "{}",
+        r.landing_time
+    );
+    let v = r.touchdown_velocity.abs();
+    assert!(v > 0.5 - 0.19 - 0.1 && v < 0.5 + 0.19 + 0.1, "{v}");
+}

@@ -19,6 +19,10 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run one scenario closed-loop, print its summary and write an MCAP log.
+    ///
+    /// Exit code: 0 when the run did what the scenario asks (a landing when it requests
+    /// one before its end; otherwise hovering and estimating without touching the
+    /// platform), 2 when it did not, 1 on an error (bad scenario, bad --set, I/O).
     Run {
         /// Built-in scenario name (see `quadland scenarios`); default fig6-oscillating.
         scenario: Option<String>,
@@ -107,21 +111,53 @@ fn load(
     Ok(sc.with_overrides(&patches)?)
 }
 
+/// `value` with `prec` decimals, or `none` when it is NaN (a run that never got there).
+fn num(value: f64, prec: usize, none: &str) -> String {
+    if value.is_nan() {
+        none.to_string()
+    } else {
+        format!("{value:.prec$}")
+    }
+}
+
 fn print_summary(s: &Summary) {
     println!(
         "landed:                 {}",
         if s.landed { "yes" } else { "NO" }
     );
     println!("final mode:             {}", s.final_mode);
-    println!("trigger at:             {:.3} s", s.trigger_time);
+    if !s.landed && !s.final_waiting.is_empty() {
+        println!("  waiting because:      {}", s.final_waiting);
+    }
+    let trig = num(s.trigger_time, 3, "never");
     println!(
-        "landing time:           {:.3} s from the trigger (planned {:.3} s)",
-        s.landing_time, s.planned_landing_time
+        "trigger at:             {trig}{}",
+        if s.trigger_time.is_nan() { "" } else { " s" }
     );
-    println!(
-        "touchdown velocity:     {:+.4} m/s (relative)",
-        s.touchdown_velocity
-    );
+    if s.landing_time.is_nan() {
+        println!(
+            "landing time:           — (no contact after a trigger; planned {})",
+            num(s.planned_landing_time, 3, "—")
+        );
+    } else {
+        let planned = if s.planned_landing_time.is_nan() {
+            "no plan".to_string()
+        } else {
+            format!("planned {:.3} s", s.planned_landing_time)
+        };
+        println!(
+            "landing time:           {:.3} s from the trigger ({planned})",
+            s.landing_time
+        );
+    }
+    if s.touchdown_velocity.is_nan() {
+        println!("touchdown velocity:     — (no contact)");
+    } else {
+        println!(
+            "touchdown velocity:     {:+.4} m/s (relative)",
+            s.touchdown_velocity
+        );
+    }
     println!(
         "min clearance:          {:.4} m (before contact)",
         s.min_clearance
@@ -130,16 +166,36 @@ fn print_summary(s: &Summary) {
         "max tracking error:     {:.4} m (|z - z_r| while landing; last 0.3 m: {:.4} m)",
         s.max_tracking_error, s.final_tracking_error
     );
-    println!(
-        "z_d estimation error:   rms {:.4} m, max {:.4} m (after the UKF starts)",
-        s.zd_error_rms, s.zd_error_max
-    );
+    if s.zd_error_rms.is_nan() {
+        println!("z_d estimation error:   — (no platform estimate)");
+    } else {
+        println!(
+            "z_d estimation error:   rms {:.4} m, max {:.4} m (after the UKF starts)",
+            s.zd_error_rms, s.zd_error_max
+        );
+    }
     println!("attempts / go-arounds:  {} / {}", s.attempts, s.aborts);
     for r in &s.abort_reasons {
         println!("  go-around {r}");
     }
+    if s.contacts_outside_landing > 0 {
+        println!(
+            "CONTACT OUTSIDE A LANDING: {} (first in mode {}, worst {:.3} m/s)",
+            s.contacts_outside_landing, s.contact_mode, s.worst_contact_speed
+        );
+    }
     if s.interrupted {
         println!("(interrupted at t = {:.2} s)", s.sim_time);
+    }
+}
+
+/// What the scenario asks for: a landing (a request before the end), or only hovering
+/// and estimating (Fig. 5) without touching the platform.
+fn scenario_ok(sc: &Scenario, s: &Summary) -> bool {
+    if sc.land_request_at < sc.duration {
+        s.landed
+    } else {
+        s.contacts == 0
     }
 }
 
@@ -177,6 +233,9 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
                 eprintln!("warning: no Ctrl-C handler: {e}");
             }
             println!("scenario {} (seed {seed}): {}", sc.name, sc.description);
+            if !sets.is_empty() {
+                println!("overrides applied:      {}", sets.join(", "));
+            }
             let t0 = std::time::Instant::now();
             let r = simulate_with(&sc, seed, log.as_deref(), Some(&stop))?;
             print_summary(&r.summary);
@@ -187,7 +246,7 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             if let Some(l) = log {
                 println!("log:                    {}", l.display());
             }
-            Ok(if r.summary.landed {
+            Ok(if scenario_ok(&sc, &r.summary) {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::from(2)
