@@ -101,6 +101,68 @@ pub enum PlatformSpec {
         #[serde(default)]
         seed: Option<u64>,
     },
+    /// Swell plus wind sea: the heave is the sum of two independent JONSWAP seas (a
+    /// narrow long-period swell and a broader, shorter wind sea), each sampled into
+    /// `n_components` sinusoids on its own band [0.5, 4]·f_p. The total H_s is
+    /// √(H_s,swell² + H_s,wind²).
+    SwellAndWindSea {
+        /// The swell (e.g. H_s 0.4 m, T_p 12 s, γ 5).
+        swell: SeaState,
+        /// The wind sea (e.g. H_s 0.3 m, T_p 5 s, γ 3.3).
+        wind_sea: SeaState,
+        /// Components per spectrum (1..=2048; default 128).
+        #[serde(default = "default_n_components")]
+        n_components: usize,
+        /// Seed for the phases; `None` uses the run's seed.
+        #[serde(default)]
+        seed: Option<u64>,
+    },
+}
+
+/// One JONSWAP sea state: H_s, T_p, γ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeaState {
+    /// Significant wave height H_s = 4·√m0, m (> 0).
+    pub hs: f64,
+    /// Peak period T_p, s (> 0).
+    pub tp: f64,
+    /// Peak enhancement γ (≥ 1; default 3.3).
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+}
+
+impl SeaState {
+    fn validate(&self, prefix: &'static [&'static str; 3]) -> std::result::Result<(), ConfigError> {
+        check_positive(prefix[0], self.hs)?;
+        check_positive(prefix[1], self.tp)?;
+        if !(self.gamma.is_finite() && self.gamma >= 1.0) {
+            return Err(ConfigError::new(prefix[2], self.gamma, "finite and >= 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Samples a JONSWAP spectrum on [lo, hi] into `n` components (see [`Platform::new`]).
+fn sample_jonswap(
+    spectrum: &JonswapSpectrum,
+    lo: f64,
+    hi: f64,
+    n: usize,
+    rng: &mut ChaCha8Rng,
+) -> Vec<Sinusoid> {
+    let df = (hi - lo) / n as f64;
+    (0..n)
+        .map(|i| {
+            let f = lo + (i as f64 + rng.random::<f64>()) * df;
+            let s = spectrum.density(f);
+            Sinusoid {
+                amplitude: (2.0 * s * df).sqrt(),
+                freq_hz: f,
+                phase: 2.0 * PI * rng.random::<f64>(),
+            }
+        })
+        .collect()
 }
 
 fn default_gamma() -> f64 {
@@ -174,6 +236,31 @@ impl PlatformSpec {
                 check_positive("platform.f_max", hi)?;
                 if hi <= lo {
                     return Err(ConfigError::new("platform.f_max", hi, "> f_min"));
+                }
+                Ok(())
+            }
+            Self::SwellAndWindSea {
+                swell,
+                wind_sea,
+                n_components,
+                ..
+            } => {
+                swell.validate(&[
+                    "platform.swell.hs",
+                    "platform.swell.tp",
+                    "platform.swell.gamma",
+                ])?;
+                wind_sea.validate(&[
+                    "platform.wind_sea.hs",
+                    "platform.wind_sea.tp",
+                    "platform.wind_sea.gamma",
+                ])?;
+                if *n_components == 0 || *n_components > MAX_COMPONENTS / 2 {
+                    return Err(ConfigError::new(
+                        "platform.n_components",
+                        *n_components as f64,
+                        "in 1..=2048",
+                    ));
                 }
                 Ok(())
             }
@@ -280,18 +367,22 @@ impl Platform {
                 let (lo, hi) = jonswap_band(*tp, *f_min, *f_max);
                 let spectrum = JonswapSpectrum::new(*hs, *tp, *gamma);
                 let mut rng = ChaCha8Rng::seed_from_u64(seed.unwrap_or(run_seed));
-                let df = (hi - lo) / *n_components as f64;
-                (0..*n_components)
-                    .map(|i| {
-                        let f = lo + (i as f64 + rng.random::<f64>()) * df;
-                        let s = spectrum.density(f);
-                        Sinusoid {
-                            amplitude: (2.0 * s * df).sqrt(),
-                            freq_hz: f,
-                            phase: 2.0 * PI * rng.random::<f64>(),
-                        }
-                    })
-                    .collect()
+                sample_jonswap(&spectrum, lo, hi, *n_components, &mut rng)
+            }
+            PlatformSpec::SwellAndWindSea {
+                swell,
+                wind_sea,
+                n_components,
+                seed,
+            } => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed.unwrap_or(run_seed));
+                let mut out = Vec::with_capacity(2 * n_components);
+                for sea in [swell, wind_sea] {
+                    let (lo, hi) = jonswap_band(sea.tp, None, None);
+                    let spectrum = JonswapSpectrum::new(sea.hs, sea.tp, sea.gamma);
+                    out.extend(sample_jonswap(&spectrum, lo, hi, *n_components, &mut rng));
+                }
+                out
             }
         };
         Ok(Self { components })

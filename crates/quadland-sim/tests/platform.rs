@@ -70,23 +70,112 @@ fn jonswap(seed: Option<u64>) -> PlatformSpec {
     }
 }
 
+/// The Pierson–Moskowitz spectrum (γ = 1) has a closed form whose integral is exactly
+/// (H_s/4)²: S(f) = (5/16)·H_s²·f_p⁴·f⁻⁵·exp(−(5/4)(f_p/f)⁴). The code normalises its shape
+/// by a Simpson integral over [0.2, 60]·f_p; the neglected tail above 60·f_p is
+/// (1/4)·60⁻⁴·(5/4) ≈ 2.4e-8 of m0 and Simpson's error on 20 000 panels is far smaller, so
+/// the two agree to 1e-6 at every frequency, not only in their integral.
 #[test]
-fn jonswap_density_integrates_to_m0_and_peaks_at_fp() {
-    let (hs, tp, gamma) = (2.0, 8.0, 3.3);
-    let n = 400_000;
-    let (a, b) = (0.01, 10.0);
-    let h = (b - a) / n as f64;
-    let spectrum = JonswapSpectrum::new(hs, tp, gamma);
-    let m0: f64 = (0..n)
-        .map(|i| spectrum.density(a + (i as f64 + 0.5) * h) * h)
-        .sum();
-    assert!(
-        (m0 / (hs / 4.0_f64).powi(2) - 1.0).abs() < 1e-4,
-        "m0 = {m0}"
-    );
+fn pierson_moskowitz_matches_its_closed_form() {
+    let (hs, tp) = (2.0_f64, 8.0_f64);
     let fp = 1.0 / tp;
-    let s = |f: f64| spectrum.density(f);
-    assert!(s(fp) > s(0.97 * fp) && s(fp) > s(1.03 * fp));
+    let spectrum = JonswapSpectrum::new(hs, tp, 1.0);
+    let pm =
+        |f: f64| 5.0 / 16.0 * hs * hs * fp.powi(4) * f.powi(-5) * (-1.25 * (fp / f).powi(4)).exp();
+    for k in [0.6, 0.8, 0.95, 1.0, 1.05, 1.2, 1.5, 2.0, 3.0, 4.0] {
+        let f = k * fp;
+        let (got, want) = (spectrum.density(f), pm(f));
+        assert!(
+            (got / want - 1.0).abs() < 1e-6,
+            "f = {k}·f_p: {got} vs {want}"
+        );
+    }
+}
+
+/// JONSWAP in DNV-RP-C205's closed form: S_J(f) = A_γ·S_PM(f)·γ^r,
+/// r = exp(−(f − f_p)²/(2σ²f_p²)), σ = 0.07 below f_p and 0.09 above, with the normalising
+/// factor A_γ = 1 − 0.287·ln γ. That factor is an approximation of the exact normaliser
+/// (the code's): its error grows with γ, to ≈ 1.8 % at γ = 7; the band is 2.5 %. The shape
+/// itself (σ switching at f_p, the γ^r peak) must agree exactly: the ratio of the two at
+/// any f is the same constant (checked to 1e-9 across frequencies on both sides of f_p).
+#[test]
+fn jonswap_matches_the_dnv_closed_form() {
+    let (hs, tp) = (1.5_f64, 10.0_f64);
+    let fp = 1.0 / tp;
+    for gamma in [2.0_f64, 3.3, 5.0, 7.0] {
+        let spectrum = JonswapSpectrum::new(hs, tp, gamma);
+        let closed = |f: f64| {
+            let sigma = if f <= fp { 0.07 } else { 0.09 };
+            let r = (-(f - fp).powi(2) / (2.0 * sigma * sigma * fp * fp)).exp();
+            let pm =
+                5.0 / 16.0 * hs * hs * fp.powi(4) * f.powi(-5) * (-1.25 * (fp / f).powi(4)).exp();
+            (1.0 - 0.287 * gamma.ln()) * pm * gamma.powf(r)
+        };
+        let ratio0 = spectrum.density(fp) / closed(fp);
+        assert!((ratio0 - 1.0).abs() < 0.025, "γ = {gamma}: ratio {ratio0}");
+        for k in [0.7, 0.9, 0.97, 1.03, 1.1, 1.3, 2.0, 3.5] {
+            let ratio = spectrum.density(k * fp) / closed(k * fp);
+            assert!(
+                (ratio / ratio0 - 1.0).abs() < 1e-9,
+                "γ = {gamma}, f = {k}·f_p: {ratio} vs {ratio0}"
+            );
+        }
+    }
+}
+
+/// Swell plus wind sea: two independent seas, so the variance adds: Σ A_i²/2 is within the
+/// band-truncation and Riemann-sum error (3 %, see below) of (H_s,1² + H_s,2²)/16, and the
+/// components sit in the two bands [0.5, 4]·f_p.
+#[test]
+fn swell_and_wind_sea_variances_add() {
+    use quadland_sim::platform::SeaState;
+    let spec = PlatformSpec::SwellAndWindSea {
+        swell: SeaState {
+            hs: 0.4,
+            tp: 12.0,
+            gamma: 5.0,
+        },
+        wind_sea: SeaState {
+            hs: 0.3,
+            tp: 5.0,
+            gamma: 3.3,
+        },
+        n_components: 256,
+        seed: None,
+    };
+    let p = Platform::new(&spec, 3).unwrap();
+    assert_eq!(p.components().len(), 512);
+    let m0 = (0.4_f64.powi(2) + 0.3_f64.powi(2)) / 16.0;
+    assert!(
+        (p.variance() / m0 - 1.0).abs() < 0.03,
+        "{} vs {m0}",
+        p.variance()
+    );
+    let (swell, wind) = p.components().split_at(256);
+    assert!(
+        swell
+            .iter()
+            .all(|c| c.freq_hz >= 0.5 / 12.0 && c.freq_hz <= 4.0 / 12.0)
+    );
+    assert!(
+        wind.iter()
+            .all(|c| c.freq_hz >= 0.5 / 5.0 && c.freq_hz <= 4.0 / 5.0)
+    );
+    let bad = PlatformSpec::SwellAndWindSea {
+        swell: SeaState {
+            hs: 0.4,
+            tp: 12.0,
+            gamma: 0.5,
+        },
+        wind_sea: SeaState {
+            hs: 0.3,
+            tp: 5.0,
+            gamma: 3.3,
+        },
+        n_components: 16,
+        seed: None,
+    };
+    assert_eq!(bad.validate().unwrap_err().field, "platform.swell.gamma");
 }
 
 /// The sampled sea has deterministic amplitudes A_i = √(2 S(f_i) Δf) and random phases, so
