@@ -212,16 +212,21 @@ impl DivergenceLander {
         }
         let y = self.y.unwrap_or(0.0);
         let c = self.p.divergence;
-        if self.requested && self.mode == DivergenceMode::Hold {
+        if self.requested && self.mode == DivergenceMode::Hold && self.y.is_some() {
             self.mode = DivergenceMode::Descend;
             self.z_ref = y;
         }
         let mut y_ref_dot = 0.0;
         let a_cmd = match self.mode {
-            DivergenceMode::Hold => {
-                let h = *self.hold.get_or_insert(y);
-                -self.p.k_p * (y - h) - self.p.k_v * self.v
-            }
+            // Hold the first measured height; before the first sample arrives (range
+            // latency), only damp the velocity (holding "0 m" would descend to the deck).
+            DivergenceMode::Hold => match self.y {
+                Some(y) => {
+                    let h = *self.hold.get_or_insert(y);
+                    -self.p.k_p * (y - h) - self.p.k_v * self.v
+                }
+                None => -self.p.k_v * self.v,
+            },
             DivergenceMode::Descend => {
                 y_ref_dot = -c * y;
                 self.z_ref += -c * self.z_ref * dt;
@@ -463,17 +468,22 @@ impl LandingController for ConstantSpeedLander {
             }
         }
         let y = self.y.unwrap_or(0.0);
-        if self.requested && self.mode == DivergenceMode::Hold {
+        if self.requested && self.mode == DivergenceMode::Hold && self.y.is_some() {
             self.mode = DivergenceMode::Descend;
             self.z_ref = y;
         }
         let mut v_ref = 0.0;
         let mut reason = "constant-speed descent";
         let a_cmd = match self.mode {
-            DivergenceMode::Hold => {
-                let h = *self.hold.get_or_insert(y);
-                -self.p.k_p * (y - h) - self.p.k_v * self.v
-            }
+            // Hold the first measured height; before the first sample arrives (range
+            // latency), only damp the velocity (holding "0 m" would descend to the deck).
+            DivergenceMode::Hold => match self.y {
+                Some(y) => {
+                    let h = *self.hold.get_or_insert(y);
+                    -self.p.k_p * (y - h) - self.p.k_v * self.v
+                }
+                None => -self.p.k_v * self.v,
+            },
             DivergenceMode::Descend => {
                 v_ref = -self.p.descent_speed;
                 self.z_ref += v_ref * dt;

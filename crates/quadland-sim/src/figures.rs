@@ -262,3 +262,201 @@ pub fn render_all(out: &Path) -> Result<Vec<PathBuf>> {
     )?);
     Ok(files)
 }
+
+/// Bins of the campaign figure along T_p and H_s.
+const CAMPAIGN_BINS: usize = 6;
+
+/// One panel of the campaign figure: a (T_p, H_s) grid with one value per cell.
+#[allow(clippy::too_many_arguments)]
+fn campaign_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    tp: (f64, f64),
+    hs: (f64, f64),
+    cells: &[Vec<Option<(f64, usize)>>],
+    colour: &dyn Fn(f64) -> RGBColor,
+    label: &dyn Fn(f64) -> String,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(tp.0..tp.1, hs.0..hs.1)
+        .map_err(pe)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("T_p (s)")
+        .y_desc("H_s (m)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(pe)?;
+    let n = CAMPAIGN_BINS as f64;
+    let (dx, dy) = ((tp.1 - tp.0) / n, (hs.1 - hs.0) / n);
+    for (i, row) in cells.iter().enumerate() {
+        for (j, c) in row.iter().enumerate() {
+            let (x0, y0) = (tp.0 + i as f64 * dx, hs.0 + j as f64 * dy);
+            let (fill, text) = match c {
+                Some((v, k)) => (colour(*v), format!("{} ({k})", label(*v))),
+                None => (RGBColor(235, 235, 235), String::new()),
+            };
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x0, y0), (x0 + dx, y0 + dy)],
+                    fill.filled(),
+                )))
+                .map_err(pe)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    text,
+                    (x0 + 0.08 * dx, y0 + 0.55 * dy),
+                    ("sans-serif", 12),
+                )))
+                .map_err(pe)?;
+        }
+    }
+    Ok(())
+}
+
+/// The campaign figure: success rate (soft or firm) and p95 relative touchdown speed per
+/// (T_p, H_s) cell, cell counts in brackets. Writes `<prefix>.svg` and `<prefix>.png`.
+pub fn render_campaign(
+    rows: &[crate::SweepRow],
+    prefix: &Path,
+    name: &str,
+) -> Result<Vec<PathBuf>> {
+    let pts: Vec<&crate::SweepRow> = rows
+        .iter()
+        .filter(|r| r.inputs.hs.is_finite() && r.inputs.tp.is_finite())
+        .collect();
+    if pts.is_empty() {
+        return Err(SimError::Plot(
+            "campaign figure: no run has a sea state (H_s, T_p)".into(),
+        ));
+    }
+    let range = |f: &dyn Fn(&crate::SweepRow) -> f64| {
+        let lo = pts.iter().map(|r| f(r)).fold(f64::INFINITY, f64::min);
+        let hi = pts.iter().map(|r| f(r)).fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi.max(lo + 1e-6))
+    };
+    let tp = range(&|r| r.inputs.tp);
+    let hs = range(&|r| r.inputs.hs);
+    let n = CAMPAIGN_BINS;
+    let bin =
+        |v: f64, (lo, hi): (f64, f64)| (((v - lo) / (hi - lo) * n as f64) as usize).min(n - 1);
+    let mut groups = vec![vec![Vec::<&crate::SweepRow>::new(); n]; n];
+    for r in &pts {
+        groups[bin(r.inputs.tp, tp)][bin(r.inputs.hs, hs)].push(r);
+    }
+    let success: Vec<Vec<Option<(f64, usize)>>> = groups
+        .iter()
+        .map(|col| {
+            col.iter()
+                .map(|g| {
+                    (!g.is_empty()).then(|| {
+                        let ok = g.iter().filter(|r| r.success()).count();
+                        (ok as f64 / g.len() as f64, g.len())
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let p95: Vec<Vec<Option<(f64, usize)>>> = groups
+        .iter()
+        .map(|col| {
+            col.iter()
+                .map(|g| {
+                    let v: Vec<f64> = g
+                        .iter()
+                        .filter(|r| r.summary.contacts > 0)
+                        .map(|r| r.summary.touchdown_velocity.abs())
+                        .collect();
+                    (!v.is_empty()).then(|| (crate::sweep::percentile(&v, 95.0), v.len()))
+                })
+                .collect()
+        })
+        .collect();
+    // Green (1) → red (0) for success; green (0 m/s) → red (≥ 0.3 m/s, hard) for speed.
+    let ramp = |x: f64| {
+        let x = x.clamp(0.0, 1.0);
+        RGBColor(
+            (255.0 * (1.0 - x)) as u8 / 2 + 100,
+            (200.0 * x) as u8 + 40,
+            90,
+        )
+    };
+    let s_col = move |v: f64| ramp(v);
+    let v_col = move |v: f64| ramp(1.0 - v / crate::sweep::FIRM);
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    if let Some(d) = prefix.parent() {
+        if !d.as_os_str().is_empty() {
+            std::fs::create_dir_all(d)?;
+        }
+    }
+    let svg = prefix.with_extension("svg");
+    let png = prefix.with_extension("png");
+    let title = format!("{name}: {} runs", pts.len());
+    #[allow(clippy::too_many_arguments)]
+    fn both<DB: DrawingBackend>(
+        root: DrawingArea<DB, plotters::coord::Shift>,
+        title: &str,
+        tp: (f64, f64),
+        hs: (f64, f64),
+        success: &[Vec<Option<(f64, usize)>>],
+        p95: &[Vec<Option<(f64, usize)>>],
+        s_col: &dyn Fn(f64) -> RGBColor,
+        v_col: &dyn Fn(f64) -> RGBColor,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).map_err(pe)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(pe)?;
+        let (l, r) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+        campaign_panel(
+            &l,
+            "landed soft or firm (runs)",
+            tp,
+            hs,
+            success,
+            s_col,
+            &|v| format!("{:.0} %", 100.0 * v),
+        )?;
+        campaign_panel(
+            &r,
+            "p95 |v_rel| at touchdown, m/s (contacts)",
+            tp,
+            hs,
+            p95,
+            v_col,
+            &|v| format!("{v:.2}"),
+        )?;
+        root.present().map_err(pe)?;
+        Ok(())
+    }
+    both(
+        SVGBackend::new(&svg, (1200, 560)).into_drawing_area(),
+        &title,
+        tp,
+        hs,
+        &success,
+        &p95,
+        &s_col,
+        &v_col,
+    )?;
+    both(
+        BitMapBackend::new(&png, (1200, 560)).into_drawing_area(),
+        &title,
+        tp,
+        hs,
+        &success,
+        &p95,
+        &s_col,
+        &v_col,
+    )?;
+    Ok(vec![svg, png])
+}

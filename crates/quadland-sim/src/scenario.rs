@@ -11,6 +11,7 @@ use crate::overrides::{self, OverrideError};
 use crate::plant::PlantParams;
 use crate::platform::PlatformSpec;
 use crate::sensors::SensorParams;
+use crate::sweep::SweepConfig;
 use quadland_core::ConfigError;
 use quadland_core::LanderConfig;
 use serde::{Deserialize, Serialize};
@@ -69,6 +70,9 @@ pub struct Scenario {
     /// The constant-speed baseline's settings (used when `controller = "px4"`).
     #[serde(default)]
     pub px4: ConstantSpeedParams,
+    /// The ranges `quadland sweep` draws from around this scenario.
+    #[serde(default)]
+    pub sweep: SweepConfig,
 }
 
 fn default_control_dt() -> f64 {
@@ -91,6 +95,7 @@ impl Default for Scenario {
             lander: LanderConfig::default(),
             baseline: DivergenceParams::default(),
             px4: ConstantSpeedParams::default(),
+            sweep: SweepConfig::default(),
         }
     }
 }
@@ -126,7 +131,7 @@ impl From<ScenarioError> for crate::SimError {
 }
 
 /// The built-in scenarios: (name, TOML text).
-const BUILTINS: [(&str, &str); 5] = [
+const BUILTINS: [(&str, &str); 9] = [
     (
         "fig6-oscillating",
         include_str!("../scenarios/fig6-oscillating.toml"),
@@ -144,7 +149,26 @@ const BUILTINS: [(&str, &str); 5] = [
         include_str!("../scenarios/fig5-estimation.toml"),
     ),
     ("ship-heave", include_str!("../scenarios/ship-heave.toml")),
+    (
+        "sea-campaign",
+        include_str!("../scenarios/sea-campaign.toml"),
+    ),
+    (
+        "sea-swell-wind",
+        include_str!("../scenarios/sea-swell-wind.toml"),
+    ),
+    (
+        "sea-long-swell",
+        include_str!("../scenarios/sea-long-swell.toml"),
+    ),
+    (
+        "sea-short-chop",
+        include_str!("../scenarios/sea-short-chop.toml"),
+    ),
 ];
+
+/// The default scenario of `quadland sweep`.
+pub const DEFAULT_CAMPAIGN: &str = "sea-campaign";
 
 /// The default scenario of `quadland run`.
 pub const DEFAULT_SCENARIO: &str = "fig6-oscillating";

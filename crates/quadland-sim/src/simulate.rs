@@ -162,6 +162,8 @@ pub struct Summary {
     pub interrupted: bool,
     /// Time `request_landing()` was called, s (NaN if never).
     pub request_time: f64,
+    /// Time of the first contact, s (NaN without contact).
+    pub first_contact_time: f64,
     /// Every contact with the platform (the touchdown, bounces, contacts while hovering).
     pub contacts: u32,
     /// Contacts while the controller was not landing (hover, go-around, climb): the
@@ -214,6 +216,7 @@ impl Summary {
             sim_time: 0.0,
             interrupted: false,
             request_time: f64::NAN,
+            first_contact_time: f64::NAN,
             contacts: 0,
             contacts_outside_landing: 0,
             worst_contact_speed: f64::NAN,
@@ -243,6 +246,7 @@ impl Summary {
             ("aborts", f64::from(self.aborts)),
             ("sim_time", self.sim_time),
             ("request_time", self.request_time),
+            ("first_contact_time", self.first_contact_time),
             ("contacts", f64::from(self.contacts)),
             (
                 "contacts_outside_landing",
@@ -559,6 +563,7 @@ impl<'a> Recorder<'a> {
             sim_time: t,
             interrupted,
             request_time: self.request_time.unwrap_or(f64::NAN),
+            first_contact_time: contact.map_or(f64::NAN, |c| c.t),
             contacts: self.contacts,
             contacts_outside_landing: self.contacts_outside,
             worst_contact_speed: self.worst_contact,

@@ -42,9 +42,14 @@ enum Cmd {
         #[arg(long)]
         no_log: bool,
     },
-    /// Monte Carlo over randomized platform (A, f, phase), mass ±20 % and rotor radius ±30 %.
+    /// Monte Carlo campaign AROUND a scenario: sea state, sensor faults, vehicle and control
+    /// rate redrawn per run within the scenario's [sweep] ranges; each run classified
+    /// (soft/firm/hard/declined/aborted/unfinished/non_finite) and placed in the deck-motion
+    /// envelope; prints the scoreboard per envelope class and writes a CSV row per run.
+    ///
+    /// Exit code: 0 when no run was hard or non-finite, 2 otherwise, 1 on an error.
     Sweep {
-        /// Built-in scenario name (default fig6-oscillating).
+        /// Built-in scenario name (default sea-campaign).
         scenario: Option<String>,
         /// Read the scenario from a TOML file instead of a built-in.
         #[arg(long, conflicts_with = "scenario")]
@@ -55,15 +60,31 @@ enum Cmd {
         /// Sweep seed (run i's inputs depend only on it and i).
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Which controller flies every run (default: the scenario's).
+        #[arg(long, value_parser = ["proposed", "divergence", "px4"])]
+        controller: Option<String>,
+        /// H_s range, m, `LO,HI` (overrides the scenario's sweep.hs).
+        #[arg(long, value_name = "LO,HI")]
+        hs: Option<String>,
+        /// T_p range, s, `LO,HI` (overrides sweep.tp).
+        #[arg(long, value_name = "LO,HI")]
+        tp: Option<String>,
+        /// γ range, `LO,HI` (overrides sweep.gamma).
+        #[arg(long, value_name = "LO,HI")]
+        gamma: Option<String>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// Override a scenario key before randomizing; repeatable.
+        /// Override a scenario key before randomizing (e.g. `--set sweep.accel_bias=0.1`);
+        /// repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// Per-run CSV (default `out/sweep-<scenario>-<seed>.csv`).
+        /// Per-run CSV (default `out/sweep-<scenario>-<controller>-<seed>.csv`).
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Also render the (H_s, T_p) figure to this path prefix (writes .svg and .png).
+        #[arg(long)]
+        figure: Option<PathBuf>,
     },
     /// Render Figs. 3-6 (SVG + PNG) from fresh runs.
     Figures {
@@ -257,18 +278,42 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             file,
             n,
             seed,
+            controller,
+            hs,
+            tp,
+            gamma,
             threads,
             sets,
             csv,
+            figure,
         } => {
-            let sc = load(scenario, file, &sets)?;
+            let mut sets = sets;
+            if let Some(c) = &controller {
+                sets.push(format!("controller={c}"));
+            }
+            for (key, v) in [("hs", &hs), ("tp", &tp), ("gamma", &gamma)] {
+                if let Some(v) = v {
+                    sets.push(format!("sweep.{key}=[{v}]"));
+                }
+            }
+            let name = scenario.or_else(|| {
+                file.is_none()
+                    .then(|| quadland_sim::scenario::DEFAULT_CAMPAIGN.to_string())
+            });
+            let sc = load(name, file, &sets)?;
             let t0 = std::time::Instant::now();
             let rows = sweep(&sc, n, seed, threads, true)?;
             let el = t0.elapsed().as_secs_f64();
-            print!("{}", quadland_sim::sweep::report(&rows));
+            println!("scenario {}: {}", sc.name, sc.description);
+            if !sets.is_empty() {
+                println!("overrides applied: {}", sets.join(", "));
+            }
+            print!("{}", quadland_sim::sweep::report(&rows, sc.controller));
             println!("wall time: {el:.1} s");
-            let csv =
-                csv.unwrap_or_else(|| PathBuf::from(format!("out/sweep-{}-{seed}.csv", sc.name)));
+            let ctl = format!("{:?}", sc.controller).to_lowercase();
+            let csv = csv.unwrap_or_else(|| {
+                PathBuf::from(format!("out/sweep-{}-{ctl}-{seed}.csv", sc.name))
+            });
             if let Some(d) = csv.parent() {
                 if !d.as_os_str().is_empty() {
                     std::fs::create_dir_all(d)?;
@@ -281,7 +326,22 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             }
             std::fs::write(&csv, text)?;
             println!("csv: {}", csv.display());
-            Ok(ExitCode::SUCCESS)
+            if let Some(f) = figure {
+                for p in quadland_sim::figures::render_campaign(&rows, &f, &sc.name)? {
+                    println!("{}", p.display());
+                }
+            }
+            let bad = rows.iter().any(|r| {
+                matches!(
+                    r.outcome,
+                    quadland_sim::Outcome::Hard | quadland_sim::Outcome::NonFinite
+                )
+            });
+            Ok(if bad {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
         Cmd::Figures { out } => {
             let files = quadland_sim::figures::render_all(&out)?;
