@@ -49,9 +49,11 @@
 #![deny(missing_docs)]
 
 pub mod baseline;
+pub mod controller;
 pub mod error;
 pub mod figures;
 pub mod log;
+pub mod overrides;
 pub mod plant;
 pub mod platform;
 pub mod scenario;
@@ -61,9 +63,13 @@ pub mod sweep;
 
 pub use error::{Result, SimError};
 pub use log::{LogMeta, Logger};
+pub use overrides::OverrideError;
 pub use plant::{Contact, Plant, PlantParams, PlantState};
 pub use platform::{Platform, PlatformSpec, Sinusoid};
 pub use scenario::{Controller, Scenario, ScenarioError};
 pub use sensors::{SensorParams, SensorReading, Sensors};
-pub use simulate::{MODE_NAMES, PHASE_NAMES, SimResult, Summary, Trace, simulate, simulate_with};
-pub use sweep::{SweepRow, sweep};
+pub use simulate::{
+    MODE_NAMES, MODES, PHASE_NAMES, PHASES, SimResult, Summary, Trace, mode_code, phase_code,
+    simulate, simulate_with,
+};
+pub use sweep::{Envelope, Outcome, SweepConfig, SweepRow, sweep};

@@ -19,6 +19,10 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run one scenario closed-loop, print its summary and write an MCAP log.
+    ///
+    /// Exit code: 0 when the run did what the scenario asks (a landing when it requests
+    /// one before its end; otherwise hovering and estimating without touching the
+    /// platform), 2 when it did not, 1 on an error (bad scenario, bad --set, I/O).
     Run {
         /// Built-in scenario name (see `quadland scenarios`); default fig6-oscillating.
         scenario: Option<String>,
@@ -38,9 +42,14 @@ enum Cmd {
         #[arg(long)]
         no_log: bool,
     },
-    /// Monte Carlo over randomized platform (A, f, phase), mass ±20 % and rotor radius ±30 %.
+    /// Monte Carlo campaign AROUND a scenario: sea state, sensor faults, vehicle and control
+    /// rate redrawn per run within the scenario's [sweep] ranges; each run classified
+    /// (soft/firm/hard/declined/aborted/unfinished/non_finite) and placed in the deck-motion
+    /// envelope; prints the scoreboard per envelope class and writes a CSV row per run.
+    ///
+    /// Exit code: 0 when no run was hard or non-finite, 2 otherwise, 1 on an error.
     Sweep {
-        /// Built-in scenario name (default fig6-oscillating).
+        /// Built-in scenario name (default sea-campaign).
         scenario: Option<String>,
         /// Read the scenario from a TOML file instead of a built-in.
         #[arg(long, conflicts_with = "scenario")]
@@ -51,15 +60,31 @@ enum Cmd {
         /// Sweep seed (run i's inputs depend only on it and i).
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Which controller flies every run (default: the scenario's).
+        #[arg(long, value_parser = ["proposed", "divergence", "px4"])]
+        controller: Option<String>,
+        /// H_s range, m, `LO,HI` (overrides the scenario's sweep.hs).
+        #[arg(long, value_name = "LO,HI")]
+        hs: Option<String>,
+        /// T_p range, s, `LO,HI` (overrides sweep.tp).
+        #[arg(long, value_name = "LO,HI")]
+        tp: Option<String>,
+        /// γ range, `LO,HI` (overrides sweep.gamma).
+        #[arg(long, value_name = "LO,HI")]
+        gamma: Option<String>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
-        /// Override a scenario key before randomizing; repeatable.
+        /// Override a scenario key before randomizing (e.g. `--set sweep.accel_bias=0.1`);
+        /// repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// Per-run CSV (default `out/sweep-<scenario>-<seed>.csv`).
+        /// Per-run CSV (default `out/sweep-<scenario>-<controller>-<seed>.csv`).
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Also render the (H_s, T_p) figure to this path prefix (writes .svg and .png).
+        #[arg(long)]
+        figure: Option<PathBuf>,
     },
     /// Render Figs. 3-6 (SVG + PNG) from fresh runs.
     Figures {
@@ -81,20 +106,39 @@ fn load(
     file: Option<PathBuf>,
     sets: &[String],
 ) -> Result<Scenario, Box<dyn std::error::Error>> {
-    let mut sc = match file {
-        Some(f) => Scenario::from_toml_str(&std::fs::read_to_string(&f)?)?,
+    let sc = match file {
+        Some(f) => {
+            let text = std::fs::read_to_string(&f)
+                .map_err(|e| format!("cannot read scenario file {}: {e}", f.display()))?;
+            Scenario::from_toml_str(&text).map_err(|e| format!("{}: {e}", f.display()))?
+        }
         None => Scenario::builtin(
             name.as_deref()
                 .unwrap_or(quadland_sim::scenario::DEFAULT_SCENARIO),
         )?,
     };
+    // All `--set`s form one patch list, validated once (so two keys that must agree, like
+    // plant.u_max and lander.arc.u_max, can be changed together).
+    let mut patches = Vec::with_capacity(sets.len());
     for s in sets {
         let (k, v) = s
             .split_once('=')
             .ok_or_else(|| format!("--set {s}: expected KEY=VALUE"))?;
-        sc.set(k.trim(), v.trim())?;
+        patches.push((
+            k.trim().to_string(),
+            quadland_sim::overrides::parse_value(v.trim()),
+        ));
     }
-    Ok(sc)
+    Ok(sc.with_overrides(&patches)?)
+}
+
+/// `value` with `prec` decimals, or `none` when it is NaN (a run that never got there).
+fn num(value: f64, prec: usize, none: &str) -> String {
+    if value.is_nan() {
+        none.to_string()
+    } else {
+        format!("{value:.prec$}")
+    }
 }
 
 fn print_summary(s: &Summary) {
@@ -103,15 +147,38 @@ fn print_summary(s: &Summary) {
         if s.landed { "yes" } else { "NO" }
     );
     println!("final mode:             {}", s.final_mode);
-    println!("trigger at:             {:.3} s", s.trigger_time);
+    if !s.landed && !s.final_waiting.is_empty() {
+        println!("  waiting because:      {}", s.final_waiting);
+    }
+    let trig = num(s.trigger_time, 3, "never");
     println!(
-        "landing time:           {:.3} s from the trigger (planned {:.3} s)",
-        s.landing_time, s.planned_landing_time
+        "trigger at:             {trig}{}",
+        if s.trigger_time.is_nan() { "" } else { " s" }
     );
-    println!(
-        "touchdown velocity:     {:+.4} m/s (relative)",
-        s.touchdown_velocity
-    );
+    if s.landing_time.is_nan() {
+        println!(
+            "landing time:           — (no contact after a trigger; planned {})",
+            num(s.planned_landing_time, 3, "—")
+        );
+    } else {
+        let planned = if s.planned_landing_time.is_nan() {
+            "no plan".to_string()
+        } else {
+            format!("planned {:.3} s", s.planned_landing_time)
+        };
+        println!(
+            "landing time:           {:.3} s from the trigger ({planned})",
+            s.landing_time
+        );
+    }
+    if s.touchdown_velocity.is_nan() {
+        println!("touchdown velocity:     — (no contact)");
+    } else {
+        println!(
+            "touchdown velocity:     {:+.4} m/s (relative)",
+            s.touchdown_velocity
+        );
+    }
     println!(
         "min clearance:          {:.4} m (before contact)",
         s.min_clearance
@@ -120,16 +187,36 @@ fn print_summary(s: &Summary) {
         "max tracking error:     {:.4} m (|z - z_r| while landing; last 0.3 m: {:.4} m)",
         s.max_tracking_error, s.final_tracking_error
     );
-    println!(
-        "z_d estimation error:   rms {:.4} m, max {:.4} m (after the UKF starts)",
-        s.zd_error_rms, s.zd_error_max
-    );
+    if s.zd_error_rms.is_nan() {
+        println!("z_d estimation error:   — (no platform estimate)");
+    } else {
+        println!(
+            "z_d estimation error:   rms {:.4} m, max {:.4} m (after the UKF starts)",
+            s.zd_error_rms, s.zd_error_max
+        );
+    }
     println!("attempts / go-arounds:  {} / {}", s.attempts, s.aborts);
     for r in &s.abort_reasons {
         println!("  go-around {r}");
     }
+    if s.contacts_outside_landing > 0 {
+        println!(
+            "CONTACT OUTSIDE A LANDING: {} (first in mode {}, worst {:.3} m/s)",
+            s.contacts_outside_landing, s.contact_mode, s.worst_contact_speed
+        );
+    }
     if s.interrupted {
         println!("(interrupted at t = {:.2} s)", s.sim_time);
+    }
+}
+
+/// What the scenario asks for: a landing (a request before the end), or only hovering
+/// and estimating (Fig. 5) without touching the platform.
+fn scenario_ok(sc: &Scenario, s: &Summary) -> bool {
+    if sc.land_request_at < sc.duration {
+        s.landed
+    } else {
+        s.contacts == 0
     }
 }
 
@@ -167,6 +254,9 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
                 eprintln!("warning: no Ctrl-C handler: {e}");
             }
             println!("scenario {} (seed {seed}): {}", sc.name, sc.description);
+            if !sets.is_empty() {
+                println!("overrides applied:      {}", sets.join(", "));
+            }
             let t0 = std::time::Instant::now();
             let r = simulate_with(&sc, seed, log.as_deref(), Some(&stop))?;
             print_summary(&r.summary);
@@ -177,7 +267,7 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             if let Some(l) = log {
                 println!("log:                    {}", l.display());
             }
-            Ok(if r.summary.landed {
+            Ok(if scenario_ok(&sc, &r.summary) {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::from(2)
@@ -188,18 +278,42 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             file,
             n,
             seed,
+            controller,
+            hs,
+            tp,
+            gamma,
             threads,
             sets,
             csv,
+            figure,
         } => {
-            let sc = load(scenario, file, &sets)?;
+            let mut sets = sets;
+            if let Some(c) = &controller {
+                sets.push(format!("controller={c}"));
+            }
+            for (key, v) in [("hs", &hs), ("tp", &tp), ("gamma", &gamma)] {
+                if let Some(v) = v {
+                    sets.push(format!("sweep.{key}=[{v}]"));
+                }
+            }
+            let name = scenario.or_else(|| {
+                file.is_none()
+                    .then(|| quadland_sim::scenario::DEFAULT_CAMPAIGN.to_string())
+            });
+            let sc = load(name, file, &sets)?;
             let t0 = std::time::Instant::now();
             let rows = sweep(&sc, n, seed, threads, true)?;
             let el = t0.elapsed().as_secs_f64();
-            print!("{}", quadland_sim::sweep::report(&rows));
+            println!("scenario {}: {}", sc.name, sc.description);
+            if !sets.is_empty() {
+                println!("overrides applied: {}", sets.join(", "));
+            }
+            print!("{}", quadland_sim::sweep::report(&rows, sc.controller));
             println!("wall time: {el:.1} s");
-            let csv =
-                csv.unwrap_or_else(|| PathBuf::from(format!("out/sweep-{}-{seed}.csv", sc.name)));
+            let ctl = format!("{:?}", sc.controller).to_lowercase();
+            let csv = csv.unwrap_or_else(|| {
+                PathBuf::from(format!("out/sweep-{}-{ctl}-{seed}.csv", sc.name))
+            });
             if let Some(d) = csv.parent() {
                 if !d.as_os_str().is_empty() {
                     std::fs::create_dir_all(d)?;
@@ -212,7 +326,22 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             }
             std::fs::write(&csv, text)?;
             println!("csv: {}", csv.display());
-            Ok(ExitCode::SUCCESS)
+            if let Some(f) = figure {
+                for p in quadland_sim::figures::render_campaign(&rows, &f, &sc.name)? {
+                    println!("{}", p.display());
+                }
+            }
+            let bad = rows.iter().any(|r| {
+                matches!(
+                    r.outcome,
+                    quadland_sim::Outcome::Hard | quadland_sim::Outcome::NonFinite
+                )
+            });
+            Ok(if bad {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
         Cmd::Figures { out } => {
             let files = quadland_sim::figures::render_all(&out)?;
