@@ -127,7 +127,6 @@ impl Plant {
     }
 }
 
-
 /// White Gaussian sensor noise, seeded (`StdRng`), one draw per call. Kept as it was rather
 /// than the simulator's sensors (`quadland_sim::sensors`, ChaCha8 streams): the noise is not
 /// the plant, and these tests' seeds and bounds were set on this realisation. (With the

@@ -34,18 +34,15 @@ fn land(adapt: bool, rate_hz: f64) -> Landing {
 fn land_with(params: ArcConfig<f64>, rate_hz: f64) -> Landing {
     let mut ctl = ArcController::new(params).unwrap();
     let (lo, hi) = ctl.theta_bounds();
-    let mut plant = Plant {
-        z: 2.0,
-        v: 0.0,
-        mass: params.mass,
-        ground: 0.0,
-        effect: GroundEffect::Model {
+    let mut plant = Plant::new(
+        &params,
+        GroundEffect::Model {
             r: R,
             k_g_max: params.k_g_max,
         },
-        u_min: params.u_min,
-        u_max: params.u_max,
-    };
+        0.0,
+        2.0,
+    );
     // 2 m to the ground: 1.5 m/s² down, coast at 0.8 m/s, 1 m/s² deceleration.
     let profile = BangCoastBang::new(2.0, 0.0, 1.5, 0.8, 1.0);
     let dt = 1.0 / rate_hz;
@@ -57,7 +54,7 @@ fn land_with(params: ArcConfig<f64>, rate_hz: f64) -> Landing {
     for k in 0..n {
         let t = k as f64 * dt;
         let r = profile.at(t);
-        let out = ctl.step(dt, &r, plant.z, plant.v).unwrap();
+        let out = ctl.step(dt, &r, plant.z(), plant.v()).unwrap();
         let th = ctl.theta_hat();
         assert!(th >= lo && th <= hi, "theta_hat {th} left [{lo}, {hi}]");
         tmin = tmin.min(th);

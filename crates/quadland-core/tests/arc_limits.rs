@@ -20,24 +20,23 @@ fn in_bounds(c: &ArcController<f64>) -> bool {
 fn hard_saturation_freezes_adaptation_and_keeps_bounds() {
     let p = ArcConfig::<f64>::default();
     let mut ctl = ArcController::new(p).unwrap();
-    let mut pl = Plant {
-        z: 0.5,
-        v: 0.0,
-        mass: p.mass,
-        ground: 0.0,
-        effect: GroundEffect::Model {
+    let mut pl = Plant::new(
+        &p,
+        GroundEffect::Model {
             r: 0.4,
             k_g_max: p.k_g_max,
         },
-        u_min: p.u_min,
-        u_max: p.u_max,
-    };
+        0.0,
+        0.5,
+    );
     let dt = 0.02;
     let (mut n_hi, mut n_lo) = (0, 0);
     for k in 0..1000 {
         let target = if k < 500 { 50.0 } else { -50.0 };
         let before = ctl.theta_hat();
-        let out = ctl.step(dt, &Reference::hold(target), pl.z, pl.v).unwrap();
+        let out = ctl
+            .step(dt, &Reference::hold(target), pl.z(), pl.v())
+            .unwrap();
         assert!(out.u >= p.u_min && out.u <= p.u_max);
         assert!(in_bounds(&ctl));
         if out.saturated {
@@ -82,18 +81,12 @@ fn downward_acceleration_beyond_g_saturates_low() {
 fn projection_holds_theta_at_its_bound() {
     let p = ArcConfig::<f64>::default();
     let mut ctl = ArcController::new(p).unwrap();
-    let mut pl = Plant {
-        z: 1.0,
-        v: 0.0,
-        mass: p.mass,
-        ground: -100.0,
-        effect: GroundEffect::Constant(3.0),
-        u_min: p.u_min,
-        u_max: p.u_max,
-    };
+    let mut pl = Plant::new(&p, GroundEffect::Constant(3.0), -100.0, 1.0);
     let (lo, _) = ctl.theta_bounds();
     for _ in 0..2000 {
-        let out = ctl.step(0.005, &Reference::hold(1.0), pl.z, pl.v).unwrap();
+        let out = ctl
+            .step(0.005, &Reference::hold(1.0), pl.z(), pl.v())
+            .unwrap();
         assert!(in_bounds(&ctl));
         pl.advance(out.u, 0.005, 5);
     }
@@ -109,27 +102,24 @@ fn bounds_hold_through_landing_from_theta_min() {
         ..ArcConfig::default()
     };
     let mut ctl = ArcController::new(p).unwrap();
-    let mut pl = Plant {
-        z: 2.0,
-        v: 0.0,
-        mass: p.mass,
-        ground: 0.0,
-        effect: GroundEffect::Model {
+    let mut pl = Plant::new(
+        &p,
+        GroundEffect::Model {
             r: 0.4,
             k_g_max: p.k_g_max,
         },
-        u_min: p.u_min,
-        u_max: p.u_max,
-    };
+        0.0,
+        2.0,
+    );
     let prof = BangCoastBang::new(2.0, 0.0, 1.5, 0.8, 1.0);
     for k in 0..200 {
         let out = ctl
-            .step(0.02, &prof.at(k as f64 * 0.02), pl.z, pl.v)
+            .step(0.02, &prof.at(k as f64 * 0.02), pl.z(), pl.v())
             .unwrap();
         assert!(in_bounds(&ctl));
         pl.advance(out.u, 0.02, 20);
     }
-    assert!(pl.z < 0.01, "landed: z = {}", pl.z);
+    assert!(pl.z() < 0.01, "landed: z = {}", pl.z());
 }
 
 proptest! {
@@ -373,18 +363,15 @@ fn f32_controller_lands_and_matches_f64() {
         let p64 = ArcConfig::<f64>::default();
         let mut c64 = ArcController::new(p64).unwrap();
         let mut c32 = ArcController::new(ArcConfig::<f32>::default()).unwrap();
-        let mut pl = Plant {
-            z: 2.0,
-            v: 0.0,
-            mass: p64.mass,
-            ground: 0.0,
-            effect: GroundEffect::Model {
+        let mut pl = Plant::new(
+            &p64,
+            GroundEffect::Model {
                 r: 0.4,
                 k_g_max: p64.k_g_max,
             },
-            u_min: p64.u_min,
-            u_max: p64.u_max,
-        };
+            0.0,
+            2.0,
+        );
         let prof = BangCoastBang::new(2.0, 0.0, 1.5, 0.8, 1.0);
         let mut max_err: f64 = 0.0;
         for k in 0..200 {
@@ -397,13 +384,15 @@ fn f32_controller_lands_and_matches_f64() {
                     phase: r.phase,
                 };
                 let (lo, hi) = c32.theta_bounds();
-                let out = c32.step(0.02f32, &r32, pl.z as f32, pl.v as f32).unwrap();
+                let out = c32
+                    .step(0.02f32, &r32, pl.z() as f32, pl.v() as f32)
+                    .unwrap();
                 assert!(c32.theta_hat() >= lo && c32.theta_hat() <= hi);
                 out.u as f64
             } else {
-                c64.step(0.02, &r, pl.z, pl.v).unwrap().u
+                c64.step(0.02, &r, pl.z(), pl.v()).unwrap().u
             };
-            max_err = max_err.max((pl.z - r.z).abs());
+            max_err = max_err.max((pl.z() - r.z).abs());
             pl.advance(u, 0.02, 20);
         }
         let th = if use_f32 {

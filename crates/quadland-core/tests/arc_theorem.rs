@@ -13,15 +13,7 @@ use quadland_core::{Phase, Reference};
 const K_G: f64 = 1.4;
 
 fn plant(params: &ArcConfig<f64>, z0: f64) -> Plant {
-    Plant {
-        z: z0,
-        v: 0.0,
-        mass: params.mass,
-        ground: -100.0, // far away: only the constant k_G acts
-        effect: GroundEffect::Constant(K_G),
-        u_min: params.u_min,
-        u_max: params.u_max,
-    }
+    Plant::new(params, GroundEffect::Constant(K_G), -100.0, z0)
 }
 
 /// z_r = 1 + a·sin(ωt): feasible (|z̈_r| = a·ω² ≪ g, thrust stays inside the limits).
@@ -75,12 +67,12 @@ fn run_perfect(
     for k in 0..(t_end * rate_hz) as usize {
         let t = k as f64 * dt;
         let r = reference(t);
-        let out = ctl.step(dt, &r, pl.z, pl.v).unwrap();
+        let out = ctl.step(dt, &r, pl.z(), pl.v()).unwrap();
         assert!(!out.saturated, "feasible reference saturated at t = {t}");
         let th = ctl.theta_hat();
         assert!(th >= lo && th <= hi);
         // True tracking error (state known perfectly: ŵ1 = w1).
-        log.push((t, pl.z - r.z));
+        log.push((t, pl.z() - r.z));
         pl.advance(out.u, dt, sub);
     }
     log
@@ -219,7 +211,7 @@ fn lyapunov_bound_eq13_holds_with_estimation_error() {
         // 0.1 m above the reference, moving with it; θ̂(0) = m ≠ θ. (Larger initial errors
         // saturate the thrust at u_min, outside the theorem's unsaturated law.)
         let mut pl = plant(&p, 1.1);
-        pl.v = 0.4;
+        pl.set_v(0.4);
         let dt = 1.0 / rate;
         let sub = (1000.0 / rate).ceil().max(1.0) as usize;
         let mut vs = Vec::new(); // (t, V_s)
@@ -230,7 +222,7 @@ fn lyapunov_bound_eq13_holds_with_estimation_error() {
             let t = k as f64 * dt;
             let r = sine_ref(t, 0.2, 2.0);
             let (nz, nv) = err.at(t);
-            let out = ctl.step(dt, &r, pl.z + nz, pl.v + nv).unwrap();
+            let out = ctl.step(dt, &r, pl.z() + nz, pl.v() + nv).unwrap();
             assert!(
                 !out.saturated,
                 "saturated at t = {t}: the bound is for the unsaturated law"

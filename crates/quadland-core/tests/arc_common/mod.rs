@@ -1,9 +1,16 @@
-//! Test plant for the ARC tests: eq. (1) with ground effect eq. (2), RK4, thrust limits,
-//! and a bang-coast-bang landing reference. Shared by the `arc_*` test files.
+//! Test kit for the ARC tests: the simulator's plant (eq. 1 with the ground effect of eq. 2,
+//! RK4, thrust limits, contact; `quadland_sim::plant`) over a fixed ground, and a
+//! bang-coast-bang landing reference. Shared by the `arc_*` test files.
+//!
+//! `quadland-sim` is a dev-dependency of this crate: it depends on `quadland-core` itself,
+//! which Cargo allows for dev-dependencies (only the tests link it; the `no_std` library
+//! build never sees it).
 #![allow(dead_code)]
 
 use quadland_core::scalar::GRAVITY;
-use quadland_core::{Phase, Reference};
+use quadland_core::{ArcConfig, Phase, Reference};
+use quadland_sim::plant::{Plant as SimPlant, PlantParams, PlantState};
+use quadland_sim::platform::{Platform, Sinusoid};
 
 /// How the plant's ground-effect gain k_G is produced.
 #[derive(Debug, Clone, Copy)]
@@ -11,74 +18,100 @@ pub enum GroundEffect {
     /// Eq. (2) with rotor constant R (m), clamped to [1, k_g_max]; k_g_max when
     /// z − z_d ≤ R/4 (where (2) is singular).
     Model { r: f64, k_g_max: f64 },
-    /// A constant k_G (the "constant unknown θ" of Theorem 1).
+    /// A constant k_G (the "constant unknown θ" of Theorem 1). Eq. (1) depends on m and k_G
+    /// only through θ = m/k_G, so this is the simulator's plant with mass m/k_G and its
+    /// ground effect off: the same dynamics exactly.
     Constant(f64),
 }
 
-impl GroundEffect {
-    /// k_G at height `h = z − z_d` above the ground.
-    pub fn k_g(&self, h: f64) -> f64 {
-        match *self {
-            GroundEffect::Constant(k) => k,
-            GroundEffect::Model { r, k_g_max } => {
-                if h <= r / 4.0 {
-                    k_g_max
-                } else {
-                    let q = r / (4.0 * h);
-                    (1.0 / (1.0 - q * q)).clamp(1.0, k_g_max)
-                }
-            }
-        }
-    }
-}
-
-/// Vertical quadrotor, eq. (1): ż = v, v̇ = k_G·u/m − g, landing on fixed ground z_d.
-#[derive(Debug, Clone, Copy)]
+/// Vertical quadrotor, eq. (1): ż = v, v̇ = k_G·u/m − g, over a still ground at height
+/// `ground` (the contact stops it there; it lifts off when the thrust can lift it).
+#[derive(Debug, Clone)]
 pub struct Plant {
-    pub z: f64,
-    pub v: f64,
-    pub mass: f64,
-    pub ground: f64,
-    pub effect: GroundEffect,
-    pub u_min: f64,
-    pub u_max: f64,
+    sim: SimPlant,
+    ground: Platform,
+    mass: f64,
+    effect: GroundEffect,
+    t: f64,
 }
 
 impl Plant {
+    /// A vehicle with `arc`'s mass and thrust limits, at rest at height `z0` (m), with the
+    /// ground at height `ground` (m).
+    pub fn new(arc: &ArcConfig<f64>, effect: GroundEffect, ground: f64, z0: f64) -> Self {
+        let (mass, ground_effect, rotor_radius, k_g_max) = match effect {
+            GroundEffect::Model { r, k_g_max } => (arc.mass, true, r, k_g_max),
+            GroundEffect::Constant(k) => (arc.mass / k, false, 0.1, 2.0),
+        };
+        let params = PlantParams {
+            mass,
+            gravity: GRAVITY,
+            ground_effect,
+            rotor_radius,
+            k_g_max,
+            u_min: arc.u_min,
+            u_max: arc.u_max,
+            // One RK4 substep per `SimPlant::step` call: `advance` splits the period.
+            max_substep: 1.0,
+            // Heights are relative to the ground's platform: z0 above it.
+            z0,
+            ..PlantParams::default()
+        };
+        // A still ground at height `ground`: the sinusoid A·sin(0·t + π/2) = A.
+        let ground = Platform::from_components(vec![Sinusoid {
+            amplitude: ground,
+            freq_hz: 0.0,
+            phase: core::f64::consts::FRAC_PI_2,
+        }])
+        .expect("a constant platform");
+        Self {
+            sim: SimPlant::new(params).expect("valid plant"),
+            ground,
+            mass: arc.mass,
+            effect,
+            t: 0.0,
+        }
+    }
+
+    /// Height z, m.
+    pub fn z(&self) -> f64 {
+        self.sim.state().z
+    }
+
+    /// Velocity ż, m/s.
+    pub fn v(&self) -> f64 {
+        self.sim.state().z_dot
+    }
+
+    /// Sets the velocity ż (m/s), keeping the rest of the state.
+    pub fn set_v(&mut self, v: f64) {
+        let s = self.sim.state();
+        self.sim
+            .set_state(PlantState { z_dot: v, ..s })
+            .expect("finite velocity");
+    }
+
+    /// k_G at height `z` (the simulator's eq. 2 with its clamp, or the constant).
     pub fn k_g(&self, z: f64) -> f64 {
-        self.effect.k_g(z - self.ground)
+        match self.effect {
+            GroundEffect::Constant(k) => k,
+            GroundEffect::Model { .. } => self.sim.params().k_g(z - self.ground.zd(self.t)),
+        }
     }
 
     /// θ = m/k_G at the current height.
     pub fn theta(&self) -> f64 {
-        self.mass / self.k_g(self.z)
-    }
-
-    fn accel(&self, z: f64, u: f64) -> f64 {
-        self.k_g(z) * u / self.mass - GRAVITY
+        self.mass / self.k_g(self.z())
     }
 
     /// Holds thrust `u` (clamped to the plant's limits) for `dt`, RK4 in `substeps` steps.
-    /// The ground is rigid: the vehicle cannot go below it (contact stops it).
     pub fn advance(&mut self, u: f64, dt: f64, substeps: usize) {
-        let u = u.clamp(self.u_min, self.u_max);
         let h = dt / substeps as f64;
         for _ in 0..substeps {
-            let (z, v) = (self.z, self.v);
-            let k1z = v;
-            let k1v = self.accel(z, u);
-            let k2z = v + 0.5 * h * k1v;
-            let k2v = self.accel(z + 0.5 * h * k1z, u);
-            let k3z = v + 0.5 * h * k2v;
-            let k3v = self.accel(z + 0.5 * h * k2z, u);
-            let k4z = v + h * k3v;
-            let k4v = self.accel(z + h * k3z, u);
-            self.z = z + h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
-            self.v = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-            if self.z < self.ground {
-                self.z = self.ground;
-                self.v = self.v.max(0.0);
-            }
+            self.sim
+                .step(h, u, &self.ground, self.t)
+                .expect("finite inputs to the plant");
+            self.t += h;
         }
     }
 }
