@@ -18,7 +18,8 @@ use std::hint::black_box;
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
-/// Hover trace length: 12.5 s of initialiser data, then ~47 s of hover with the UKF.
+/// Hover trace length, 60 s: the initialiser's 12.5 s window (after the hover settles), then
+/// hover with the UKF running; the hover benches replay the first contiguous run of it.
 const HOVER_STEPS: usize = 6_000;
 /// Landing trace length: enough for the trigger, the landing and the touchdown ramp.
 const LANDING_STEPS: usize = 3_000;

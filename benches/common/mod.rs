@@ -1,15 +1,18 @@
-//! Shared by the benches: a minimal closed-loop plant that records a Lander's inputs, and a
-//! replayer. The Lander is deterministic and not `Clone`, so a bench reaches a warmed state
-//! (UKF running) by replaying a recorded input trace into a fresh Lander, untimed, and then
-//! times only the steps of the segment it measures.
+//! Shared by the benches: the simulator's closed loop (its plant, platform and sensors)
+//! recording a Lander's inputs, and a replayer. The Lander is deterministic and not
+//! `Clone`, so a bench reaches a warmed state (UKF running) by replaying a recorded input
+//! trace into a fresh Lander, untimed, and then times only the steps of the segment it
+//! measures.
 #![allow(dead_code, missing_docs)]
 
 use quadland::core::LanderConfig;
 use quadland::core::Real;
-use quadland::core::SigmaConfig;
 use quadland::core::scalar::{lit, to_f64};
-use quadland::core::{Lander, Mode};
-use quadland::core::{NoiseDensities, PlatformMatrix, PlatformUkf, PlatformVector};
+use quadland::core::{EstimatorConfig, Lander, Mode};
+use quadland::core::{PlatformMatrix, PlatformUkf, PlatformVector};
+use quadland_sim::plant::{Plant, PlantParams};
+use quadland_sim::platform::{Platform, Sinusoid};
+use quadland_sim::sensors::{AccelParams, DistanceSensorParams, SensorParams, Sensors};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal};
@@ -17,48 +20,23 @@ use std::ops::Range;
 
 /// Control period, s (100 Hz); the relative distance arrives every other step (50 Hz).
 pub const DT: f64 = 0.01;
-const G: f64 = 9.81;
-/// The paper's platform: A = 0.1 m, f = 0.3 Hz.
+/// The paper's platform (eq. 20): A = 0.1 m, f = 0.3 Hz.
 pub const AMPLITUDE: f64 = 0.1;
 pub const FREQ_HZ: f64 = 0.3;
+/// Sensor noise of the recorded runs: accelerometer σ 0.05 m/s² (sampled every step),
+/// relative distance σ 1 cm at 50 Hz (the paper's rate).
+pub const ACCEL_SIGMA: f64 = 0.05;
+pub const RANGE_SIGMA: f64 = 0.01;
+pub const RANGE_HZ: f64 = 50.0;
 
-fn zd(t: f64) -> f64 {
-    AMPLITUDE * (2.0 * std::f64::consts::PI * FREQ_HZ * t).sin()
-}
-
-fn zd_dot(t: f64) -> f64 {
-    let w = 2.0 * std::f64::consts::PI * FREQ_HZ;
-    AMPLITUDE * w * (w * t).cos()
-}
-
-/// A point mass z̈ = u/m − g, exact over a step with u held, that sticks to the platform.
-struct Plant {
-    m: f64,
-    z: f64,
-    v: f64,
-    t: f64,
-    contact: bool,
-}
-
-impl Plant {
-    fn step(&mut self, dt: f64, u: f64) -> f64 {
-        let v0 = self.v;
-        self.t += dt;
-        if self.contact {
-            self.z = zd(self.t);
-            self.v = zd_dot(self.t);
-        } else {
-            let a = u / self.m - G;
-            self.z += self.v * dt + 0.5 * a * dt * dt;
-            self.v += a * dt;
-            if self.z <= zd(self.t) {
-                self.contact = true;
-                self.z = zd(self.t);
-                self.v = zd_dot(self.t);
-            }
-        }
-        (self.v - v0) / dt
-    }
+/// The paper's platform as the simulator's [`Platform`].
+pub fn platform() -> Platform {
+    Platform::from_components(vec![Sinusoid {
+        amplitude: AMPLITUDE,
+        freq_hz: FREQ_HZ,
+        phase: 0.0,
+    }])
+    .expect("valid platform")
 }
 
 /// One recorded Lander step: its inputs and the mode before it.
@@ -78,8 +56,9 @@ pub struct Trace<T> {
     pub land: bool,
 }
 
-/// Records `n` closed-loop steps from a hover at 3 m over the paper's platform, with
-/// accelerometer noise σ 0.05 m/s² and range noise σ 0.01 m (range at 50 Hz).
+/// Records `n` closed-loop steps of the simulator's plant ([`PlantParams::default`]: 0.5 kg,
+/// the ground effect of eq. 2, thrust in [0, 2·m·g], 1 ms RK4 substeps) from a hover at
+/// 3 m over the paper's platform, with the simulator's sensors at the noise above.
 /// `land`: request a landing at t = 0 (it starts once the estimate is consistent).
 pub fn record<T: Real>(n: usize, land: bool, seed: u64) -> Trace<T> {
     let cfg = LanderConfig::<T>::default();
@@ -87,26 +66,37 @@ pub fn record<T: Real>(n: usize, land: bool, seed: u64) -> Trace<T> {
     if land {
         lander.request_landing();
     }
-    let mut plant = Plant {
-        m: to_f64(cfg.arc.mass),
-        z: 3.0,
-        v: 0.0,
-        t: 0.0,
-        contact: false,
+    let platform = platform();
+    let mut plant = Plant::new(PlantParams {
+        mass: to_f64(cfg.arc.mass),
+        z0: 3.0,
+        ..PlantParams::default()
+    })
+    .expect("valid plant");
+    let sensor_params = SensorParams {
+        distance: DistanceSensorParams {
+            rate_hz: RANGE_HZ,
+            noise_std: RANGE_SIGMA,
+            ..DistanceSensorParams::default()
+        },
+        accel: AccelParams {
+            rate_hz: 1.0 / DT,
+            noise_std: ACCEL_SIGMA,
+            bias: 0.0,
+        },
     };
-    let mut rng = StdRng::seed_from_u64(seed);
-    let accel_noise = Normal::new(0.0, 0.05).expect("valid σ");
-    let range_noise = Normal::new(0.0, 0.01).expect("valid σ");
-    let mut accel = 0.0;
+    let mut sensors = Sensors::new(&sensor_params, seed).expect("valid sensors");
     let mut steps = Vec::with_capacity(n);
     for k in 0..n {
-        let y =
-            (k % 2 == 0).then(|| lit::<T>(plant.z - zd(plant.t) + range_noise.sample(&mut rng)));
-        let a = lit::<T>(accel + accel_noise.sample(&mut rng));
+        let t = k as f64 * DT;
+        let gap = plant.relative_distance(&platform);
+        let reading = sensors
+            .update(t, gap, plant.acceleration())
+            .expect("finite truth");
         let step = Step {
             dt: lit(DT),
-            accel: a,
-            y,
+            accel: lit(reading.accel),
+            y: reading.rel_distance.map(lit),
             mode_before: lander.mode(),
             ready_before: lander.estimator_ready(),
         };
@@ -114,7 +104,9 @@ pub fn record<T: Real>(n: usize, land: bool, seed: u64) -> Trace<T> {
             .step(step.dt, step.accel, step.y)
             .expect("valid inputs");
         steps.push(step);
-        accel = plant.step(DT, to_f64(cmd.thrust));
+        plant
+            .step(DT, to_f64(cmd.thrust), &platform, t)
+            .expect("finite thrust");
     }
     Trace { steps, land }
 }
@@ -164,23 +156,24 @@ pub fn landing_trace<T: Real>(n: usize) -> Trace<T> {
     record(n, true, 7)
 }
 
-/// A standalone 5-state filter configured like the Lander's (default densities, R = 0.01²,
-/// α = 1, β = 2, κ = 0, gate 16), started near the truth of the synthetic hover below.
+/// A standalone filter configured like the Lander's ([`EstimatorConfig::default`]: its
+/// noise densities, R = range_sigma², its sigma-point parameters and gate), started near
+/// the truth of the synthetic hover below (the other states, if any, at zero).
 pub fn platform_ukf<T: Real>() -> PlatformUkf<T> {
+    let est = EstimatorConfig::<T>::default();
     let w = 2.0 * std::f64::consts::PI * FREQ_HZ;
-    let x0 = PlatformVector::<T>::new(lit(3.0), lit(0.0), lit(0.0), lit(AMPLITUDE), lit(w));
+    let mut x0 = PlatformVector::<T>::zeros();
+    for (i, v) in [3.0, 0.0, 0.0, AMPLITUDE, w].into_iter().enumerate() {
+        x0[i] = lit(v);
+    }
     let p0 = PlatformMatrix::<T>::from_diagonal_element(lit(1e-3));
     PlatformUkf::from_noise_densities(
         x0,
         p0,
-        NoiseDensities {
-            accel: lit(0.05),
-            platform: lit(0.01),
-            omega: lit(0.005),
-        },
-        lit(1e-4),
-        SigmaConfig::default(),
-        PlatformUkf::<T>::default_gate(),
+        est.noise,
+        est.range_sigma * est.range_sigma,
+        est.sigma,
+        est.gate,
     )
     .expect("valid filter")
 }
@@ -188,9 +181,10 @@ pub fn platform_ukf<T: Real>() -> PlatformUkf<T> {
 /// Synthetic hover data: y_k = 3 − 0.1·sin(2π·0.3·k·dt) + noise (σ 1 cm), accel = 0.
 /// 10⁴ samples are exactly 30 platform periods, so cycling through them is seamless.
 pub fn synthetic_y<T: Real>() -> Vec<T> {
+    let platform = platform();
     let mut rng = StdRng::seed_from_u64(11);
-    let noise = Normal::new(0.0, 0.01).expect("valid σ");
+    let noise = Normal::new(0.0, RANGE_SIGMA).expect("valid σ");
     (0..10_000)
-        .map(|k| lit(3.0 - zd(k as f64 * DT) + noise.sample(&mut rng)))
+        .map(|k| lit(3.0 - platform.zd(k as f64 * DT) + noise.sample(&mut rng)))
         .collect()
 }
