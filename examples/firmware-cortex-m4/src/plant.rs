@@ -1,6 +1,14 @@
 //! A small on-target plant: the vertical dynamics of eq. (1) with the ground effect of
 //! eq. (2) clamped to [1, k_Gmax], RK4 substeps, and contact with the heaving platform
 //! z_d(t) = A·sin(2π·f·t). All `f32`, all panic-free.
+//!
+//! Why this is not the simulator's plant (`quadland_sim::plant`), which every host-side test
+//! and bench uses: this one runs on the Cortex-M4 beside the Lander, so it must be `no_std`,
+//! heap-free and `f32`; the simulator's is `std`, `f64`, and brings serde, rand and a `Vec`
+//! of platform components. It is the same model, simplified: eq. (1), eq. (2) with the same
+//! clamp, RK4, the same lift-off rule (k_Gmax·u/m − g above the deck's acceleration); the
+//! contact is taken at the end of the substep, where the simulator locates it inside the
+//! substep on the Hermite interpolant (so contact times differ by up to one substep, 2.5 ms).
 
 use libm::{cosf, sinf};
 
