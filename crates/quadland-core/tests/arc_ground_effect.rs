@@ -3,7 +3,7 @@
 
 mod arc_common;
 
-use arc_common::{BangCoastBang, GroundEffect, Plant, rms};
+use arc_common::{BangCoastBang, Plant, rms};
 use quadland_core::{ArcConfig, ArcController};
 
 /// Rotor constant R of eq. (2) for the test plant, m. Chosen (large for a 0.5 kg vehicle)
@@ -34,15 +34,7 @@ fn land(adapt: bool, rate_hz: f64) -> Landing {
 fn land_with(params: ArcConfig<f64>, rate_hz: f64) -> Landing {
     let mut ctl = ArcController::new(params).unwrap();
     let (lo, hi) = ctl.theta_bounds();
-    let mut plant = Plant::new(
-        &params,
-        GroundEffect::Model {
-            r: R,
-            k_g_max: params.k_g_max,
-        },
-        0.0,
-        2.0,
-    );
+    let mut plant = Plant::over_ground(&params, R, 2.0);
     // 2 m to the ground: 1.5 m/s² down, coast at 0.8 m/s, 1 m/s² deceleration.
     let profile = BangCoastBang::new(2.0, 0.0, 1.5, 0.8, 1.0);
     let dt = 1.0 / rate_hz;

@@ -20,15 +20,7 @@ fn in_bounds(c: &ArcController<f64>) -> bool {
 fn hard_saturation_freezes_adaptation_and_keeps_bounds() {
     let p = ArcConfig::<f64>::default();
     let mut ctl = ArcController::new(p).unwrap();
-    let mut pl = Plant::new(
-        &p,
-        GroundEffect::Model {
-            r: 0.4,
-            k_g_max: p.k_g_max,
-        },
-        0.0,
-        0.5,
-    );
+    let mut pl = Plant::over_ground(&p, 0.4, 0.5);
     let dt = 0.02;
     let (mut n_hi, mut n_lo) = (0, 0);
     for k in 0..1000 {
@@ -102,15 +94,7 @@ fn bounds_hold_through_landing_from_theta_min() {
         ..ArcConfig::default()
     };
     let mut ctl = ArcController::new(p).unwrap();
-    let mut pl = Plant::new(
-        &p,
-        GroundEffect::Model {
-            r: 0.4,
-            k_g_max: p.k_g_max,
-        },
-        0.0,
-        2.0,
-    );
+    let mut pl = Plant::over_ground(&p, 0.4, 2.0);
     let prof = BangCoastBang::new(2.0, 0.0, 1.5, 0.8, 1.0);
     for k in 0..200 {
         let out = ctl
@@ -363,15 +347,7 @@ fn f32_controller_lands_and_matches_f64() {
         let p64 = ArcConfig::<f64>::default();
         let mut c64 = ArcController::new(p64).unwrap();
         let mut c32 = ArcController::new(ArcConfig::<f32>::default()).unwrap();
-        let mut pl = Plant::new(
-            &p64,
-            GroundEffect::Model {
-                r: 0.4,
-                k_g_max: p64.k_g_max,
-            },
-            0.0,
-            2.0,
-        );
+        let mut pl = Plant::over_ground(&p64, 0.4, 2.0);
         let prof = BangCoastBang::new(2.0, 0.0, 1.5, 0.8, 1.0);
         let mut max_err: f64 = 0.0;
         for k in 0..200 {

@@ -16,6 +16,14 @@ fn plant(params: &ArcConfig<f64>, z0: f64) -> Plant {
     Plant::new(params, GroundEffect::Constant(K_G), -100.0, z0)
 }
 
+/// max |e| over the samples (t, e) of `log` at t ≥ `t_s` (0 for none).
+fn max_abs_after(log: &[(f64, f64)], t_s: f64) -> f64 {
+    log.iter()
+        .filter(|(t, _)| *t >= t_s)
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max)
+}
+
 /// z_r = 1 + a·sin(ωt): feasible (|z̈_r| = a·ω² ≪ g, thrust stays inside the limits).
 fn sine_ref(t: f64, a: f64, w: f64) -> Reference<f64> {
     Reference {
@@ -95,11 +103,7 @@ fn w1_converges_to_zero_on_hold_with_unknown_theta() {
     let t_s = (10.0 * e0 / tol).ln() / sigma;
     for rate in [1000.0, 50.0] {
         let log = run_perfect(p, rate, t_s + 2.0, 1.0 + w1_0, |_| Reference::hold(1.0));
-        let tail_max = log
-            .iter()
-            .filter(|(t, _)| *t >= t_s)
-            .map(|(_, e)| e.abs())
-            .fold(0.0, f64::max);
+        let tail_max = max_abs_after(&log, t_s);
         eprintln!(
             "hold @ {rate} Hz: sigma {sigma:.2}/s, t_s {t_s:.2} s, max |w1| after t_s {tail_max:.2e}"
         );
@@ -132,11 +136,7 @@ fn w1_converges_on_sine_reference() {
         let log = run_perfect(p, rate, t_s + 6.0, 1.0 + w1_0, |t| sine_ref(t, a, w));
         let zoh = p.mass * a * w.powi(3) / rate / (k * p.k1);
         let tol = 1e-5 + zoh;
-        let tail_max = log
-            .iter()
-            .filter(|(t, _)| *t >= t_s)
-            .map(|(_, e)| e.abs())
-            .fold(0.0, f64::max);
+        let tail_max = max_abs_after(&log, t_s);
         eprintln!(
             "sine @ {rate} Hz: t_s {t_s:.2} s, max |w1| after t_s {tail_max:.2e}, bound {tol:.2e}"
         );

@@ -73,6 +73,16 @@ impl Plant {
         }
     }
 
+    /// Eq. (2) with rotor constant `r` (m) and the ARC's k_Gmax, over the ground at 0, from
+    /// rest at height `z0` (m).
+    pub fn over_ground(arc: &ArcConfig<f64>, r: f64, z0: f64) -> Self {
+        let effect = GroundEffect::Model {
+            r,
+            k_g_max: arc.k_g_max,
+        };
+        Self::new(arc, effect, 0.0, z0)
+    }
+
     /// Height z, m.
     pub fn z(&self) -> f64 {
         self.sim.state().z
