@@ -1,23 +1,27 @@
 """Runs the quadland Lander from Python against a tiny point-mass plant above a heaving
 platform and plots height, platform, thrust and mode.
 
-    python examples/lander_plot.py [--out lander.png] [--seed 0]
+    python examples/lander_plot.py [--out lander.png] [--seed 0] [--t-max 30]
+                                   [--amplitude 0.1] [--freq 0.3] [--z0 3]
 
-(This script drives the core supervisor directly; `quadland.simulate()` runs the full
-simulator, see examples/sweep_plot.py for its Monte Carlo sweep.)
+(This script drives the core supervisor directly, so it needs a plant in Python: the
+binding exposes the simulator only as whole runs. The ten lines of ``run`` are a point
+mass, z'' = u/m - g, exact over a step with u held, that sticks to the deck at contact;
+no ground effect. ``quadland.simulate()`` runs the full simulator with the simulator's
+plant; see examples/sweep_plot.py for its Monte Carlo sweep.)
 """
 
 import argparse
 import math
 
-import numpy as np
-
-import quadland
-
 G = 9.81
 
 
 def run(seed=0, dt=0.01, t_max=30.0, amplitude=0.1, freq_hz=0.3, z0=3.0):
+    import numpy as np
+
+    import quadland
+
     rng = np.random.default_rng(seed)
     lander = quadland.Lander()
     m = lander.config.mass
@@ -50,12 +54,28 @@ def run(seed=0, dt=0.01, t_max=30.0, amplitude=0.1, freq_hz=0.3, z0=3.0):
     return rows
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="lander.png")
-    ap.add_argument("--seed", type=int, default=0)
-    args = ap.parse_args()
-    rows = run(seed=args.seed)
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0].replace("\n", " "),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    ap.add_argument("--out", default="lander.png", help="figure to write (PNG, SVG, ...)")
+    ap.add_argument("--seed", type=int, default=0, help="noise seed")
+    ap.add_argument("--t-max", type=float, default=30.0, help="longest run, s")
+    ap.add_argument("--amplitude", type=float, default=0.1, help="platform amplitude A, m")
+    ap.add_argument("--freq", type=float, default=0.3, help="platform frequency f, Hz")
+    ap.add_argument("--z0", type=float, default=3.0, help="start height, m")
+    args = ap.parse_args(argv)
+    if not (args.t_max > 0 and args.freq >= 0 and args.z0 > args.amplitude):
+        ap.error("need --t-max > 0, --freq >= 0 and --z0 above the platform (> --amplitude)")
+    return args
+
+
+def main(argv=None):
+    # Parse first: `--help` and bad arguments need neither quadland nor matplotlib.
+    args = parse_args(argv)
+    rows = run(seed=args.seed, t_max=args.t_max, amplitude=args.amplitude,
+               freq_hz=args.freq, z0=args.z0)
     import matplotlib
 
     matplotlib.use("Agg")

@@ -1,31 +1,48 @@
 """Monte Carlo sweep of the default scenario from Python: landing time and touchdown speed
 against the platform's amplitude and frequency.
 
-    python examples/sweep_plot.py [out.png] [n]
+    python examples/sweep_plot.py [out.png] [n] [--seed S] [--scenario NAME]
 
-Runs ``quadland.sweep("fig6-oscillating", n)`` (n = 50 by default; the runs go in parallel
-in Rust with the GIL released) and saves a 2 x 2 figure (default ``sweep.png``). Each point
+Runs ``quadland.sweep(scenario, n, seed=S)`` (defaults: fig6-oscillating, n = 50, S = 0;
+the runs go in parallel in Rust with the GIL released) and saves a 2 x 2 figure (default
+``sweep.png``). Each point
 is one run, coloured by the other platform parameter; crosses mark runs that did not land (drawn at 0),
 hollow markers runs refused by the generator's feasibility rule (a_max <= margin * A * w^2).
 """
 
-import sys
+import argparse
 import time
 
-import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0].replace("\n", " "),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    ap.add_argument("out", nargs="?", default="sweep.png", help="figure to write (PNG, SVG, ...)")
+    ap.add_argument("n", nargs="?", type=int, default=50, help="number of runs")
+    ap.add_argument("--seed", type=int, default=0, help="sweep seed")
+    ap.add_argument("--scenario", default="fig6-oscillating", help="built-in scenario")
+    args = ap.parse_args(argv)
+    if args.n < 1:
+        ap.error(f"n must be >= 1, got {args.n}")
+    return args
 
-import quadland  # noqa: E402
 
+def main(argv=None):
+    # Parse first: `--help` and bad arguments need neither quadland nor matplotlib.
+    args = parse_args(argv)
+    import matplotlib
 
-def main(argv):
-    out = argv[1] if len(argv) > 1 else "sweep.png"
-    n = int(argv[2]) if len(argv) > 2 else 50
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    import quadland
+
+    out, n, scenario = args.out, args.n, args.scenario
     t0 = time.perf_counter()
-    res = quadland.sweep("fig6-oscillating", n, seed=0)
+    res = quadland.sweep(scenario, n, seed=args.seed)
     wall = time.perf_counter() - t0
     landed = res["landed"]
     refused = res["infeasible_by_rule"]
@@ -59,11 +76,11 @@ def main(argv):
             ax.grid(alpha=0.3)
             fig.colorbar(sc, ax=ax, label=clabel)
     axes[0, 0].legend(loc="best", fontsize=8)
-    fig.suptitle(f"quadland.sweep('fig6-oscillating', {n}): {landed.sum()}/{n} landed")
+    fig.suptitle(f"quadland.sweep('{scenario}', {n}): {landed.sum()}/{n} landed")
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     print(f"wrote {out}")
 
 
 if __name__ == "__main__":
-    main(sys.argv)
+    main()
