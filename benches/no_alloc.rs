@@ -2,9 +2,12 @@
 //! asserts there are none; prints `size_of::<Lander<T>>()`. A count, not a timing: it runs
 //! the same under `cargo test --benches` and `cargo bench --bench no_alloc`.
 //!
-//! Two runs of 10⁴ steps per scalar type, each from `Lander::new`: a hover (initialiser
-//! collecting, initialisation, then the UKF) and a landing (request at t = 0, trigger,
-//! landing, touchdown ramp, off). The inputs are recorded first, outside the counted region.
+//! Three runs of 10⁴ steps per scalar type, each from `Lander::new`: a hover (initialiser
+//! collecting, initialisation, then the UKF), a landing (request at t = 0, trigger,
+//! landing, touchdown ramp, off) and an aborted landing (the relative distance is lost
+//! during the landing: measurement timeout, go-around, climb, retry). The inputs are
+//! recorded first, outside the counted region. Each run asserts the modes it passed
+//! through, and together they must cover every mode.
 
 mod common;
 
@@ -20,29 +23,34 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 const STEPS: usize = 10_000;
 
-fn count<T: Real>(ty: &str, trace: &common::Trace<T>, what: &str) {
+/// Every mode of the supervisor (update when `Mode` grows).
+const ALL_MODES: [Mode; 5] = [
+    Mode::Hover,
+    Mode::Landing,
+    Mode::Touchdown,
+    Mode::Off,
+    Mode::Abort,
+];
+
+/// Replays `trace` into a fresh Lander inside a counting region; asserts no allocation and
+/// that the modes seen are exactly `expected`; returns them.
+fn count<T: Real>(ty: &str, trace: &common::Trace<T>, what: &str, expected: &[Mode]) -> Vec<Mode> {
     let mut lander = Lander::new(LanderConfig::<T>::default()).expect("valid config");
     if trace.land {
         lander.request_landing();
     }
-    let mut modes = [false; 5];
+    // Fixed capacity, so that recording a mode cannot allocate inside the region.
+    let mut seen: Vec<Mode> = Vec::with_capacity(ALL_MODES.len() + 8);
     let region = Region::new(GLOBAL);
     for s in &trace.steps {
         let cmd = lander.step(s.dt, s.accel, s.y).expect("valid inputs");
-        modes[cmd.mode as usize] = true;
+        if !seen.contains(&cmd.mode) && seen.len() < seen.capacity() {
+            seen.push(cmd.mode);
+        }
         black_box(cmd);
     }
     let stats = region.change();
-    let seen: Vec<Mode> = [
-        Mode::Hover,
-        Mode::Landing,
-        Mode::Touchdown,
-        Mode::Off,
-        Mode::Abort,
-    ]
-    .into_iter()
-    .filter(|m| modes[*m as usize])
-    .collect();
+    seen.sort_by_key(|m| ALL_MODES.iter().position(|a| a == m));
     println!(
         "no_alloc {what}/{ty}: {} steps, modes {seen:?}, UKF ran: {}, allocations {}, reallocations {}, bytes {}",
         trace.steps.len(),
@@ -54,6 +62,8 @@ fn count<T: Real>(ty: &str, trace: &common::Trace<T>, what: &str) {
     assert!(lander.estimator_ready(), "the UKF never ran");
     assert_eq!(stats.allocations, 0, "Lander::step allocated");
     assert_eq!(stats.reallocations, 0, "Lander::step reallocated");
+    assert_eq!(seen, expected, "{what}/{ty}: modes seen");
+    seen
 }
 
 fn main() {
@@ -62,10 +72,56 @@ fn main() {
         size_of::<Lander<f32>>(),
         size_of::<Lander<f64>>()
     );
-    for land in [false, true] {
-        let what = if land { "landing" } else { "hover" };
-        count::<f64>("f64", &common::record(STEPS, land, 7), what);
-        count::<f32>("f32", &common::record(STEPS, land, 7), what);
-    }
-    println!("no_alloc: Lander::step made 0 allocations in every run");
+    use Mode::*;
+    let mut covered: Vec<Mode> = Vec::new();
+    let mut run = |seen: Vec<Mode>| covered.extend(seen);
+    run(count::<f64>(
+        "f64",
+        &common::hover_trace(STEPS),
+        "hover",
+        &[Hover],
+    ));
+    run(count::<f32>(
+        "f32",
+        &common::hover_trace(STEPS),
+        "hover",
+        &[Hover],
+    ));
+    let landing = [Hover, Landing, Touchdown, Off];
+    run(count::<f64>(
+        "f64",
+        &common::landing_trace(STEPS),
+        "landing",
+        &landing,
+    ));
+    run(count::<f32>(
+        "f32",
+        &common::landing_trace(STEPS),
+        "landing",
+        &landing,
+    ));
+    let abort = [Hover, Landing, Touchdown, Off, Abort];
+    run(count::<f64>(
+        "f64",
+        &common::abort_trace(STEPS),
+        "abort",
+        &abort,
+    ));
+    run(count::<f32>(
+        "f32",
+        &common::abort_trace(STEPS),
+        "abort",
+        &abort,
+    ));
+    assert!(
+        ALL_MODES.iter().all(|m| covered.contains(m)),
+        "modes never reached: {:?}",
+        ALL_MODES
+            .iter()
+            .filter(|m| !covered.contains(m))
+            .collect::<Vec<_>>()
+    );
+    println!(
+        "no_alloc: Lander::step made 0 allocations in every run, over all modes {ALL_MODES:?}"
+    );
 }

@@ -61,6 +61,18 @@ pub struct Trace<T> {
 /// 3 m over the paper's platform, with the simulator's sensors at the noise above.
 /// `land`: request a landing at t = 0 (it starts once the estimate is consistent).
 pub fn record<T: Real>(n: usize, land: bool, seed: u64) -> Trace<T> {
+    record_with(n, land, seed, None)
+}
+
+/// A loss of the relative distance: from `after` s after the landing starts, for `lasting` s.
+#[derive(Clone, Copy, Debug)]
+pub struct RangeLoss {
+    pub after: f64,
+    pub lasting: f64,
+}
+
+/// [`record`], with the relative distance lost during the landing as `loss` says.
+pub fn record_with<T: Real>(n: usize, land: bool, seed: u64, loss: Option<RangeLoss>) -> Trace<T> {
     let cfg = LanderConfig::<T>::default();
     let mut lander = Lander::new(cfg).expect("default config is valid");
     if land {
@@ -87,8 +99,16 @@ pub fn record<T: Real>(n: usize, land: bool, seed: u64) -> Trace<T> {
     };
     let mut sensors = Sensors::new(&sensor_params, seed).expect("valid sensors");
     let mut steps = Vec::with_capacity(n);
+    let mut landing_at = None;
     for k in 0..n {
         let t = k as f64 * DT;
+        if landing_at.is_none() && lander.mode() == Mode::Landing {
+            landing_at = Some(t);
+        }
+        let lost = match (loss, landing_at) {
+            (Some(l), Some(t0)) => t >= t0 + l.after && t < t0 + l.after + l.lasting,
+            _ => false,
+        };
         let gap = plant.relative_distance(&platform);
         let reading = sensors
             .update(t, gap, plant.acceleration())
@@ -96,7 +116,7 @@ pub fn record<T: Real>(n: usize, land: bool, seed: u64) -> Trace<T> {
         let step = Step {
             dt: lit(DT),
             accel: lit(reading.accel),
-            y: reading.rel_distance.map(lit),
+            y: reading.rel_distance.filter(|_| !lost).map(lit),
             mode_before: lander.mode(),
             ready_before: lander.estimator_ready(),
         };
@@ -154,6 +174,17 @@ pub fn hover_trace<T: Real>(n: usize) -> Trace<T> {
 /// Landing trace: request at t = 0, landing once consistent, touchdown, off.
 pub fn landing_trace<T: Real>(n: usize) -> Trace<T> {
     record(n, true, 7)
+}
+
+/// Abort trace: request at t = 0; 0.3 s into the landing the relative distance is lost for
+/// 2 s, so the measurement timeout aborts it (go-around, climb); the distance returns and
+/// the request is retried.
+pub fn abort_trace<T: Real>(n: usize) -> Trace<T> {
+    let loss = RangeLoss {
+        after: 0.3,
+        lasting: 2.0,
+    };
+    record_with(n, true, 7, Some(loss))
 }
 
 /// A standalone filter configured like the Lander's ([`EstimatorConfig::default`]: its
