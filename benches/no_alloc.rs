@@ -66,6 +66,15 @@ fn count<T: Real>(ty: &str, trace: &common::Trace<T>, what: &str, expected: &[Mo
     seen
 }
 
+/// The recorded inputs of run `what` (see the module docs).
+fn trace<T: Real>(what: &str) -> common::Trace<T> {
+    match what {
+        "hover" => common::hover_trace(STEPS),
+        "landing" => common::landing_trace(STEPS),
+        _ => common::abort_trace(STEPS),
+    }
+}
+
 fn main() {
     println!(
         "size_of::<Lander<f32>>() = {} bytes, size_of::<Lander<f64>>() = {} bytes",
@@ -73,46 +82,17 @@ fn main() {
         size_of::<Lander<f64>>()
     );
     use Mode::*;
+    // (run, the modes it must pass through)
+    let runs: [(&str, &[Mode]); 3] = [
+        ("hover", &[Hover]),
+        ("landing", &[Hover, Landing, Touchdown, Off]),
+        ("abort", &[Hover, Landing, Touchdown, Off, Abort]),
+    ];
     let mut covered: Vec<Mode> = Vec::new();
-    let mut run = |seen: Vec<Mode>| covered.extend(seen);
-    run(count::<f64>(
-        "f64",
-        &common::hover_trace(STEPS),
-        "hover",
-        &[Hover],
-    ));
-    run(count::<f32>(
-        "f32",
-        &common::hover_trace(STEPS),
-        "hover",
-        &[Hover],
-    ));
-    let landing = [Hover, Landing, Touchdown, Off];
-    run(count::<f64>(
-        "f64",
-        &common::landing_trace(STEPS),
-        "landing",
-        &landing,
-    ));
-    run(count::<f32>(
-        "f32",
-        &common::landing_trace(STEPS),
-        "landing",
-        &landing,
-    ));
-    let abort = [Hover, Landing, Touchdown, Off, Abort];
-    run(count::<f64>(
-        "f64",
-        &common::abort_trace(STEPS),
-        "abort",
-        &abort,
-    ));
-    run(count::<f32>(
-        "f32",
-        &common::abort_trace(STEPS),
-        "abort",
-        &abort,
-    ));
+    for (what, expected) in runs {
+        covered.extend(count::<f64>("f64", &trace::<f64>(what), what, expected));
+        covered.extend(count::<f32>("f32", &trace::<f32>(what), what, expected));
+    }
     assert!(
         ALL_MODES.iter().all(|m| covered.contains(m)),
         "modes never reached: {:?}",
