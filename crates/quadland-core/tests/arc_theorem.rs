@@ -13,15 +13,15 @@ use quadland_core::{Phase, Reference};
 const K_G: f64 = 1.4;
 
 fn plant(params: &ArcConfig<f64>, z0: f64) -> Plant {
-    Plant {
-        z: z0,
-        v: 0.0,
-        mass: params.mass,
-        ground: -100.0, // far away: only the constant k_G acts
-        effect: GroundEffect::Constant(K_G),
-        u_min: params.u_min,
-        u_max: params.u_max,
-    }
+    Plant::new(params, GroundEffect::Constant(K_G), -100.0, z0)
+}
+
+/// max |e| over the samples (t, e) of `log` at t ≥ `t_s` (0 for none).
+fn max_abs_after(log: &[(f64, f64)], t_s: f64) -> f64 {
+    log.iter()
+        .filter(|(t, _)| *t >= t_s)
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max)
 }
 
 /// z_r = 1 + a·sin(ωt): feasible (|z̈_r| = a·ω² ≪ g, thrust stays inside the limits).
@@ -75,12 +75,12 @@ fn run_perfect(
     for k in 0..(t_end * rate_hz) as usize {
         let t = k as f64 * dt;
         let r = reference(t);
-        let out = ctl.step(dt, &r, pl.z, pl.v).unwrap();
+        let out = ctl.step(dt, &r, pl.z(), pl.v()).unwrap();
         assert!(!out.saturated, "feasible reference saturated at t = {t}");
         let th = ctl.theta_hat();
         assert!(th >= lo && th <= hi);
         // True tracking error (state known perfectly: ŵ1 = w1).
-        log.push((t, pl.z - r.z));
+        log.push((t, pl.z() - r.z));
         pl.advance(out.u, dt, sub);
     }
     log
@@ -103,11 +103,7 @@ fn w1_converges_to_zero_on_hold_with_unknown_theta() {
     let t_s = (10.0 * e0 / tol).ln() / sigma;
     for rate in [1000.0, 50.0] {
         let log = run_perfect(p, rate, t_s + 2.0, 1.0 + w1_0, |_| Reference::hold(1.0));
-        let tail_max = log
-            .iter()
-            .filter(|(t, _)| *t >= t_s)
-            .map(|(_, e)| e.abs())
-            .fold(0.0, f64::max);
+        let tail_max = max_abs_after(&log, t_s);
         eprintln!(
             "hold @ {rate} Hz: sigma {sigma:.2}/s, t_s {t_s:.2} s, max |w1| after t_s {tail_max:.2e}"
         );
@@ -140,11 +136,7 @@ fn w1_converges_on_sine_reference() {
         let log = run_perfect(p, rate, t_s + 6.0, 1.0 + w1_0, |t| sine_ref(t, a, w));
         let zoh = p.mass * a * w.powi(3) / rate / (k * p.k1);
         let tol = 1e-5 + zoh;
-        let tail_max = log
-            .iter()
-            .filter(|(t, _)| *t >= t_s)
-            .map(|(_, e)| e.abs())
-            .fold(0.0, f64::max);
+        let tail_max = max_abs_after(&log, t_s);
         eprintln!(
             "sine @ {rate} Hz: t_s {t_s:.2} s, max |w1| after t_s {tail_max:.2e}, bound {tol:.2e}"
         );
@@ -219,7 +211,7 @@ fn lyapunov_bound_eq13_holds_with_estimation_error() {
         // 0.1 m above the reference, moving with it; θ̂(0) = m ≠ θ. (Larger initial errors
         // saturate the thrust at u_min, outside the theorem's unsaturated law.)
         let mut pl = plant(&p, 1.1);
-        pl.v = 0.4;
+        pl.set_v(0.4);
         let dt = 1.0 / rate;
         let sub = (1000.0 / rate).ceil().max(1.0) as usize;
         let mut vs = Vec::new(); // (t, V_s)
@@ -230,7 +222,7 @@ fn lyapunov_bound_eq13_holds_with_estimation_error() {
             let t = k as f64 * dt;
             let r = sine_ref(t, 0.2, 2.0);
             let (nz, nv) = err.at(t);
-            let out = ctl.step(dt, &r, pl.z + nz, pl.v + nv).unwrap();
+            let out = ctl.step(dt, &r, pl.z() + nz, pl.v() + nv).unwrap();
             assert!(
                 !out.saturated,
                 "saturated at t = {t}: the bound is for the unsaturated law"
