@@ -42,10 +42,12 @@ def run(seed=0, dt=0.01, t_max=30.0, amplitude=0.1, freq_hz=0.3, z0=3.0):
             if z <= zd(t):
                 contact, z, v = True, zd(t), zd_dot(t)
         accel = (v - v0) / dt
-        rows.append((t, z, zd(t), cmd.reference.z, cmd.estimate.zd, cmd.thrust, cmd.mode))
+        d = lander.diagnostics()  # what the step computed beside the command
+        rows.append((t, z, zd(t), d.reference.z, d.estimate.zd, cmd.thrust, cmd.mode))
         if cmd.change:
-            print(f"t = {t:6.2f} s: {cmd.change[0]} -> {cmd.change[1]} ({cmd.change[2]})")
-        if lander.mode == "off":
+            from_, to, reason = cmd.change  # quadland.Mode, quadland.Mode, quadland.Reason
+            print(f"t = {t:6.2f} s: {from_} -> {to} ({reason})")
+        if cmd.mode is quadland.Mode.OFF:
             break
     return rows
 

@@ -5,66 +5,20 @@
 //! `catch_unwind`, so a bug in the simulator surfaces as a `RuntimeError`, never as a
 //! panic reaching Python.
 
+use crate::conversions::to_py;
+use crate::errors::{run_detached, scenario_err};
+use crate::overrides::{self, Patch};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
-use pyo3::exceptions::{
-    PyAttributeError, PyImportError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError,
-};
+use pyo3::exceptions::{PyAttributeError, PyImportError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use quadland_sim::{MODE_NAMES, PHASE_NAMES, Scenario, ScenarioError, SimError, Summary};
+use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString};
+use quadland_sim::{MODE_NAMES, PHASE_NAMES, Scenario};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 // ---------------------------------------------------------------------------------------
-// errors and arguments
+// arguments
 // ---------------------------------------------------------------------------------------
-
-/// Maps a simulator error to a Python exception (the message is the Rust error text,
-/// which names the key and the bound for configuration errors).
-fn sim_err(e: SimError) -> PyErr {
-    match e {
-        SimError::Io(io) => PyErr::from(io),
-        SimError::Config(_)
-        | SimError::Input(_)
-        | SimError::Scenario(_)
-        | SimError::Lander(_)
-        | SimError::TooManySubsteps { .. }
-        | SimError::Mcap(_)
-        | SimError::Json(_)
-        | SimError::Log(_) => PyValueError::new_err(e.to_string()),
-        SimError::Interrupted | SimError::Plot(_) => PyRuntimeError::new_err(e.to_string()),
-        // `SimError` is not `#[non_exhaustive]` today; keep a fallback anyway.
-        #[allow(unreachable_patterns)]
-        _ => PyRuntimeError::new_err(e.to_string()),
-    }
-}
-
-fn scenario_err(e: ScenarioError) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
-
-/// Runs `f` without the GIL; a panic becomes a `RuntimeError`.
-fn run_detached<T: Send>(
-    py: Python<'_>,
-    what: &str,
-    f: impl FnOnce() -> Result<T, SimError> + Send,
-) -> PyResult<T> {
-    let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
-    match r {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) => Err(sim_err(e)),
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<&str>()
-                .map(|s| (*s).to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".to_string());
-            Err(PyRuntimeError::new_err(format!(
-                "internal error in {what} (please report): {msg}"
-            )))
-        }
-    }
-}
 
 /// A non-negative int argument (not a bool), else `TypeError`/`ValueError` naming it.
 fn u64_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<u64> {
@@ -136,120 +90,14 @@ fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         .map_err(|e| PyValueError::new_err(format!("scenario file {}: {e}", path.display())))
 }
 
-/// A Python value as TOML text for `Scenario::set` (bool, int, float, str, list/tuple,
-/// dict as an inline table); `key` names the override in errors.
-fn to_toml_text(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
-    if v.is_instance_of::<PyBool>() {
-        return Ok(if v.extract::<bool>()? {
-            "true"
-        } else {
-            "false"
-        }
-        .to_string());
+/// `scenario` with the patches applied (the same merge as the CLI's `--set`), validated.
+fn with_overrides(sc: Scenario, patches: &[Patch]) -> PyResult<Scenario> {
+    if patches.is_empty() {
+        return Ok(sc);
     }
-    if v.is_instance_of::<PyInt>() {
-        let i: i128 = v
-            .extract()
-            .map_err(|_| PyValueError::new_err(format!("override `{key}`: int out of range")))?;
-        return Ok(i.to_string());
-    }
-    if v.is_instance_of::<PyFloat>() {
-        return float_text(key, v.extract()?);
-    }
-    if let Ok(s) = v.cast::<PyString>() {
-        return serde_json::to_string(&*s.to_cow()?)
-            .map_err(|e| PyValueError::new_err(format!("override `{key}`: {e}")));
-    }
-    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let mut parts = Vec::new();
-        for x in v.try_iter()? {
-            parts.push(to_toml_text(key, &x?)?);
-        }
-        return Ok(format!("[{}]", parts.join(", ")));
-    }
-    if let Ok(d) = v.cast::<PyDict>() {
-        let mut parts = Vec::new();
-        for (k, x) in d.iter() {
-            let k: String = k.extract().map_err(|_| {
-                PyTypeError::new_err(format!("override `{key}`: dict keys must be str"))
-            })?;
-            let kq = serde_json::to_string(&k)
-                .map_err(|e| PyValueError::new_err(format!("override `{key}`: {e}")))?;
-            parts.push(format!("{kq} = {}", to_toml_text(key, &x)?));
-        }
-        return Ok(format!("{{ {} }}", parts.join(", ")));
-    }
-    // numpy scalars and other numbers: integers via __index__, else __float__.
-    if v.hasattr("__index__")? {
-        let i: i128 = v.call_method0("__index__")?.extract()?;
-        return Ok(i.to_string());
-    }
-    if v.hasattr("__float__")? {
-        return float_text(key, v.call_method0("__float__")?.extract()?);
-    }
-    Err(PyTypeError::new_err(format!(
-        "override `{key}`: value must be bool, int, float, str or a list of them (got {})",
-        type_name(v)
-    )))
-}
-
-fn float_text(key: &str, x: f64) -> PyResult<String> {
-    if !x.is_finite() {
-        return Err(PyValueError::new_err(format!(
-            "override `{key}`: value must be finite (got {x})"
-        )));
-    }
-    // Debug prints `1.0`, `1e-7`: both valid TOML floats, shortest round trip.
-    Ok(format!("{x:?}"))
-}
-
-fn apply_overrides(sc: &mut Scenario, overrides: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-    let Some(o) = overrides else { return Ok(()) };
-    if o.is_none() {
-        return Ok(());
-    }
-    let d = o.cast::<PyDict>().map_err(|_| {
-        PyTypeError::new_err(format!(
-            "`overrides` must be a dict {{\"dotted.key\": value}} (got {})",
-            type_name(o)
-        ))
-    })?;
-    for (k, v) in d.iter() {
-        let key: String = k
-            .extract()
-            .map_err(|_| PyTypeError::new_err("keys of `overrides` must be str"))?;
-        let text = to_toml_text(&key, &v)?;
-        sc.set(&key, &text).map_err(|e| match e {
-            // A value of the wrong type is a TypeError; serde also reports unknown keys
-            // of `deny_unknown_fields` tables as Parse errors: those stay ValueErrors.
-            ScenarioError::Parse(m) if m.contains("invalid type") => {
-                PyTypeError::new_err(format!("override `{key}`: {m}"))
-            }
-            e => PyValueError::new_err(format!("override `{key}`: {e}")),
-        })?;
-    }
-    Ok(())
-}
-
-fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("landed", s.landed)?;
-    d.set_item("landing_time", s.landing_time)?;
-    d.set_item("planned_landing_time", s.planned_landing_time)?;
-    d.set_item("trigger_time", s.trigger_time)?;
-    d.set_item("touchdown_velocity", s.touchdown_velocity)?;
-    d.set_item("min_clearance", s.min_clearance)?;
-    d.set_item("max_tracking_error", s.max_tracking_error)?;
-    d.set_item("final_tracking_error", s.final_tracking_error)?;
-    d.set_item("zd_error_rms", s.zd_error_rms)?;
-    d.set_item("zd_error_max", s.zd_error_max)?;
-    d.set_item("attempts", s.attempts)?;
-    d.set_item("aborts", s.aborts)?;
-    d.set_item("abort_reasons", PyList::new(py, &s.abort_reasons)?)?;
-    d.set_item("final_mode", &s.final_mode)?;
-    d.set_item("sim_time", s.sim_time)?;
-    d.set_item("interrupted", s.interrupted)?;
-    Ok(d)
+    let sc: Scenario = overrides::apply(&sc, patches)?;
+    sc.validate().map_err(scenario_err)?;
+    Ok(sc)
 }
 
 fn object_array<'py>(
@@ -443,7 +291,7 @@ impl SimResult {
 /// name (see `scenarios()`) or a path to a TOML scenario file (a str ending in `.toml`,
 /// an existing file, or an os.PathLike). `overrides` is a dict {"dotted.key": value}
 /// applied like the CLI's `--set` (e.g. {"lander.limits.v_max": 1.0}); values may be
-/// bool, int, float, str or lists of them. `log` is a path where an MCAP log of the run
+/// bool, int, float, str or lists of them (None clears an optional key). `log` is a path where an MCAP log of the run
 /// is written (None: no log). The run releases the GIL.
 ///
 /// Raises ValueError for an unknown scenario, an unknown override key or a value out of
@@ -461,7 +309,7 @@ pub fn simulate(
     log: Option<&Bound<'_, PyAny>>,
     overrides: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SimResult> {
-    let mut sc = match scenario {
+    let sc = match scenario {
         Some(s) => load_scenario(s)?,
         None => {
             Scenario::builtin(quadland_sim::scenario::DEFAULT_SCENARIO).map_err(scenario_err)?
@@ -471,7 +319,7 @@ pub fn simulate(
         Some(s) => u64_arg("seed", s)?,
         None => 0,
     };
-    apply_overrides(&mut sc, overrides)?;
+    let sc = with_overrides(sc, &overrides::from_flat(overrides)?)?;
     let log = match log {
         Some(l) if !l.is_none() => Some(path_arg("log", l)?),
         _ => None,
@@ -488,7 +336,7 @@ pub fn simulate(
         .collect();
     Ok(SimResult {
         columns,
-        summary: summary_dict(py, &res.summary)?.unbind(),
+        summary: to_py(py, &res.summary)?.cast_into::<PyDict>()?.unbind(),
         scenario: sc.name,
         seed,
         len: res.trace.len(),
@@ -497,17 +345,17 @@ pub fn simulate(
 
 /// Monte Carlo: `n` randomized copies of `scenario` (platform amplitude ~ U(0, 0.4) m,
 /// frequency ~ U(0.1, 0.5) Hz, phase, plant mass ×U(0.8, 1.2), rotor radius ×U(0.7, 1.3);
-/// per-run seeds derived from `seed`, so the result does not depend on `threads`). Runs in
-/// parallel in Rust (rayon; `threads` sets the size of a local pool, None: one per core)
-/// with the GIL released. Returns one array per column, in run order: the inputs (index,
-/// seed, amplitude, freq_hz, phase, mass, rotor_radius, infeasible_by_rule) and the
-/// summary (landed, landing_time, ..., attempts, aborts, sim_time, final_mode,
-/// interrupted). Floats are float64, counters int64, `seed` uint64, flags bool,
-/// `final_mode` an object array of str.
+/// per-run seeds derived from `seed`, so the result does not depend on `threads`), after
+/// `overrides` (as in `simulate`). Runs in parallel in Rust (rayon; `threads` sets the size
+/// of a local pool, None: one per core) with the GIL released. Returns one array per
+/// column, in run order: the inputs (index, seed, amplitude, freq_hz, phase, mass,
+/// rotor_radius, infeasible_by_rule) and the summary's fields (landed, landing_time, ...,
+/// abort_reasons, final_mode, sim_time, interrupted). Floats are float64, counters int64,
+/// `seed` uint64, flags bool, strings and lists object arrays.
 #[pyfunction]
 #[pyo3(
-    signature = (scenario, n, *, seed = None, threads = None),
-    text_signature = "(scenario, n, *, seed=0, threads=None)"
+    signature = (scenario, n, *, seed = None, threads = None, overrides = None),
+    text_signature = "(scenario, n, *, seed=0, threads=None, overrides=None)"
 )]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -515,8 +363,9 @@ pub fn sweep<'py>(
     n: &Bound<'py, PyAny>,
     seed: Option<&Bound<'py, PyAny>>,
     threads: Option<&Bound<'py, PyAny>>,
+    overrides: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let sc = load_scenario(scenario)?;
+    let sc = with_overrides(load_scenario(scenario)?, &overrides::from_flat(overrides)?)?;
     let n = u64_arg("n", n)?;
     if n == 0 {
         return Err(PyValueError::new_err("`n` must be >= 1 (got 0)"));
@@ -541,65 +390,48 @@ pub fn sweep<'py>(
     let rows = run_detached(py, "sweep", move || {
         quadland_sim::sweep(&sc, n, seed, threads, false)
     })?;
-    let d = PyDict::new(py);
-    let f =
-        |g: &dyn Fn(&quadland_sim::SweepRow) -> f64| -> Vec<f64> { rows.iter().map(g).collect() };
-    let b =
-        |g: &dyn Fn(&quadland_sim::SweepRow) -> bool| -> Vec<bool> { rows.iter().map(g).collect() };
-    let i =
-        |g: &dyn Fn(&quadland_sim::SweepRow) -> i64| -> Vec<i64> { rows.iter().map(g).collect() };
-    d.set_item("index", PyArray1::from_vec(py, i(&|r| r.index as i64)))?;
-    d.set_item(
-        "seed",
-        PyArray1::from_vec(py, rows.iter().map(|r| r.seed).collect::<Vec<u64>>()),
-    )?;
-    d.set_item("amplitude", PyArray1::from_vec(py, f(&|r| r.amplitude)))?;
-    d.set_item("freq_hz", PyArray1::from_vec(py, f(&|r| r.freq_hz)))?;
-    d.set_item("phase", PyArray1::from_vec(py, f(&|r| r.phase)))?;
-    d.set_item("mass", PyArray1::from_vec(py, f(&|r| r.mass)))?;
-    d.set_item(
-        "rotor_radius",
-        PyArray1::from_vec(py, f(&|r| r.rotor_radius)),
-    )?;
-    d.set_item(
-        "infeasible_by_rule",
-        PyArray1::from_vec(py, b(&|r| r.infeasible_by_rule)),
-    )?;
-    d.set_item("landed", PyArray1::from_vec(py, b(&|r| r.summary.landed)))?;
-    type Col = (&'static str, fn(&Summary) -> f64);
-    let floats: [Col; 10] = [
-        ("landing_time", |s| s.landing_time),
-        ("planned_landing_time", |s| s.planned_landing_time),
-        ("trigger_time", |s| s.trigger_time),
-        ("touchdown_velocity", |s| s.touchdown_velocity),
-        ("min_clearance", |s| s.min_clearance),
-        ("max_tracking_error", |s| s.max_tracking_error),
-        ("final_tracking_error", |s| s.final_tracking_error),
-        ("zd_error_rms", |s| s.zd_error_rms),
-        ("zd_error_max", |s| s.zd_error_max),
-        ("sim_time", |s| s.sim_time),
-    ];
-    for (name, g) in floats {
-        d.set_item(name, PyArray1::from_vec(py, f(&|r| g(&r.summary))))?;
+    rows_to_columns(py, &rows)
+}
+
+/// Sweep rows (serialised by serde, the summary's fields flattened in) as one numpy array
+/// per field, typed by its values: bool, int64 (`seed`: uint64), float64, else object.
+fn rows_to_columns<'py>(
+    py: Python<'py>,
+    rows: &[quadland_sim::SweepRow],
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut cols: Vec<(String, Vec<Bound<'py, PyAny>>)> = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let d = to_py(py, r)?.cast_into::<PyDict>()?;
+        if let Some(s) = d.get_item("summary")? {
+            d.del_item("summary")?;
+            d.update(s.cast::<pyo3::types::PyMapping>()?)?;
+        }
+        for (j, (k, v)) in d.iter().enumerate() {
+            if i == 0 {
+                cols.push((k.extract()?, Vec::with_capacity(rows.len())));
+            }
+            if let Some((_, c)) = cols.get_mut(j) {
+                c.push(v);
+            }
+        }
     }
-    d.set_item(
-        "attempts",
-        PyArray1::from_vec(py, i(&|r| i64::from(r.summary.attempts))),
-    )?;
-    d.set_item(
-        "aborts",
-        PyArray1::from_vec(py, i(&|r| i64::from(r.summary.aborts))),
-    )?;
-    d.set_item(
-        "interrupted",
-        PyArray1::from_vec(py, b(&|r| r.summary.interrupted)),
-    )?;
-    let modes = rows
-        .iter()
-        .map(|r| PyString::new(py, &r.summary.final_mode).into_any())
-        .collect();
-    d.set_item("final_mode", object_array(py, modes)?)?;
-    Ok(d)
+    let np = py.import("numpy")?;
+    let out = PyDict::new(py);
+    for (name, values) in cols {
+        let dtype = match values.first() {
+            _ if name == "seed" => Some("uint64"),
+            Some(v) if v.is_instance_of::<PyBool>() => Some("bool"),
+            Some(v) if v.is_instance_of::<PyInt>() => Some("int64"),
+            Some(v) if v.is_instance_of::<PyFloat>() => Some("float64"),
+            _ => None,
+        };
+        let arr = match dtype {
+            Some(t) => np.getattr("array")?.call1((PyList::new(py, values)?, t))?,
+            None => object_array(py, values)?,
+        };
+        out.set_item(name, arr)?;
+    }
+    Ok(out)
 }
 
 /// The names of the built-in scenarios (the first is the
@@ -659,7 +491,7 @@ fn column_to_py<'py>(py: Python<'py>, col: &[serde_json::Value]) -> PyResult<Bou
         .iter()
         .map(|v| match v {
             V::String(s) => Ok(PyString::new(py, s).into_any()),
-            v => crate::json_to_py(py, v),
+            v => to_py(py, v),
         })
         .collect::<PyResult<Vec<_>>>()?;
     object_array(py, items)

@@ -90,16 +90,20 @@ def test_generator_and_arc_bad_inputs():
     with pytest.raises(ValueError, match="dt"):
         gen.step(0.0, p)
     assert gen.reference.z == r.z and gen.elapsed == 0.0
-    with pytest.raises(ValueError, match="s"):
-        quadland.PlatformState(math.nan, 0.0, 1.0)
+    # A PlatformState holds any floats; the generator checks the platform it is given.
+    with pytest.raises(ValueError, match="platform.s"):
+        gen.step(0.01, quadland.PlatformState(math.nan, 0.0, 1.0))
+    assert gen.reference.z == r.z and gen.elapsed == 0.0
     with pytest.raises(ValueError, match="mass"):
         quadland.ArcController(mass=-1.0)
     arc = quadland.ArcController()
     th = arc.theta_hat
     with pytest.raises(ValueError, match="dt"):
         arc.step(-1.0, quadland.Reference(1.0), 1.0, 0.0)
-    with pytest.raises(ValueError, match="z_dot"):
+    with pytest.raises(ValueError, match="z_hat_dot"):
         arc.step(0.01, quadland.Reference(1.0), 1.0, math.nan)
+    with pytest.raises(ValueError, match="reference.z"):
+        arc.step(0.01, quadland.Reference(math.inf), 1.0, 0.0)
     assert arc.theta_hat == th and arc.last_output is None
     with pytest.raises(ValueError, match="phase"):
         quadland.Reference(1.0, phase="flying")

@@ -124,9 +124,41 @@ def test_lander_lands_on_a_heaving_platform():
     assert plant.contact is not None
     assert abs(plant.contact[1]) <= 0.1, plant.contact  # gentle touchdown
     assert plant.min_gap > 0.0
-    assert cmd.estimator_ready and isinstance(cmd.estimate, quadland.MotionEstimate)
+    d = lander.diagnostics()
+    assert d.estimator_ready and isinstance(d.estimate, quadland.MotionEstimate)
     assert cmd.thrust == cfg.to_dict()["idle_thrust"]
+    # modes and reasons are enum members that compare equal to their strings
+    from_, to, reason = changes[0]
+    assert (from_, to) == (quadland.Mode.HOVER, quadland.Mode.LANDING)
+    assert reason is quadland.Reason.LANDING_STARTED and isinstance(reason, str)
+    assert isinstance(lander.mode, quadland.Mode) and f"{lander.mode}" == "off"
     assert lander.attempts == 1
+
+
+def test_command_and_diagnostics_mirror_the_core():
+    lander = quadland.Lander()
+    assert lander.diagnostics() is None  # before the first step
+    lander.request_landing()
+    cmd = lander.step(0.01, 0.0, 3.0)
+    assert cmd.mode is quadland.Mode.HOVER and cmd.change is None
+    assert not hasattr(cmd, "estimate")  # the rest of the step is diagnostics()
+    d = lander.diagnostics()
+    assert d.waiting is quadland.Waiting.COLLECTING_HOVER_DATA and d.waiting == "collecting hover data"
+    assert not d.estimator_ready and d.innovation is None
+    assert d.reference.phase is quadland.Phase.HOLD and d.reference.z == d.estimate.z
+    assert d.control is not None and d.control.u == cmd.thrust
+    est = d.estimate.to_dict()
+    assert est["z"] == d.estimate.z and est["platform"]["omega"] == d.estimate.platform.omega
+    assert quadland.Reference(1.0, phase="coast").phase is quadland.Phase.COAST
+    assert quadland.Reference(1.0, phase=quadland.Phase.FLARE).phase == "flare"
+
+
+def test_enum_values_are_the_core_strings():
+    assert [m.value for m in quadland.Mode] == ["hover", "landing", "touchdown", "off", "abort"]
+    assert quadland.Phase("decelerate") is quadland.Phase.DECELERATE
+    assert quadland.Reason.INFEASIBLE_PLATFORM_TOO_FAST == "platform peak speed A * omega >= v_max"
+    assert quadland.Waiting.INFEASIBLE_PLATFORM_TOO_FAST == quadland.Reason.INFEASIBLE_PLATFORM_TOO_FAST
+    assert len({r.value for r in quadland.Reason}) == len(quadland.Reason)  # no aliases
 
 
 def test_lander_config_roundtrip_and_partial_dict():

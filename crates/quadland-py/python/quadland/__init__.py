@@ -2,7 +2,7 @@
 
 The algorithms are Rust (``quadland-core``, ``quadland-sim``); this package is a thin pyo3
 binding: the core classes (``Lander``, ``PlatformUkf``, ``TrajectoryGenerator``,
-``ArcController``, ...) and the simulator (``simulate``, ``sweep``, ``scenarios``,
+``ArcController``, ..., the enums ``Mode``, ``Phase``, ``Reason``, ``Waiting``) and the simulator (``simulate``, ``sweep``, ``scenarios``,
 ``scenario_toml``, ``read_log``, ``log_info``).
 """
 
@@ -13,17 +13,22 @@ __all__ = [
     "ArcController",
     "ArcOutput",
     "Command",
+    "Diagnostics",
     "InfeasibleError",
     "Innovation",
     "Lander",
     "LanderConfig",
+    "Mode",
     "MotionEstimate",
+    "Phase",
     "Plan",
     "PlatformState",
     "PlatformUkf",
+    "Reason",
     "Reference",
     "SimResult",
     "TrajectoryGenerator",
+    "Waiting",
     "__version__",
     "log_info",
     "read_log",

@@ -1,6 +1,7 @@
 """Type stubs for the native module quadland._quadland (pyo3)."""
 
 import os
+from enum import Enum
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union, final
 
 import numpy as np
@@ -10,17 +11,22 @@ __all__ = [
     "ArcController",
     "ArcOutput",
     "Command",
+    "Diagnostics",
     "InfeasibleError",
     "Innovation",
     "Lander",
     "LanderConfig",
+    "Mode",
     "MotionEstimate",
+    "Phase",
     "Plan",
     "PlatformState",
     "PlatformUkf",
+    "Reason",
     "Reference",
     "SimResult",
     "TrajectoryGenerator",
+    "Waiting",
     "__version__",
     "log_info",
     "read_log",
@@ -37,6 +43,53 @@ _ArrayLike = npt.ArrayLike
 
 class InfeasibleError(ValueError):
     """The landing is infeasible for the given state/estimate."""
+
+# The core's enums; each value is the core's `as_str()` text, so members compare equal to
+# the plain strings (`Mode.LANDING == "landing"`).
+
+class Mode(str, Enum):
+    HOVER = "hover"
+    LANDING = "landing"
+    TOUCHDOWN = "touchdown"
+    OFF = "off"
+    ABORT = "abort"
+
+class Phase(str, Enum):
+    ACCELERATE = "accelerate"
+    COAST = "coast"
+    DECELERATE = "decelerate"
+    LANDED = "landed"
+    HOLD = "hold"
+    FLARE = "flare"
+
+class Reason(str, Enum):
+    LANDING_STARTED = "landing requested and estimate consistent"
+    CONTACT = "contact with the platform"
+    MOTORS_OFF = "thrust ramp complete"
+    NIS_INCONSISTENT = "estimate inconsistent (mean NIS over threshold)"
+    MEASUREMENT_TIMEOUT = "relative distance lost (timeout)"
+    ESTIMATOR_FAULT = "estimator numerical fault"
+    CLIMB_COMPLETE = "go-around complete, re-estimating"
+    INFEASIBLE_DECELERATION_TOO_LOW = "a_max <= accel_margin * A * omega^2"
+    INFEASIBLE_PLATFORM_TOO_FAST = "platform peak speed A * omega >= v_max"
+    INFEASIBLE_BELOW_PLATFORM = "UAV below the predicted platform"
+    INFEASIBLE_CANNOT_STOP_ABOVE_PLATFORM = "full deceleration cannot stop above the platform"
+    INFEASIBLE_VELOCITY_OUT_OF_BOUNDS = "initial velocity outside |z_dot| <= v_max"
+    INFEASIBLE_NUMERICAL_FAILURE = "non-finite intermediate result"
+
+class Waiting(str, Enum):
+    COLLECTING_HOVER_DATA = "collecting hover data"
+    NO_MEASUREMENTS = "no relative distance"
+    HOVER_FIT_FAILED = "hover fit failed, still collecting"
+    NOT_CONSISTENT_HEIGHT_VARYING = "height estimate still varying"
+    NOT_CONSISTENT_PLATFORM_UNCERTAIN = "platform height/phase uncertain"
+    NOT_CONSISTENT_FREQUENCY_UNCERTAIN = "platform frequency uncertain"
+    INFEASIBLE_DECELERATION_TOO_LOW = "a_max <= accel_margin * A * omega^2"
+    INFEASIBLE_PLATFORM_TOO_FAST = "platform peak speed A * omega >= v_max"
+    INFEASIBLE_BELOW_PLATFORM = "UAV below the predicted platform"
+    INFEASIBLE_CANNOT_STOP_ABOVE_PLATFORM = "full deceleration cannot stop above the platform"
+    INFEASIBLE_VELOCITY_OUT_OF_BOUNDS = "initial velocity outside |z_dot| <= v_max"
+    INFEASIBLE_NUMERICAL_FAILURE = "non-finite intermediate result"
 
 @final
 class PlatformState:
@@ -112,11 +165,16 @@ class MotionEstimate:
     def platform(self) -> PlatformState: ...
     @property
     def relative_distance(self) -> float: ...
+    def to_dict(self) -> Dict[str, Any]: ...
 
 @final
 class Reference:
     def __new__(
-        cls, z: float, z_dot: float = 0.0, z_ddot: float = 0.0, phase: str = "hold"
+        cls,
+        z: float,
+        z_dot: float = 0.0,
+        z_ddot: float = 0.0,
+        phase: Union[Phase, str, None] = None,
     ) -> Reference: ...
     @property
     def z(self) -> float: ...
@@ -125,12 +183,12 @@ class Reference:
     @property
     def z_ddot(self) -> float: ...
     @property
-    def phase(self) -> str: ...
+    def phase(self) -> Phase: ...
 
 @final
 class Plan:
     @property
-    def phase(self) -> str: ...
+    def phase(self) -> Phase: ...
     @property
     def accel_end(self) -> float: ...
     @property
@@ -170,10 +228,10 @@ class PlatformUkf:
         Q: _ArrayLike,
         R: Union[float, _ArrayLike],
         *,
-        alpha: float = 1.0,
-        beta: float = 2.0,
-        kappa: float = 0.0,
-        gate: Optional[float] = 16.0,
+        alpha: float = ...,
+        beta: float = ...,
+        kappa: float = ...,
+        gate: Optional[float] = ...,
     ) -> PlatformUkf: ...
     @classmethod
     def from_noise_densities(
@@ -185,10 +243,10 @@ class PlatformUkf:
         platform: float,
         omega: float,
         R: Union[float, _ArrayLike],
-        alpha: float = 1.0,
-        beta: float = 2.0,
-        kappa: float = 0.0,
-        gate: Optional[float] = 16.0,
+        alpha: float = ...,
+        beta: float = ...,
+        kappa: float = ...,
+        gate: Optional[float] = ...,
     ) -> PlatformUkf: ...
     def predict(self, dt: float, accel: float) -> None: ...
     def update(self, rel_distance: float) -> Innovation: ...
@@ -213,10 +271,10 @@ class TrajectoryGenerator:
         a_min: float,
         a_max: float,
         *,
-        accel_margin: float = 1.2,
-        touchdown_tolerance: float = 1e-3,
-        max_touchdown_speed: float = 0.1,
-        decel_reserve: float = 0.0,
+        accel_margin: float = ...,
+        touchdown_tolerance: float = ...,
+        max_touchdown_speed: float = ...,
+        decel_reserve: float = ...,
     ) -> TrajectoryGenerator: ...
     def start(self, z: float, z_dot: float, platform: PlatformState) -> Reference: ...
     def step(self, dt: float, platform: PlatformState) -> Reference: ...
@@ -227,7 +285,7 @@ class TrajectoryGenerator:
     @property
     def active(self) -> bool: ...
     @property
-    def phase(self) -> str: ...
+    def phase(self) -> Phase: ...
     @property
     def reference(self) -> Reference: ...
     @property
@@ -239,18 +297,19 @@ class TrajectoryGenerator:
 class ArcController:
     def __new__(
         cls,
-        mass: float = 0.5,
-        k_g_max: float = 2.0,
-        k1: float = 4.0,
-        k2: float = 2.0,
-        gamma: float = 1.0,
-        epsilon: float = 0.5,
-        u_min: float = 0.0,
-        u_max: float = 9.81,
-        theta_hat_init: Optional[float] = None,
-        adapt: bool = True,
+        mass: float = ...,
+        k_g_max: float = ...,
+        k1: float = ...,
+        k2: float = ...,
+        gamma: float = ...,
+        epsilon: float = ...,
+        u_min: float = ...,
+        u_max: float = ...,
+        theta_hat_init: Optional[float] = ...,
+        adapt: bool = ...,
+        mass_uncertainty: float = ...,
     ) -> ArcController: ...
-    def step(self, dt: float, reference: Reference, z: float, z_dot: float) -> float: ...
+    def step(self, dt: float, reference: Reference, z_hat: float, z_hat_dot: float) -> float: ...
     @property
     def theta_hat(self) -> float: ...
     @property
@@ -296,11 +355,14 @@ class Command:
     @property
     def thrust(self) -> float: ...
     @property
-    def mode(self) -> str: ...
+    def mode(self) -> Mode: ...
     @property
-    def change(self) -> Optional[Tuple[str, str, str]]: ...
+    def change(self) -> Optional[Tuple[Mode, Mode, Reason]]: ...
+
+@final
+class Diagnostics:
     @property
-    def waiting(self) -> Optional[str]: ...
+    def waiting(self) -> Optional[Waiting]: ...
     @property
     def reference(self) -> Reference: ...
     @property
@@ -318,10 +380,11 @@ class Command:
 class Lander:
     def __new__(cls, config: Union[LanderConfig, dict[str, Any], None] = None) -> Lander: ...
     def step(self, dt: float, accel: float, rel_distance: Optional[float] = None) -> Command: ...
+    def diagnostics(self) -> Optional[Diagnostics]: ...
     def request_landing(self) -> None: ...
     def cancel_landing(self) -> None: ...
     @property
-    def mode(self) -> str: ...
+    def mode(self) -> Mode: ...
     @property
     def config(self) -> LanderConfig: ...
     @property
@@ -339,7 +402,7 @@ class Lander:
 # ---------------------------------------------------------------------------------------
 
 _Scenario = Union[str, "os.PathLike[str]"]
-_OverrideValue = Union[bool, int, float, str, List[Any], Tuple[Any, ...], Dict[str, Any]]
+_OverrideValue = Union[bool, int, float, str, None, List[Any], Tuple[Any, ...], Dict[str, Any]]
 
 @final
 class SimResult:
@@ -377,6 +440,7 @@ def sweep(
     *,
     seed: Optional[int] = 0,
     threads: Optional[int] = None,
+    overrides: Optional[Mapping[str, _OverrideValue]] = None,
 ) -> Dict[str, npt.NDArray[Any]]: ...
 def scenarios() -> List[str]: ...
 def scenario_toml(scenario: _Scenario) -> str: ...

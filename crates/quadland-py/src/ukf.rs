@@ -1,0 +1,274 @@
+//! The estimation stage: `PlatformUkf`, its `Innovation`, the `MotionEstimate` of eq. (19)
+//! and the platform part `PlatformState`.
+
+use crate::conversions::{mat_out, mat5, scalar_or_1x1, value_class, vec_out, vec5};
+use crate::errors::{config_err, ukf_err};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyType;
+use quadland_core as core_;
+
+type Sigma = core_::SigmaConfig<f64>;
+
+value_class! {
+    /// The platform part (s, c, ω) of the UKF state: s = A·sin(ωt + φ) = z_d,
+    /// c = A·cos(ωt + φ), ω in rad/s.
+    ///
+    /// PlatformState(s, c, omega). The generator checks that the values are finite when it
+    /// uses them.
+    PlatformState(PlatformState) { s: f64, c: f64, omega: f64 }
+
+    #[new]
+    fn new(s: f64, c: f64, omega: f64) -> Self {
+        Self { inner: core_::PlatformState::new(s, c, omega) }
+    }
+    /// Platform height z_d = s, m.
+    #[getter]
+    fn zd(&self) -> f64 {
+        self.inner.zd()
+    }
+    /// Platform velocity ż_d = c·ω, m/s.
+    #[getter]
+    fn zd_dot(&self) -> f64 {
+        self.inner.zd_dot()
+    }
+    /// Platform acceleration z̈_d = −s·ω², m/s².
+    #[getter]
+    fn zd_ddot(&self) -> f64 {
+        self.inner.zd_ddot()
+    }
+    /// Amplitude A = √(s² + c²), m.
+    #[getter]
+    fn amplitude(&self) -> f64 {
+        self.inner.amplitude()
+    }
+    /// Phase ψ = atan2(s, c), rad (z_d = A·sin ψ).
+    #[getter]
+    fn phase(&self) -> f64 {
+        self.inner.phase()
+    }
+    /// Peak platform acceleration A·ω², m/s².
+    #[getter]
+    fn peak_acceleration(&self) -> f64 {
+        self.inner.peak_acceleration()
+    }
+    /// Peak platform speed A·|ω|, m/s.
+    #[getter]
+    fn peak_speed(&self) -> f64 {
+        self.inner.peak_speed()
+    }
+    /// The state predicted `tau` seconds ahead ((s, c) rotated by ω·τ).
+    fn advanced(&self, tau: f64) -> Self {
+        Self { inner: self.inner.advanced(tau) }
+    }
+}
+
+value_class! {
+    /// The result of a measurement update: residual y − ŷ (m), its variance S (m²), the
+    /// normalised innovation squared NIS = residual²/S, and whether the gate accepted it.
+    Innovation(ScalarInnovation) { residual: f64, variance: f64, nis: f64, accepted: bool }
+}
+
+value_class! {
+    /// The motion estimate of eq. (19), the fields of `quadland_core::MotionEstimate` (SI
+    /// units): UAV height z and velocity z_dot, platform height zd, velocity zd_dot and
+    /// acceleration zd_ddot, amplitude, phase and omega, each with its standard deviation
+    /// `sigma_*`, and the platform state (s, c, omega).
+    MotionEstimate(MotionEstimate) {
+        z: f64,
+        z_dot: f64,
+        zd: f64,
+        zd_dot: f64,
+        zd_ddot: f64,
+        amplitude: f64,
+        phase: f64,
+        omega: f64,
+        sigma_z: f64,
+        sigma_z_dot: f64,
+        sigma_zd: f64,
+        sigma_zd_dot: f64,
+        sigma_zd_ddot: f64,
+        sigma_amplitude: f64,
+        sigma_phase: f64,
+        sigma_omega: f64,
+        platform: PlatformState,
+    }
+
+    /// The estimated relative distance z − zd, m.
+    #[getter]
+    fn relative_distance(&self) -> f64 {
+        self.inner.z - self.inner.zd
+    }
+    /// Every field as a dict (the platform as a nested dict).
+    #[allow(clippy::wrong_self_convention)] // pyo3 methods take &self
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::conversions::to_py(py, &self.inner)
+    }
+}
+
+/// The motion-estimation UKF of §V on the 5-state model x = [z, ż, s, c, ω] (eq. 18).
+///
+/// PlatformUkf(x0, P0, Q, R, *, alpha, beta, kappa, gate)
+///
+/// x0: shape (5,); P0: (5, 5) symmetric positive definite; Q: (5, 5) process noise added
+/// once per predict (whatever dt); R: relative-distance variance (m²) as a float or a
+/// (1, 1) array. alpha, beta, kappa: Merwe sigma-point parameters (default: the core's
+/// SigmaConfig, 1, 2, 0). gate: NIS gate for outlier rejection (default: the core's, 16;
+/// None disables it). The model is discretised exactly over dt with the measured
+/// acceleration held constant; the measurement is y = z − z_d.
+#[pyclass(module = "quadland._quadland")]
+pub struct PlatformUkf {
+    inner: core_::PlatformUkf<f64>,
+}
+
+#[allow(non_snake_case)]
+#[pymethods]
+impl PlatformUkf {
+    #[new]
+    #[pyo3(signature = (
+        x0, P0, Q, R, *,
+        alpha = Sigma::default().alpha,
+        beta = Sigma::default().beta,
+        kappa = Sigma::default().kappa,
+        gate = core_::PlatformUkf::<f64>::default_gate()
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        x0: &Bound<'_, PyAny>,
+        P0: &Bound<'_, PyAny>,
+        Q: &Bound<'_, PyAny>,
+        R: &Bound<'_, PyAny>,
+        alpha: f64,
+        beta: f64,
+        kappa: f64,
+        gate: Option<f64>,
+    ) -> PyResult<Self> {
+        let inner = core_::PlatformUkf::new(
+            vec5(x0, "x0")?,
+            mat5(P0, "P0")?,
+            mat5(Q, "Q")?,
+            scalar_or_1x1(R, "R")?,
+            Sigma { alpha, beta, kappa },
+            gate,
+        )
+        .map_err(config_err)?;
+        Ok(Self { inner })
+    }
+
+    /// A filter whose Q(dt) is rebuilt at every predict from noise densities: `accel`
+    /// (accelerometer, m/s²/√Hz), `platform` (random walk of s and c, m/√s) and `omega`
+    /// (random walk of ω, rad/s/√s). R is the relative-distance variance, m².
+    #[classmethod]
+    #[pyo3(signature = (
+        x0, P0, *, accel, platform, omega, R,
+        alpha = Sigma::default().alpha,
+        beta = Sigma::default().beta,
+        kappa = Sigma::default().kappa,
+        gate = core_::PlatformUkf::<f64>::default_gate()
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_noise_densities(
+        _cls: &Bound<'_, PyType>,
+        x0: &Bound<'_, PyAny>,
+        P0: &Bound<'_, PyAny>,
+        accel: f64,
+        platform: f64,
+        omega: f64,
+        R: &Bound<'_, PyAny>,
+        alpha: f64,
+        beta: f64,
+        kappa: f64,
+        gate: Option<f64>,
+    ) -> PyResult<Self> {
+        let inner = core_::PlatformUkf::from_noise_densities(
+            vec5(x0, "x0")?,
+            mat5(P0, "P0")?,
+            core_::NoiseDensities {
+                accel,
+                platform,
+                omega,
+            },
+            scalar_or_1x1(R, "R")?,
+            Sigma { alpha, beta, kappa },
+            gate,
+        )
+        .map_err(config_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Time update over `dt` seconds (finite, > 0) with the measured vertical acceleration
+    /// `accel` (m/s², gravity removed). On error the state is unchanged.
+    fn predict(&mut self, dt: f64, accel: f64) -> PyResult<()> {
+        self.inner
+            .predict(dt, accel)
+            .map_err(|e| ukf_err("predict", e))
+    }
+
+    /// Measurement update with the relative distance y = z − z_d (m). Returns the
+    /// Innovation; a measurement outside the gate is rejected (accepted=False) and leaves
+    /// the state unchanged. On error the state is unchanged.
+    fn update(&mut self, rel_distance: f64) -> PyResult<Innovation> {
+        self.inner
+            .update(rel_distance)
+            .map(|inner| Innovation { inner })
+            .map_err(|e| ukf_err("update (rel_distance)", e))
+    }
+
+    /// The motion estimate (eq. 19) with standard deviations.
+    fn estimate(&self) -> MotionEstimate {
+        MotionEstimate {
+            inner: self.inner.estimate(),
+        }
+    }
+
+    /// The platform part (s, c, ω) of the state.
+    fn platform_state(&self) -> PlatformState {
+        PlatformState {
+            inner: self.inner.platform_state(),
+        }
+    }
+
+    /// The state x = [z, ż, s, c, ω] as a float64 array of shape (5,) (a copy).
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.x())
+    }
+
+    /// The covariance P as a float64 array of shape (5, 5) (a copy).
+    #[getter]
+    fn P<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.P())
+    }
+
+    /// The measurement variance R, m².
+    #[getter]
+    fn R(&self) -> f64 {
+        self.inner.R()
+    }
+
+    /// The NIS gate (None: disabled).
+    #[getter]
+    fn gate(&self) -> Option<f64> {
+        self.inner.inner().gate()
+    }
+
+    /// The Q used for a predict of `dt` seconds (fixed, or built from the densities).
+    fn process_noise<'py>(&self, py: Python<'py>, dt: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        core_::error::check_dt(dt).map_err(crate::errors::input_err)?;
+        Ok(mat_out(py, &self.inner.process_noise(dt)))
+    }
+
+    /// Replaces (x, P): x shape (5,), P (5, 5) symmetric positive definite. On error the
+    /// state is unchanged.
+    fn set_state(&mut self, x: &Bound<'_, PyAny>, P: &Bound<'_, PyAny>) -> PyResult<()> {
+        let x = vec5(x, "x")?;
+        let P = mat5(P, "P")?;
+        self.inner
+            .set_state(x, P)
+            .map_err(|e| ukf_err("set_state (x, P)", e))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("PlatformUkf(x={:?})", self.inner.x().as_slice())
+    }
+}
