@@ -1,17 +1,19 @@
 #!/usr/bin/env python3
 """Time quadland's UKF predict+update against filterpy 2.0's on the same 5-state model.
 
-Model (quadland_core::platform_model, eq. 18): x = [z, z_dot, s, c, omega], exact
-discretisation with the measured acceleration held over dt; y = z - s. Merwe sigma points
-alpha = 1, beta = 2, kappa = 0; R = 0.01^2; Q(dt) from the Lander's default noise densities
-(q_a = 0.05, q_p = 0.01, q_omega = 0.005). Data: a hover at 3 m over the paper's platform,
-y_k = 3 - 0.1 sin(2 pi 0.3 k dt) + N(0, 0.01^2), accel = 0, dt = 0.01 s.
+Model: crates/quadland-py/tests/filterpy_model.py (shared with the agreement test
+test_ukf_filterpy.py): x = [z, z_dot, s, c, omega] (eq. 18), exact discretisation with the
+measured acceleration held over dt; y = z - s. Merwe sigma points alpha = 1, beta = 2,
+kappa = 0; R = 0.01^2; Q(dt) from this bench's noise densities q_a = 0.05 m/s^2/sqrt(Hz),
+q_p = 0.01 m/sqrt(s), q_omega = 0.005 rad/s/sqrt(s) (the Rust probe uses the same). Data: a
+hover at 3 m over the paper's platform, y_k = 3 - 0.1 sin(2 pi 0.3 k dt) + N(0, 0.01^2),
+accel = 0, dt = 0.01 s.
 
 In the same run it times:
   1. filterpy 2.0 UnscentedKalmanFilter (pure Python + NumPy);
   2. the Rust step: `cargo bench --bench probe -- ukf N` (best of 5, plain timer, f64);
-  3. quadland's Python binding `quadland.PlatformUkf`, when the installed `quadland`
-     module has it (branch `py`); otherwise this part is reported as skipped.
+  3. quadland's Python binding `quadland.PlatformUkf.from_noise_densities`, when
+     `quadland` is installed; otherwise this part is reported as skipped.
 and prints the ratios. Usage (from the repository root):
   .venv/bin/python benches/ukf_vs_filterpy.py [--steps N] [--rust-steps M]
 """
@@ -33,34 +35,8 @@ P0 = np.eye(5) * 1e-3
 R = 0.01**2
 QA, QP, QW = 0.05, 0.01, 0.005
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def process_noise(dt):
-    q = np.zeros((5, 5))
-    qa = QA * QA
-    q[0, 0] = qa * dt**3 / 3
-    q[0, 1] = q[1, 0] = qa * dt**2 / 2
-    q[1, 1] = qa * dt
-    q[2, 2] = q[3, 3] = QP * QP * dt
-    q[4, 4] = QW * QW * dt
-    return q
-
-
-def fx(x, dt, u=0.0):
-    sn, cs = np.sin(x[4] * dt), np.cos(x[4] * dt)
-    return np.array(
-        [
-            x[0] + x[1] * dt + 0.5 * u * dt * dt,
-            x[1] + u * dt,
-            cs * x[2] + sn * x[3],
-            -sn * x[2] + cs * x[3],
-            x[4],
-        ]
-    )
-
-
-def hx(x):
-    return np.array([x[0] - x[2]])
+sys.path.insert(0, os.path.join(ROOT, "crates", "quadland-py", "tests"))
+from filterpy_model import filterpy_ukf, process_noise  # noqa: E402
 
 
 def measurements(n, seed=11):
@@ -80,17 +56,10 @@ def best_of(fn, repeats):
 
 
 def time_filterpy(ys, repeats):
-    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
-
     def run():
-        pts = MerweScaledSigmaPoints(5, alpha=1.0, beta=2.0, kappa=0.0)
-        f = UnscentedKalmanFilter(dim_x=5, dim_z=1, dt=DT, fx=fx, hx=hx, points=pts)
-        f.x = X0.copy()
-        f.P = P0.copy()
-        f.R = np.array([[R]])
-        f.Q = process_noise(DT)
+        f = filterpy_ukf(X0, P0, process_noise(DT, QA, QP, QW), R, DT)
         for y in ys:
-            f.predict(u=0.0)
+            f.predict(accel=0.0)
             f.update(np.array([y]))
         return f.x.copy()
 
@@ -108,31 +77,15 @@ def time_rust(steps):
 
 
 def make_binding_ukf():
-    """quadland.PlatformUkf through the bindings, or (None, reason)."""
+    """quadland.PlatformUkf through the binding, or (None, reason)."""
     try:
         import quadland
     except ImportError as e:
         return None, f"import quadland failed: {e}"
-    cls = getattr(quadland, "PlatformUkf", None)
-    if cls is None:
-        return None, f"quadland {getattr(quadland, '__version__', '?')} has no PlatformUkf"
-    dens = dict(accel=QA, platform=QP, omega=QW)
-    attempts = [
-        lambda: cls.from_noise_densities(X0, P0, dens, R),
-        lambda: cls.from_noise_densities(X0, P0, QA, QP, QW, R),
-        lambda: cls.from_noise_densities(x0=X0, P0=P0, accel=QA, platform=QP, omega=QW, R=R),
-        lambda: cls(X0, P0, process_noise(DT), R),
-        lambda: cls(x0=X0, P0=P0, Q=process_noise(DT), R=R),
-        lambda: cls(),
-    ]
-    errors = []
-    for make in attempts:
-        try:
-            return make(), None
-        except Exception as e:  # noqa: BLE001 - we report every failed signature
-            errors.append(repr(e))
-    sig = getattr(cls, "__text_signature__", None)
-    return None, f"could not construct quadland.PlatformUkf{sig or ''}: {errors}"
+    f = quadland.PlatformUkf.from_noise_densities(
+        X0, P0, accel=QA, platform=QP, omega=QW, R=R, alpha=1.0, beta=2.0, kappa=0.0
+    )
+    return f, None
 
 
 def time_binding(ys, repeats):
@@ -145,8 +98,7 @@ def time_binding(ys, repeats):
         for y in ys:
             g.predict(DT, 0.0)
             g.update(float(y))
-        x = getattr(g, "x", None)
-        return np.asarray(x() if callable(x) else x, dtype=float) if x is not None else None
+        return g.x
 
     t, x = best_of(run, repeats)
     return t / len(ys) * 1e9, None, x

@@ -1,11 +1,10 @@
 """PlatformUkf against an independent implementation: filterpy 2.0's UnscentedKalmanFilter
-with MerweScaledSigmaPoints on the same model.
+with MerweScaledSigmaPoints on the same model (filterpy_model.py, shared with the bench).
 
-Alignment with the Rust filter (see quadland-core/src/ukf.rs):
+Alignment with the Rust filter (quadland-core/src/estimation/ukf.rs), in filterpy_model:
 * filterpy reuses the propagated sigma points in `update`; the Rust filter redraws them
-  from (x-, P-). Before each filterpy update we set
-  `ukf.sigmas_f = ukf.points_fn.sigma_points(ukf.x, ukf.P)`.
-* the Rust filter symmetrises P after predict and update (rounding level); we do the same.
+  from (x-, P-): `align_after_predict` redraws them before each filterpy update.
+* the Rust filter symmetrises P after predict and update (rounding level); so do we.
 * gate=None (no outlier rejection).
 
 Error measure, per step k (after the update):
@@ -18,30 +17,8 @@ import math
 import numpy as np
 import pytest
 
-from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
-
 import quadland
-
-
-def fx(x, dt, a):
-    sn, cs = math.sin(x[4] * dt), math.cos(x[4] * dt)
-    return np.array(
-        [
-            x[0] + x[1] * dt + 0.5 * a * dt * dt,
-            x[1] + a * dt,
-            cs * x[2] + sn * x[3],
-            -sn * x[2] + cs * x[3],
-            x[4],
-        ]
-    )
-
-
-def hx(x):
-    return np.array([x[0] - x[2]])
-
-
-def sym(P):
-    return 0.5 * (P + P.T)
+from filterpy_model import align_after_predict, align_after_update, filterpy_ukf, process_noise
 
 
 def run_comparison(alpha, beta, kappa, steps=3000, seed=1):
@@ -54,12 +31,7 @@ def run_comparison(alpha, beta, kappa, steps=3000, seed=1):
     R = 1e-4
 
     ours = quadland.PlatformUkf(x0, P0, Q, R, alpha=alpha, beta=beta, kappa=kappa, gate=None)
-    pts = MerweScaledSigmaPoints(5, alpha=alpha, beta=beta, kappa=kappa)
-    ref = UnscentedKalmanFilter(dim_x=5, dim_z=1, dt=dt, hx=hx, fx=fx, points=pts)
-    ref.x = x0.copy()
-    ref.P = P0.copy()
-    ref.Q = Q.copy()
-    ref.R = np.array([[R]])
+    ref = filterpy_ukf(x0, P0, Q, R, dt, alpha=alpha, beta=beta, kappa=kappa)
 
     z, v = 1.0, 0.0
     worst = 0.0
@@ -71,12 +43,11 @@ def run_comparison(alpha, beta, kappa, steps=3000, seed=1):
         y = z - A * math.sin(w * t + phi) + r.normal(0.0, 0.01)
 
         ours.predict(dt, a)
-        ref.predict(dt=dt, a=a)
-        ref.P = sym(ref.P)
-        ref.sigmas_f = ref.points_fn.sigma_points(ref.x, ref.P)
+        ref.predict(dt=dt, accel=a)
+        align_after_predict(ref)
         inn = ours.update(y)
         ref.update(np.array([y]))
-        ref.P = sym(ref.P)
+        align_after_update(ref)
         assert inn.accepted
 
         ex = np.linalg.norm(ours.x - ref.x) / np.linalg.norm(ref.x)
@@ -116,6 +87,9 @@ def test_from_noise_densities_q_depends_on_dt():
         np.zeros(5), np.eye(5), accel=0.1, platform=0.01, omega=0.005, R=1e-4
     )
     q1, q2 = u.process_noise(0.01), u.process_noise(0.02)
+    # the reference model's Q(dt) (the closed form of the continuous white-noise model)
+    for dt, q in ((0.01, q1), (0.02, q2)):
+        np.testing.assert_allclose(q, process_noise(dt, 0.1, 0.01, 0.005), rtol=1e-12, atol=0)
     assert q1[1, 1] == pytest.approx(0.01 * 0.01)
     assert q2[1, 1] == pytest.approx(2 * q1[1, 1])
     assert q1[0, 0] == pytest.approx(0.01 * 0.01**3 / 3)
