@@ -1,10 +1,11 @@
 //! The one override path: Python values become dotted-key patches `(key, toml::Value)` that
-//! [`apply`] merges onto a serde configuration (a `LanderConfig`, a `Scenario`), exactly as
-//! the CLI's `--set key=value` and scenario files do.
+//! `quadland_sim::overrides::apply` merges onto a serde configuration (a `LanderConfig`, a
+//! `Scenario`), exactly as the CLI's `--set key=value` and scenario files do.
 
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use quadland_sim::overrides::{self, OverrideError};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -93,75 +94,73 @@ fn nested_into(d: &Bound<'_, PyDict>, prefix: &str, out: &mut Vec<Patch>) -> PyR
     Ok(())
 }
 
-/// A patch that could not be applied, with the full dotted key.
-pub(crate) enum OverrideError {
-    /// The configuration has no such key.
-    UnknownKey(String),
-    /// The value does not have the key's type.
-    WrongType { key: String, message: String },
-}
-
-impl From<OverrideError> for PyErr {
-    fn from(e: OverrideError) -> Self {
-        match e {
-            OverrideError::UnknownKey(k) => PyValueError::new_err(format!("unknown key `{k}`")),
-            OverrideError::WrongType { key, message } => {
-                PyTypeError::new_err(format!("`{key}`: {message}"))
-            }
-        }
+/// The simulator's override error as a Python exception: an unknown key is a `ValueError`,
+/// a value of the wrong type a `TypeError`; the message names the full dotted key.
+fn override_err(e: OverrideError) -> PyErr {
+    match e {
+        OverrideError::WrongType { .. } => PyTypeError::new_err(e.to_string()),
+        OverrideError::UnknownKey { .. } => PyValueError::new_err(e.to_string()),
+        _ => PyRuntimeError::new_err(e.to_string()),
     }
 }
 
-/// Merges `patches` onto `base`.
-///
-/// Interim: replaced by `quadland_sim::overrides::apply` once branch `sim` provides it.
-pub(crate) fn apply<C: Serialize + DeserializeOwned>(
-    base: &C,
-    patches: &[Patch],
-) -> Result<C, OverrideError> {
-    let wrong = |key: &str, e: &dyn std::fmt::Display| OverrideError::WrongType {
-        key: key.to_string(),
-        message: e.to_string(),
-    };
-    let mut tree = toml::Value::try_from(base).map_err(|e| wrong("", &e))?;
-    for (key, v) in patches {
-        let mut parts: Vec<&str> = key.split('.').collect();
-        let last = parts.pop().unwrap_or_default();
-        let mut node = &mut tree;
-        for p in parts {
-            node = node
-                .get_mut(p)
-                .filter(|n| n.is_table())
-                .ok_or_else(|| OverrideError::UnknownKey(key.clone()))?;
-        }
-        let table = node
-            .as_table_mut()
-            .ok_or_else(|| OverrideError::UnknownKey(key.clone()))?;
-        match v {
-            Some(v) => {
-                table.insert(last.to_string(), v.clone());
-            }
-            None => {
-                table.remove(last);
-            }
-        }
-        // Deserialise after each patch so that an error names the key that caused it.
-        C::deserialize(tree.clone()).map_err(|e| {
-            let m = e.to_string();
-            if m.contains("unknown field") {
-                OverrideError::UnknownKey(key.clone())
-            } else {
-                wrong(key, &m)
-            }
-        })?;
+/// Merges `patches` onto `base` with `quadland_sim::overrides::apply` (the path of scenario
+/// files and `--set`), then clears the optional fields patched with `None`. Bounds are the
+/// caller's `validate()`.
+pub(crate) fn apply<C: Serialize + DeserializeOwned>(base: &C, patches: &[Patch]) -> PyResult<C> {
+    let values: Vec<(String, toml::Value)> = patches
+        .iter()
+        .filter_map(|(k, v)| v.clone().map(|v| (k.clone(), v)))
+        .collect();
+    let out = overrides::apply(base, &values).map_err(override_err)?;
+    let cleared: Vec<&str> = patches
+        .iter()
+        .filter(|(_, v)| v.is_none())
+        .map(|(k, _)| k.as_str())
+        .collect();
+    clear(out, &cleared)
+}
+
+/// Sets the optional fields `keys` to None. serde writes `None` as an absent key, which TOML
+/// patches cannot express: the key is removed from the serialised configuration, which is
+/// then read back. A key the configuration does not have, or one that is not optional (it
+/// comes back with a value), is an error naming it.
+fn clear<C: Serialize + DeserializeOwned>(cfg: C, keys: &[&str]) -> PyResult<C> {
+    if keys.is_empty() {
+        return Ok(cfg);
     }
-    let out = C::deserialize(tree).map_err(|e| wrong("", &e))?;
-    // serde ignores keys a struct does not have (unless it denies unknown fields): every
-    // patched key must be found again in the result.
-    let back = toml::Value::try_from(&out).map_err(|e| wrong("", &e))?;
-    for (key, v) in patches {
-        if v.is_some() && key.split('.').try_fold(&back, |n, p| n.get(p)).is_none() {
-            return Err(OverrideError::UnknownKey(key.clone()));
+    let unrepresentable = |e: &dyn std::fmt::Display| PyRuntimeError::new_err(e.to_string());
+    let mut doc = toml::Value::try_from(&cfg).map_err(|e| unrepresentable(&e))?;
+    for key in keys {
+        // Is it a key at all? A probe value of any type gives UnknownKey only if not.
+        if let Err(e @ OverrideError::UnknownKey { .. }) =
+            overrides::apply(&cfg, &[(key.to_string(), toml::Value::Boolean(false))])
+        {
+            return Err(override_err(e));
+        }
+        let (parent, leaf) = key.rsplit_once('.').unwrap_or(("", key));
+        let table = parent
+            .split('.')
+            .filter(|p| !p.is_empty())
+            .try_fold(&mut doc, |node, p| node.get_mut(p))
+            .and_then(|node| node.as_table_mut());
+        if let Some(t) = table {
+            t.remove(leaf);
+        }
+    }
+    let out: C = doc.try_into().map_err(|e: toml::de::Error| {
+        PyTypeError::new_err(format!(
+            "None given for `{}`, which is not optional: {}",
+            keys.join("`, `"),
+            e.message()
+        ))
+    })?;
+    let back = toml::Value::try_from(&out).map_err(|e| unrepresentable(&e))?;
+    for key in keys {
+        if key.split('.').try_fold(&back, |n, p| n.get(p)).is_some() {
+            return Err(PyTypeError::new_err(format!(
+                "`{key}` is not optional: it cannot be None"
+            )));
         }
     }
     Ok(out)

@@ -134,3 +134,13 @@ def test_lander_bad_inputs_and_config_keys():
         quadland.LanderConfig({"arc": {"adapt": 1.0}})
     with pytest.raises(ValueError, match="init_window"):
         quadland.LanderConfig({"init_window": 100.0})
+    # None clears an optional field only
+    with pytest.raises(TypeError, match="init_window"):
+        quadland.LanderConfig({"init_window": None})
+    with pytest.raises(TypeError, match="arc.mass"):
+        quadland.LanderConfig({"arc": {"mass": None}})
+    with pytest.raises(ValueError, match="unknown key `arc.bogus`"):
+        quadland.LanderConfig({"arc": {"bogus": None}})
+    # a bound broken by a patched value names the patched key
+    with pytest.raises(ValueError, match="`limits.v_max`.*must be finite and > 0"):
+        quadland.LanderConfig({"limits": {"v_max": -1.0}})

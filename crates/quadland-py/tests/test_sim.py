@@ -80,6 +80,18 @@ def test_overrides_change_landing_time(default_run):
     assert slow.summary["landing_time"] > default_run.summary["landing_time"] + 0.5
 
 
+def test_sweep_overrides():
+    # The same override path as simulate(): a slower descent lands later in every run.
+    base = quadland.sweep("fig6-oscillating", 2, seed=3)
+    slow = quadland.sweep("fig6-oscillating", 2, seed=3, overrides={"lander.limits.v_max": 0.5})
+    np.testing.assert_array_equal(base["amplitude"], slow["amplitude"])
+    both = base["landed"] & slow["landed"]
+    assert both.any()
+    assert np.all(slow["landing_time"][both] > base["landing_time"][both])
+    with pytest.raises(ValueError, match="lander.limits.nope"):
+        quadland.sweep("fig6-oscillating", 2, overrides={"lander.limits.nope": 1.0})
+
+
 def test_bad_overrides():
     with pytest.raises(ValueError, match="lander.limits.nope"):
         quadland.simulate(overrides={"lander.limits.nope": 1.0})
