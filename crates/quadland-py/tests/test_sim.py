@@ -163,32 +163,129 @@ def logged(tmp_path_factory):
     return r, path
 
 
+@pytest.fixture(scope="module")
+def logged_saturating(tmp_path_factory):
+    # Motors with 6.5 N (hover needs 4.9 N, the planned deceleration 7.1 N): the ARC
+    # saturates during the landing, so /control's `saturated` flag is exercised both ways.
+    path = tmp_path_factory.mktemp("log") / "sat.mcap"
+    over = {"lander.arc.u_max": 6.5, "plant.u_max": 6.5, "duration": 25.0}
+    return quadland.simulate(seed=5, log=path, overrides=over), path
+
+
+def check_log_against_run(r, path):
+    """Every field of every topic of the MCAP log against the run's arrays (the proposed
+    controller logs every topic but /mode at every control step, /mode at each change).
+
+    Equal means bit-equal: the log is JSON written with float round trip, and the trace and
+    the log take the same values. Where the trace has NaN for "does not exist" (no UKF yet,
+    no ARC output), the log writes a placeholder, which is checked too."""
+    tomllib = pytest.importorskip("tomllib")
+    scenario = tomllib.loads(quadland.log_info(path)["attachments"]["scenario.toml"].decode())
+    log = quadland.read_log(path)
+    assert set(log) == TOPICS
+    n = len(r)
+    for topic, fields in log.items():
+        if topic != "/mode":
+            assert {len(v) for v in fields.values()} == {n}, topic
+            np.testing.assert_array_equal(fields["t"], r.t, err_msg=topic)
+
+    truth = log["/truth"]
+    assert set(truth) == {"t", "z", "z_dot", "zd", "zd_dot", "contact"}
+    for f in ("z", "z_dot", "zd", "zd_dot"):
+        np.testing.assert_array_equal(truth[f], r[f], err_msg=f)
+    contact = truth["contact"]
+    assert contact.dtype == bool
+    if r.summary["landed"]:
+        # Resting on the deck, the plant holds z = z_d (1 nm: rounding of metre-sized
+        # values is ~1e-16 m, any real gap or penetration is many orders larger).
+        assert np.all(np.abs(r.z[contact] - r.zd[contact]) <= 1e-9)
+        # `contact` is "resting on the deck"; the summary's landing time ends at the
+        # first touch: resting cannot start before it (a bounce can delay it).
+        first = r.t[np.argmax(contact)]
+        t_touch = r.summary["trigger_time"] + r.summary["landing_time"]
+        assert first >= t_touch - 1e-9
+    else:
+        assert not contact.any()
+
+    sensors = log["/sensors"]
+    assert set(sensors) == {"t", "rel_distance", "accel"}
+    np.testing.assert_array_equal(sensors["rel_distance"], r.rel_distance)  # null ↔ NaN
+    np.testing.assert_array_equal(sensors["accel"], r.accel_meas)
+
+    est = log["/estimate"]
+    assert set(est) == {"t", "x", "p_diag", "nis", "z", "z_dot", "zd", "zd_dot", "zd_ddot"}
+    assert est["x"].shape == (n, 5) and est["p_diag"].shape == (n, 5)
+    ready = np.isfinite(r.zd_hat)  # the UKF runs
+    assert ready.any() and not ready.all()
+    np.testing.assert_array_equal(est["z"], r.z_hat)
+    np.testing.assert_array_equal(est["z_dot"], r.z_dot_hat)
+    np.testing.assert_array_equal(est["nis"], r.nis)  # null ↔ NaN
+    x = est["x"][ready]
+    np.testing.assert_array_equal(est["zd"][ready], r.zd_hat[ready])
+    np.testing.assert_array_equal(est["zd_dot"][ready], r.zd_dot_hat[ready])
+    # x = [z, z_dot, s, c, omega] (eq. 18) and the estimate of eq. (19) from it
+    np.testing.assert_array_equal(x[:, 0], r.z_hat[ready])
+    np.testing.assert_array_equal(x[:, 1], r.z_dot_hat[ready])
+    np.testing.assert_array_equal(x[:, 2], r.zd_hat[ready])
+    np.testing.assert_array_equal(x[:, 4], r.omega_hat[ready])
+    np.testing.assert_array_equal(x[:, 3] * x[:, 4], r.zd_dot_hat[ready])
+    # z̈_d = −s·ω²: the core may multiply in another order, a few ulps apart
+    zdd = -x[:, 2] * x[:, 4] ** 2
+    assert np.all(np.abs(est["zd_ddot"][ready] - zdd) <= 4 * np.finfo(float).eps * np.abs(zdd))
+    assert np.all(est["p_diag"][ready] > 0)  # a covariance diagonal
+    # before the UKF runs: no state, no covariance, no platform knowledge (placeholders 0)
+    for f in ("x", "p_diag", "zd", "zd_dot", "zd_ddot"):
+        assert np.all(est[f][~ready] == 0.0), f
+
+    ref = log["/reference"]
+    assert set(ref) == {"t", "z", "z_dot", "z_ddot", "phase"}
+    np.testing.assert_array_equal(ref["z"], r.z_ref)
+    np.testing.assert_array_equal(ref["z_dot"], r.z_ref_dot)
+    np.testing.assert_array_equal(ref["z_ddot"], r.z_ref_ddot)
+    assert list(ref["phase"]) == [r.phase_names[int(p)] for p in r.phase]
+    assert all(quadland.Phase(p) for p in ref["phase"])
+
+    ctl = log["/control"]
+    assert set(ctl) == {"t", "u", "theta_hat", "w1", "w2", "saturated"}
+    np.testing.assert_array_equal(ctl["u"], r.u)
+    ran = np.isfinite(r.theta_hat)  # the ARC produced the thrust
+    for f in ("theta_hat", "w1", "w2"):
+        np.testing.assert_array_equal(ctl[f][ran], r[f][ran], err_msg=f)
+        assert np.all(ctl[f][~ran] == 0.0), f
+    u_min, u_max = scenario["lander"]["arc"]["u_min"], scenario["lander"]["arc"]["u_max"]
+    at_limit = ran & ((r.u == u_min) | (r.u == u_max))
+    np.testing.assert_array_equal(ctl["saturated"], at_limit)
+
+    mode = log["/mode"]
+    assert set(mode) == {"t", "mode", "reason"}
+    k = np.flatnonzero(np.diff(r.mode) != 0) + 1  # the steps whose mode differs
+    np.testing.assert_array_equal(mode["t"], r.t[k])
+    assert list(mode["mode"]) == [r.mode_names[int(m)] for m in r.mode[k]]
+    reasons = [quadland.Reason(x) for x in mode["reason"]]  # each a core reason
+    assert r.mode_names[int(r.mode[-1])] == r.summary["final_mode"]
+    aborts = [f"t={t:.2f}: {x}" for t, m, x in zip(mode["t"], mode["mode"], reasons) if m == "abort"]
+    assert aborts == r.summary["abort_reasons"]
+    return log
+
+
 def test_read_log_roundtrip(logged):
     r, path = logged
-    topics = quadland.read_log(path)
-    assert TOPICS <= set(topics)
-    n = len(r)
-    truth = topics["/truth"]
-    assert len(truth["t"]) == n
-    np.testing.assert_array_equal(truth["z"], r.z)
-    np.testing.assert_array_equal(truth["t"], r.t)
-    assert truth["contact"].dtype == bool
-    for topic in ("/sensors", "/estimate", "/reference", "/control"):
-        cols = topics[topic]
-        lengths = {len(v) for v in cols.values()}
-        assert len(lengths) == 1, topic
-        assert 0 < lengths.pop() <= n, topic
-        assert cols["t"].dtype == np.float64
-    sensors = topics["/sensors"]
-    assert len(sensors["t"]) == n
-    np.testing.assert_array_equal(sensors["rel_distance"], r.rel_distance)
-    est = topics["/estimate"]
-    assert est["x"].ndim == 2 and est["x"].shape[1] == 5
-    assert topics["/reference"]["phase"].dtype == object
-    mode = topics["/mode"]
-    assert set(mode) == {"t", "mode", "reason"}
-    assert mode["mode"][-1] == r.summary["final_mode"]
-    assert all(isinstance(m, str) for m in mode["reason"])
+    log = check_log_against_run(r, path)
+    # The default landing (0.04 m/s) does not bounce: the truth, logged at the start of
+    # each control step, rests from the first step start after the first touch.
+    first = r.t[np.argmax(log["/truth"]["contact"])]
+    t_touch = r.summary["trigger_time"] + r.summary["landing_time"]
+    assert 0.0 <= first - t_touch <= 0.01 + 1e-9  # control_dt of fig6-oscillating
+    # the default run passes through every phase but "landed" (the flare ends it)
+    assert set(log["/reference"]["phase"]) == {"hold", "accelerate", "coast", "decelerate", "flare"}
+    assert list(log["/mode"]["mode"]) == ["landing", "touchdown", "off"]
+    assert not log["/control"]["saturated"].any()
+
+
+def test_read_log_roundtrip_saturating(logged_saturating):
+    r, path = logged_saturating
+    log = check_log_against_run(r, path)
+    assert log["/control"]["saturated"].any()
 
 
 def test_log_info(logged):
