@@ -119,7 +119,9 @@ pub(crate) fn repr(obj: &Bound<'_, PyAny>, name: &str, fields: &[&str]) -> PyRes
 }
 
 /// A frozen Python class around a core struct `quadland_core::$core<f64>`, with one read-only
-/// attribute per listed field (converted by [`FromCore`]), `__repr__`, and extra methods.
+/// attribute per listed field (converted by [`FromCore`]), optionally read-only attributes
+/// for the core's `f64` accessor methods (`computed { zd, amplitude }`), `__repr__`, and
+/// extra methods.
 ///
 /// Every field of the core struct must be listed: a field added in the core fails to compile
 /// here (`all_fields_exposed`) until the binding exposes it.
@@ -127,6 +129,7 @@ macro_rules! value_class {
     (
         $(#[$meta:meta])*
         $name:ident($core:ident) { $($field:ident: $ty:ty),* $(,)? }
+        computed { $($computed:ident),* $(,)? }
         $($methods:tt)*
     ) => {
         $(#[$meta])*
@@ -158,10 +161,29 @@ macro_rules! value_class {
                 }
             )*
 
+            $(
+                #[getter]
+                fn $computed(&self) -> f64 {
+                    self.inner.$computed()
+                }
+            )*
+
             fn __repr__(slf: &pyo3::Bound<'_, Self>) -> pyo3::PyResult<String> {
                 $crate::conversions::repr(slf.as_any(), stringify!($name), &[$(stringify!($field)),*])
             }
 
+            $($methods)*
+        }
+    };
+    (
+        $(#[$meta:meta])*
+        $name:ident($core:ident) { $($field:ident: $ty:ty),* $(,)? }
+        $($methods:tt)*
+    ) => {
+        $crate::conversions::value_class! {
+            $(#[$meta])*
+            $name($core) { $($field: $ty),* }
+            computed {}
             $($methods)*
         }
     };

@@ -258,29 +258,18 @@ impl<'py> IntoPyObject<'py> for Member {
     }
 }
 
-impl FromCore<Mode> for Member {
-    fn from_core(py: Python<'_>, c: Mode) -> PyResult<Self> {
-        lookup(py, &MODE, c.as_str()).map(Member)
-    }
+/// Each core enum maps to the member of its Python enum with the same `as_str()`.
+macro_rules! member_from_core {
+    ($($core:ty => $cell:ident),* $(,)?) => {$(
+        impl FromCore<$core> for Member {
+            fn from_core(py: Python<'_>, c: $core) -> PyResult<Self> {
+                lookup(py, &$cell, c.as_str()).map(Member)
+            }
+        }
+    )*};
 }
 
-impl FromCore<Phase> for Member {
-    fn from_core(py: Python<'_>, c: Phase) -> PyResult<Self> {
-        lookup(py, &PHASE, c.as_str()).map(Member)
-    }
-}
-
-impl FromCore<Reason> for Member {
-    fn from_core(py: Python<'_>, c: Reason) -> PyResult<Self> {
-        lookup(py, &REASON, c.as_str()).map(Member)
-    }
-}
-
-impl FromCore<Waiting> for Member {
-    fn from_core(py: Python<'_>, c: Waiting) -> PyResult<Self> {
-        lookup(py, &WAITING, c.as_str()).map(Member)
-    }
-}
+member_from_core!(Mode => MODE, Phase => PHASE, Reason => REASON, Waiting => WAITING);
 
 /// A mode change as the tuple (from, to, reason) of enum members.
 impl FromCore<ModeChange> for (Member, Member, Member) {

@@ -12,50 +12,19 @@ type Sigma = core_::SigmaConfig<f64>;
 
 value_class! {
     /// The platform part (s, c, ω) of the UKF state: s = A·sin(ωt + φ) = z_d,
-    /// c = A·cos(ωt + φ), ω in rad/s.
+    /// c = A·cos(ωt + φ), ω in rad/s; and what follows from it (eq. 19): zd = s (m),
+    /// zd_dot = c·ω (m/s), zd_ddot = −s·ω² (m/s²), amplitude A = √(s² + c²) (m), phase
+    /// ψ = atan2(s, c) (rad, z_d = A·sin ψ), peak_acceleration A·ω² (m/s²) and peak_speed
+    /// A·|ω| (m/s).
     ///
     /// PlatformState(s, c, omega). The generator checks that the values are finite when it
     /// uses them.
     PlatformState(PlatformState) { s: f64, c: f64, omega: f64 }
+    computed { zd, zd_dot, zd_ddot, amplitude, phase, peak_acceleration, peak_speed }
 
     #[new]
     fn new(s: f64, c: f64, omega: f64) -> Self {
         Self { inner: core_::PlatformState::new(s, c, omega) }
-    }
-    /// Platform height z_d = s, m.
-    #[getter]
-    fn zd(&self) -> f64 {
-        self.inner.zd()
-    }
-    /// Platform velocity ż_d = c·ω, m/s.
-    #[getter]
-    fn zd_dot(&self) -> f64 {
-        self.inner.zd_dot()
-    }
-    /// Platform acceleration z̈_d = −s·ω², m/s².
-    #[getter]
-    fn zd_ddot(&self) -> f64 {
-        self.inner.zd_ddot()
-    }
-    /// Amplitude A = √(s² + c²), m.
-    #[getter]
-    fn amplitude(&self) -> f64 {
-        self.inner.amplitude()
-    }
-    /// Phase ψ = atan2(s, c), rad (z_d = A·sin ψ).
-    #[getter]
-    fn phase(&self) -> f64 {
-        self.inner.phase()
-    }
-    /// Peak platform acceleration A·ω², m/s².
-    #[getter]
-    fn peak_acceleration(&self) -> f64 {
-        self.inner.peak_acceleration()
-    }
-    /// Peak platform speed A·|ω|, m/s.
-    #[getter]
-    fn peak_speed(&self) -> f64 {
-        self.inner.peak_speed()
     }
     /// The state predicted `tau` seconds ahead ((s, c) rotated by ω·τ).
     fn advanced(&self, tau: f64) -> Self {
