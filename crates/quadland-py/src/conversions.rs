@@ -77,6 +77,14 @@ pub(crate) fn mat_out<'py>(py: Python<'py>, p: &PlatformMatrix<f64>) -> Bound<'p
     PyArray2::from_owned_array(py, a)
 }
 
+/// The name of `obj`'s type, for error messages.
+pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".to_string())
+}
+
 /// Any serde value as Python objects (structs → dicts, `None` → None, NaN stays NaN).
 pub(crate) fn to_py<'py, T: serde::Serialize>(
     py: Python<'py>,

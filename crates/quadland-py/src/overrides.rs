@@ -2,6 +2,7 @@
 //! `quadland_sim::overrides::apply` merges onto a serde configuration (a `LanderConfig`, a
 //! `Scenario`), exactly as the CLI's `--set key=value` and scenario files do.
 
+use crate::conversions::type_name;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -11,13 +12,6 @@ use serde::de::DeserializeOwned;
 
 /// One patch: a dotted key and its value; `None` clears an optional field.
 pub(crate) type Patch = (String, Option<toml::Value>);
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "?".to_string())
-}
 
 /// A Python value as a TOML value (bool, int, float, str, lists/tuples and dicts of them,
 /// numpy scalars); `None` is `None`.

@@ -6,6 +6,7 @@
 //! panic reaching Python.
 
 use crate::conversions::to_py;
+use crate::conversions::type_name;
 use crate::errors::{run_detached, scenario_err};
 use crate::overrides::{self, Patch};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
@@ -36,13 +37,6 @@ fn u64_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<u64> {
         .map_err(|_| PyValueError::new_err(format!("`{name}` is out of range")))?;
     u64::try_from(i)
         .map_err(|_| PyValueError::new_err(format!("`{name}` must be in 0..=2**64-1 (got {i})")))
-}
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "?".to_string())
 }
 
 /// A `str` or `os.PathLike` argument as a path.
