@@ -243,7 +243,7 @@ def check_log_against_run(r, path):
     np.testing.assert_array_equal(ref["z_dot"], r.z_ref_dot)
     np.testing.assert_array_equal(ref["z_ddot"], r.z_ref_ddot)
     assert list(ref["phase"]) == [r.phase_names[int(p)] for p in r.phase]
-    assert all(quadland.Phase(p) for p in ref["phase"])
+    assert set(ref["phase"]) <= {x.value for x in quadland.Phase}
 
     ctl = log["/control"]
     assert set(ctl) == {"t", "u", "theta_hat", "w1", "w2", "saturated"}
@@ -261,7 +261,8 @@ def check_log_against_run(r, path):
     k = np.flatnonzero(np.diff(r.mode) != 0) + 1  # the steps whose mode differs
     np.testing.assert_array_equal(mode["t"], r.t[k])
     assert list(mode["mode"]) == [r.mode_names[int(m)] for m in r.mode[k]]
-    reasons = [quadland.Reason(x) for x in mode["reason"]]  # each a core reason
+    assert set(mode["reason"]) <= {x.value for x in quadland.Reason}  # each a core reason
+    reasons = [quadland.Reason(x) for x in mode["reason"]]
     assert r.mode_names[int(r.mode[-1])] == r.summary["final_mode"]
     aborts = [f"t={t:.2f}: {x}" for t, m, x in zip(mode["t"], mode["mode"], reasons) if m == "abort"]
     assert aborts == r.summary["abort_reasons"]
@@ -286,6 +287,39 @@ def test_read_log_roundtrip_saturating(logged_saturating):
     r, path = logged_saturating
     log = check_log_against_run(r, path)
     assert log["/control"]["saturated"].any()
+
+
+def test_read_log_check_fails_on_any_changed_field(logged, monkeypatch):
+    # The round-trip check can fail: for every field of every topic, one changed element
+    # (a float moved by one part in 10^6, a flag flipped, a name replaced) is caught. The
+    # one exception: the run's arrays carry no covariance, so /estimate p_diag is only
+    # checked for its sign (> 0 with the UKF, 0 before) and a small change passes.
+    r, path = logged
+    log = quadland.read_log(path)
+    unchecked = {("/estimate", "p_diag")}
+    changed = 0
+    for topic, fields in log.items():
+        for field in fields:
+            if (topic, field) in unchecked:
+                continue
+            bad = {t: {f: a.copy() for f, a in fs.items()} for t, fs in log.items()}
+            a = bad[topic][field]
+            # an element that is a real value (not NaN) and, for floats, not a 0 placeholder
+            flat = a.reshape(len(a), -1)
+            if a.dtype == bool:
+                i = 0
+                flat[i, 0] = not flat[i, 0]
+            elif a.dtype == object:
+                i = len(a) - 1
+                a[i] = a[i] + "?"
+            else:
+                i = np.flatnonzero(np.isfinite(flat[:, 0]) & (flat[:, 0] != 0))[-1]
+                flat[i, 0] = flat[i, 0] * (1 + 1e-6)
+            monkeypatch.setattr(quadland, "read_log", lambda _p, bad=bad: bad)
+            with pytest.raises(AssertionError):
+                check_log_against_run(r, path)
+            changed += 1
+    assert changed == sum(len(f) for f in log.values()) - len(unchecked) == 31
 
 
 def test_log_info(logged):
