@@ -282,19 +282,20 @@ impl SimResult {
 // ---------------------------------------------------------------------------------------
 
 /// Runs one closed-loop simulation (sensors → Lander → plant) of `scenario`: a built-in
-/// name (see `scenarios()`) or a path to a TOML scenario file (a str ending in `.toml`,
-/// an existing file, or an os.PathLike). `overrides` is a dict {"dotted.key": value}
-/// applied like the CLI's `--set` (e.g. {"lander.limits.v_max": 1.0}); values may be
-/// bool, int, float, str or lists of them (None clears an optional key). `log` is a path where an MCAP log of the run
-/// is written (None: no log). The run releases the GIL.
+/// name (see `scenarios()`; None: the first, the default scenario) or a path to a TOML
+/// scenario file (a str ending in `.toml`, an existing file, or an os.PathLike). `seed`
+/// None takes the scenario's own `seed`, as the CLI does. `overrides` is a dict
+/// {"dotted.key": value} applied like the CLI's `--set` (e.g. {"lander.limits.v_max": 1.0});
+/// values may be bool, int, float, str or lists or dicts of them (None clears an optional
+/// key). `log` is a path where an MCAP log of the run is written (None: no log). The run
+/// releases the GIL.
 ///
 /// Raises ValueError for an unknown scenario, an unknown override key or a value out of
 /// its bound (the message names the key), TypeError for arguments of the wrong type,
 /// OSError when a file cannot be read or written.
 #[pyfunction]
 #[pyo3(
-    signature = (scenario = None, *, seed = None, log = None, overrides = None),
-    text_signature = "(scenario='fig6-oscillating', *, seed=0, log=None, overrides=None)"
+    signature = (scenario = None, *, seed = None, log = None, overrides = None)
 )]
 pub fn simulate(
     py: Python<'_>,
@@ -304,16 +305,15 @@ pub fn simulate(
     overrides: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SimResult> {
     let sc = match scenario {
-        Some(s) => load_scenario(s)?,
-        None => {
-            Scenario::builtin(quadland_sim::scenario::DEFAULT_SCENARIO).map_err(scenario_err)?
-        }
-    };
-    let seed = match seed {
-        Some(s) => u64_arg("seed", s)?,
-        None => 0,
+        Some(s) if !s.is_none() => load_scenario(s)?,
+        _ => Scenario::builtin(quadland_sim::scenario::DEFAULT_SCENARIO).map_err(scenario_err)?,
     };
     let sc = with_overrides(sc, &overrides::from_flat(overrides)?)?;
+    // As the CLI: without a seed, the scenario's own.
+    let seed = match seed {
+        Some(s) if !s.is_none() => u64_arg("seed", s)?,
+        _ => sc.seed,
+    };
     let log = match log {
         Some(l) if !l.is_none() => Some(path_arg("log", l)?),
         _ => None,
@@ -339,7 +339,7 @@ pub fn simulate(
 
 /// Monte Carlo: `n` randomized copies of `scenario` (platform amplitude ~ U(0, 0.4) m,
 /// frequency ~ U(0.1, 0.5) Hz, phase, plant mass ×U(0.8, 1.2), rotor radius ×U(0.7, 1.3);
-/// per-run seeds derived from `seed`, so the result does not depend on `threads`), after
+/// per-run seeds derived from `seed`, None: 0, so the result does not depend on `threads`), after
 /// `overrides` (as in `simulate`). Runs in parallel in Rust (rayon; `threads` sets the size
 /// of a local pool, None: one per core) with the GIL released. Returns one array per
 /// column, in run order: the inputs (index, seed, amplitude, freq_hz, phase, mass,
@@ -348,8 +348,7 @@ pub fn simulate(
 /// `seed` uint64, flags bool, strings and lists object arrays.
 #[pyfunction]
 #[pyo3(
-    signature = (scenario, n, *, seed = None, threads = None, overrides = None),
-    text_signature = "(scenario, n, *, seed=0, threads=None, overrides=None)"
+    signature = (scenario, n, *, seed = None, threads = None, overrides = None)
 )]
 pub fn sweep<'py>(
     py: Python<'py>,

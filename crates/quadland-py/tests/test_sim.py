@@ -31,7 +31,10 @@ def test_default_scenario_lands(default_run):
     assert s["landed"] is True
     assert abs(s["touchdown_velocity"]) <= 0.1
     assert s["final_mode"] in ("touchdown", "off")
-    assert r.scenario == "fig6-oscillating" and r.seed == 0
+    # without a seed, the scenario's own (as the CLI)
+    tomllib = pytest.importorskip("tomllib")
+    assert r.scenario == "fig6-oscillating"
+    assert r.seed == tomllib.loads(quadland.scenario_toml("fig6-oscillating"))["seed"]
     assert isinstance(s["abort_reasons"], list)
 
 

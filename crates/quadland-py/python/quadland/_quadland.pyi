@@ -428,9 +428,9 @@ class SimResult:
     def __dir__(self) -> List[str]: ...
 
 def simulate(
-    scenario: Optional[_Scenario] = "fig6-oscillating",
+    scenario: Optional[_Scenario] = None,
     *,
-    seed: Optional[int] = 0,
+    seed: Optional[int] = None,
     log: Optional[_Scenario] = None,
     overrides: Optional[Mapping[str, _OverrideValue]] = None,
 ) -> SimResult: ...
@@ -438,7 +438,7 @@ def sweep(
     scenario: _Scenario,
     n: int,
     *,
-    seed: Optional[int] = 0,
+    seed: Optional[int] = None,
     threads: Optional[int] = None,
     overrides: Optional[Mapping[str, _OverrideValue]] = None,
 ) -> Dict[str, npt.NDArray[Any]]: ...
