@@ -386,22 +386,43 @@ pub fn sweep<'py>(
     rows_to_columns(py, &rows)
 }
 
-/// Sweep rows (serialised by serde, the summary's fields flattened in) as one numpy array
-/// per field, typed by its values: bool, int64 (`seed`: uint64), float64, else object.
+/// A serialised row as (name, value) leaves: nested structs (the summary, the inputs) are
+/// flattened in by field name, as `parent.field` where a name is taken already.
+fn flatten<'py>(
+    d: &Bound<'py, PyDict>,
+    prefix: &str,
+    out: &mut Vec<(String, Bound<'py, PyAny>)>,
+) -> PyResult<()> {
+    for (k, v) in d.iter() {
+        let k: String = k.extract()?;
+        match v.cast::<PyDict>() {
+            Ok(sub) => flatten(sub, &format!("{prefix}{k}."), out)?,
+            Err(_) => {
+                let name = if out.iter().any(|(n, _)| *n == k) {
+                    format!("{prefix}{k}")
+                } else {
+                    k
+                };
+                out.push((name, v));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Sweep rows (serialised by serde, nested structs flattened in) as one numpy array per
+/// field, typed by its values: bool, int64 (`seed`: uint64), float64, else object.
 fn rows_to_columns<'py>(
     py: Python<'py>,
     rows: &[quadland_sim::SweepRow],
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut cols: Vec<(String, Vec<Bound<'py, PyAny>>)> = Vec::new();
     for (i, r) in rows.iter().enumerate() {
-        let d = to_py(py, r)?.cast_into::<PyDict>()?;
-        if let Some(s) = d.get_item("summary")? {
-            d.del_item("summary")?;
-            d.update(s.cast::<pyo3::types::PyMapping>()?)?;
-        }
-        for (j, (k, v)) in d.iter().enumerate() {
+        let mut leaves = Vec::new();
+        flatten(&to_py(py, r)?.cast_into::<PyDict>()?, "", &mut leaves)?;
+        for (j, (k, v)) in leaves.into_iter().enumerate() {
             if i == 0 {
-                cols.push((k.extract()?, Vec::with_capacity(rows.len())));
+                cols.push((k, Vec::with_capacity(rows.len())));
             }
             if let Some((_, c)) = cols.get_mut(j) {
                 c.push(v);
