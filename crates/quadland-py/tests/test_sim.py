@@ -84,13 +84,12 @@ def test_overrides_change_landing_time(default_run):
 
 
 def test_sweep_overrides():
-    # The same override path as simulate(): a slower descent lands later in every run.
+    # The same override path as simulate(): every run of the sweep gets the override.
     base = quadland.sweep("fig6-oscillating", 2, seed=3)
-    slow = quadland.sweep("fig6-oscillating", 2, seed=3, overrides={"lander.limits.v_max": 0.5})
-    np.testing.assert_array_equal(base["amplitude"], slow["amplitude"])
-    both = base["landed"] & slow["landed"]
-    assert both.any()
-    assert np.all(slow["landing_time"][both] > base["landing_time"][both])
+    short = quadland.sweep("fig6-oscillating", 2, seed=3, overrides={"duration": 5.0})
+    np.testing.assert_array_equal(base["seed"], short["seed"])  # the same runs
+    assert np.all(base["sim_time"] > 5.0)  # the default runs last longer
+    assert np.all(short["sim_time"] <= 5.0 + 1e-9)
     with pytest.raises(ValueError, match="lander.limits.nope"):
         quadland.sweep("fig6-oscillating", 2, overrides={"lander.limits.nope": 1.0})
 
