@@ -30,8 +30,8 @@ value_class! {
 ///
 /// ArcController(mass, k_g_max, k1, k2, gamma, epsilon, u_min, u_max, theta_hat_init,
 /// adapt, mass_uncertainty): SI units (kg, –, 1/s, N·s/m, kg·s²/m², W, N, N, kg, –, –);
-/// each defaults to the core's ArcConfig::default() (0.5 kg, 2, 4, 2, 1, 0.5, 0, 9.81 N,
-/// None, True, 0). theta_hat_init None means θ̂ starts at θ_max.
+/// each defaults to the core's `ArcConfig::default()` (a 0.5 kg vehicle). theta_hat_init
+/// None means θ̂ starts at θ_max.
 #[pyclass(module = "quadland._quadland")]
 pub struct ArcController {
     inner: core_::ArcController<f64>,

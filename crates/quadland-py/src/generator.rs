@@ -42,8 +42,8 @@ fn defaults() -> core_::GeneratorConfig<f64> {
 ///
 /// TrajectoryGenerator(v_max, a_min, a_max, *, accel_margin, touchdown_tolerance,
 /// max_touchdown_speed, decel_reserve): speed limit v_max (m/s), acceleration bounds
-/// a_min < 0 < a_max (m/s², a_min > −g); the keywords default to the core's
-/// GeneratorConfig::new (1.2, 1e-3 m, 0.1 m/s, 0). decel_reserve in [0, 0.5) plans with
+/// a_min < 0 < a_max (m/s², a_min > −g); the keywords (–, m, m/s, –) default to the
+/// core's `GeneratorConfig::new`. decel_reserve in [0, 0.5) plans with
 /// (1 − decel_reserve)·a_max and re-solves the final deceleration every step (the Lander
 /// uses 0.2). Call start(z, z_dot, platform) once, then step(dt, platform) every period
 /// with the platform estimate valid at the start of the step; step returns the reference

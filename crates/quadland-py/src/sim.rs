@@ -337,15 +337,14 @@ pub fn simulate(
     })
 }
 
-/// Monte Carlo: `n` randomized copies of `scenario` (platform amplitude ~ U(0, 0.4) m,
-/// frequency ~ U(0.1, 0.5) Hz, phase, plant mass ×U(0.8, 1.2), rotor radius ×U(0.7, 1.3);
-/// per-run seeds derived from `seed`, None: 0, so the result does not depend on `threads`), after
-/// `overrides` (as in `simulate`). Runs in parallel in Rust (rayon; `threads` sets the size
-/// of a local pool, None: one per core) with the GIL released. Returns one array per
-/// column, in run order: the inputs (index, seed, amplitude, freq_hz, phase, mass,
-/// rotor_radius, infeasible_by_rule) and the summary's fields (landed, landing_time, ...,
-/// abort_reasons, final_mode, sim_time, interrupted). Floats are float64, counters int64,
-/// `seed` uint64, flags bool, strings and lists object arrays.
+/// Monte Carlo: `n` randomized copies of `scenario` after `overrides` (as in `simulate`),
+/// randomized as the CLI's `quadland sweep` does (`quadland_sim::sweep`); per-run seeds
+/// derive from `seed` (None: 0), so the result does not depend on `threads`. Runs in
+/// parallel in Rust (rayon; `threads` sets the size of a local pool, None: one per core)
+/// with the GIL released. Returns one array per field of the simulator's sweep row, in run
+/// order, nested structs flattened in: the run's index, seed and random inputs, then the
+/// summary's fields (landed, landing_time, ..., final_mode, sim_time, interrupted). Floats
+/// are float64, counters int64, `seed` uint64, flags bool, strings and lists object arrays.
 #[pyfunction]
 #[pyo3(
     signature = (scenario, n, *, seed = None, threads = None, overrides = None)

@@ -82,8 +82,8 @@ value_class! {
 /// x0: shape (5,); P0: (5, 5) symmetric positive definite; Q: (5, 5) process noise added
 /// once per predict (whatever dt); R: relative-distance variance (m²) as a float or a
 /// (1, 1) array. alpha, beta, kappa: Merwe sigma-point parameters (default: the core's
-/// SigmaConfig, 1, 2, 0). gate: NIS gate for outlier rejection (default: the core's, 16;
-/// None disables it). The model is discretised exactly over dt with the measured
+/// `SigmaConfig::default()`). gate: NIS gate for outlier rejection (default: the core's
+/// `PlatformUkf::default_gate()`; None disables it). The model is discretised exactly over dt with the measured
 /// acceleration held constant; the measurement is y = z − z_d.
 #[pyclass(module = "quadland._quadland")]
 pub struct PlatformUkf {
