@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test of quadland from a fresh clone, installing what it needs.
 #
-#   bash scripts/test-all.sh
+#   bash scripts/test-all.sh          # every test (what CI runs)
+#   bash scripts/test-all.sh --long   # and then the long randomized runs (scripts/test-long.sh)
 #
 # Installs (only when missing): the rustup target thumbv7em-none-eabihf, rustfmt and clippy,
 # qemu-system-arm (apt), a Python venv in .venv with maturin and the test packages of
@@ -11,6 +12,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
+long=0
+case "${1:-}" in
+  "") ;;
+  --long) long=1 ;;
+  *) echo "usage: bash scripts/test-all.sh [--long]" >&2; exit 2 ;;
+esac
 
 step() { printf '\n==> %s\n' "$*"; }
 
@@ -57,6 +64,11 @@ fi
 if [ -x scripts/firmware-qemu.sh ]; then
   step "firmware: Lander<f32> on a Cortex-M4 under QEMU"
   bash scripts/firmware-qemu.sh
+fi
+
+if [ "$long" = 1 ]; then
+  step "long randomized runs (10^6 generator cases, 4.2·10^5 fuzz cases)"
+  bash scripts/test-long.sh
 fi
 
 step "all checks passed"
