@@ -84,7 +84,26 @@ impl<T: Real> Model<T, PLATFORM_STATES, 1> for PlatformModel {
 /// * `platform` — platform process-noise density q_p on (s, c), m/√s (a random walk in
 ///   each, modelling slowly varying amplitude and phase): Q_ss = Q_cc = q_p²·dt. This is
 ///   exact for the rotating (s, c) because the rotation preserves an isotropic covariance.
-/// * `omega` — ω random-walk density q_ω, rad/s/√s: Q_ωω = q_ω²·dt.
+///
+///   **Real seas (the narrow-band deck).** Heave is the output of a lightly damped
+///   resonator driven by white noise, ẍ + 2ζω_p ẋ + ω_p² x = w (the linear wave model):
+///   a narrow-band process of variance m0 = (H_s/4)² and half-power bandwidth
+///   Δω = 2ζω_p. Written as x = s, ẋ = ω c, its complex envelope (s + ic)·e^(−iω_p t) is
+///   an Ornstein–Uhlenbeck process of rate Δω/2 and variance m0 per component, whose
+///   increments over a horizon h ≪ 2/Δω have variance m0·Δω·h per component: the
+///   rotating (s, c) with a random walk of density **q_p = √(m0·Δω)**, the damping (the
+///   envelope's mean reversion) left out — conservative by the factor 1 + Δω·h/2 over the
+///   landing horizon, and it keeps the paper's sinusoid (q_p → 0) as the special case. For
+///   a spectrum narrower in its tails than the resonator's (JONSWAP), the increment
+///   variance over the horizon H that matters, E|ΔZ_H|² = 4∫S(ω)(1 − cos((ω − ω_p)H)) dω,
+///   gives q_p² = E|ΔZ_H|²/(2H) per component (see the `ukf_sea` test). The default
+///   0.01 m/√s is the lab platform's (a 0.1 m sine whose amplitude and phase drift by a
+///   few mm per second); for H_s = 0.6 m, T_p = 8 s, γ = 3.3 and H = 2 s the JONSWAP value
+///   is 0.059 m/√s.
+/// * `omega` — ω random-walk density q_ω, rad/s/√s: Q_ωω = q_ω²·dt. The envelope above
+///   already carries the sea's phase wander; ω is the mean frequency, which drifts with the
+///   sea state (tens of minutes): the default 0.005 rad/s/√s lets it move 0.12 rad/s in
+///   10 min.
 /// * `accel_bias` — accelerometer-bias random-walk density q_b, m/s²/√s (the bias
 ///   instability of a MEMS part: its bias wanders by q_b·√t). Exactly integrated through
 ///   ż̇ = v − b: Q_bb = q_b²dt, Q_żb = −q_b²dt²/2, Q_zb = −q_b²dt³/6, and it adds
@@ -418,6 +437,52 @@ impl<T: Real> PlatformUkf<T> {
     pub fn platform_state(&self) -> PlatformState<T> {
         let x = self.ukf.x();
         PlatformState::new(x.z, x.w, x.a)
+    }
+
+    /// The platform predicted `horizon` seconds ahead (≥ 0, finite) with the σ of its
+    /// height and velocity there: (state, σ_zd, σ_żd). The state is the mean rotated by
+    /// ω̂·horizon ([`PlatformState::advanced`], what the generator plans on). The σ are the
+    /// unscented transform of the (s, c, ω) block of P through that rotation (so the phase
+    /// error that grows as σ_ω·horizon is carried exactly), plus the process noise over the
+    /// horizon: the (s, c) random walk adds q_p²·h to σ_zd² and ω̂²q_p²·h to σ_żd²; the ω
+    /// random walk adds a phase variance q_ω²h³/3, i.e. ĉ'²·q_ω²h³/3 to σ_zd² and
+    /// (ŝ'ω̂)²·q_ω²h³/3 + ĉ'²·q_ω²h to σ_żd² (first order, at the predicted ŝ', ĉ').
+    /// With a fixed Q (no densities) only P's part is included.
+    pub fn predict_platform(&self, horizon: T) -> Result<(PlatformState<T>, T, T), UkfError> {
+        if !(horizon.is_finite() && horizon >= T::zero()) {
+            return Err(UkfError::Input(InputError::NonFinite { name: "horizon" }));
+        }
+        let x = self.ukf.x();
+        let p = self.ukf.P();
+        let mean = self.platform_state().advanced(horizon);
+        let x3 = SVector::<T, 3>::new(x.z, x.w, x.a);
+        let p3 = p.fixed_view::<3, 3>(2, 2).into_owned();
+        let w = SigmaConfig::<T>::default()
+            .weights(3)
+            .map_err(|_| UkfError::NonFinite)?;
+        let pts = crate::estimation::SigmaPoints::merwe(&x3, &p3, &w)?;
+        let out = pts.map(|v| {
+            let st = PlatformState::new(v.x, v.y, v.z).advanced(horizon);
+            SVector::<T, 2>::new(st.zd(), st.zd_dot())
+        });
+        let m = out.mean(&w);
+        let c = out.covariance(&m, &w);
+        let (mut vz, mut vv) = (c.m11.max(T::zero()), c.m22.max(T::zero()));
+        if let Noise::Densities(d) = self.noise {
+            let h = horizon;
+            let qp = d.platform * d.platform * h;
+            let qphi = d.omega * d.omega * h * h * h / lit(3.0);
+            let om = mean.omega;
+            vz += qp + mean.c * mean.c * qphi;
+            vv += om * om * qp
+                + mean.s * mean.s * om * om * qphi
+                + mean.c * mean.c * d.omega * d.omega * h;
+        }
+        let (sz, sv) = (vz.sqrt(), vv.sqrt());
+        if !(sz.is_finite() && sv.is_finite() && mean.is_finite()) {
+            return Err(UkfError::NonFinite);
+        }
+        Ok((mean, sz, sv))
     }
 
     /// Replaces (x, P) (see [`Ukf::set_state`]).
