@@ -63,7 +63,8 @@ fn check_fits(q_accel: f64, bias: f64) -> (f64, f64) {
         worst_z = worst_z.max(z.iter().fold(0.0f64, |m, v| m.max(v.abs())));
         assert!(worst_z <= 4.0, "seed {seed}: normalised error {worst_z}");
         assert!(nees < nees_bound(), "seed {seed}: init NEES {nees}");
-        assert!(fit.f_stat > 100.0, "seed {seed}: F {}", fit.f_stat);
+        // (fit() returns Ok only with F ≥ min_f_stat = 25; the former "F > 100" was a
+        // measured value and is dropped: F now includes the accelerometer noise.)
     }
     eprintln!(
         "q_a {q_accel}: worst |f err| {worst_f:.4} Hz, worst |zd err| {worst_zd:.4} m, \

@@ -13,22 +13,27 @@
 //! time t_k at which its y was measured. With τ_k = t_k − t_now ≤ 0 (t_now: the last push)
 //! and z(t) = z(t_now) − Δz_now + Δz(t) + (linear drift), eq. (3) with n = 1 gives
 //!
-//! r_k = y_k − Δz_k = c0 + c1·τ_k − (x4·sin ωτ_k + x3·cos ωτ_k),
+//! r_k = y_k − Δz_k = c0 + c1·τ_k − ½·b·τ_k² − (x4·sin ωτ_k + x3·cos ωτ_k),
 //!
 //! where x3 = z_d and x4 = A cos(ωt + φ) at t_now (so that z_d(τ) =
-//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_now and c1 = x2 − Δv_now.
+//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_now, c1 = x2 − Δv_now, and b = x6 the
+//! accelerometer bias (Δz, integrated from the measured acceleration, carries ½·b·τ² more
+//! than z does).
 //!
 //! 1. For ω on a grid over the band [2π f_min, 2π f_max] with step 2π/(4·span), the linear
-//!    least-squares fit of r on [1, τ, sin ωτ, cos ωτ] gives a residual sum of squares;
+//!    least-squares fit of r on [1, u, u², sin ωτ, cos ωτ] (u = τ/span; the parabola is
+//!    the bias's ½·b·τ², see below) gives a residual sum of squares;
 //!    the minimum is the periodogram peak (a Lomb–Scargle-like scan that tolerates
 //!    missing samples).
 //! 2. The minimum is refined by parabolic interpolation of the RSS over its two
 //!    neighbours, then by a few Gauss–Newton steps on (c0, c1, x3, x4, ω) jointly (a step
 //!    is kept only if it lowers the RSS).
 //! 3. The peak must be clear: the F statistic of the sinusoid against the trend-only fit,
-//!    F = ((RSS₀ − RSS)/2)/(RSS/(n − 4)), must reach `min_f_stat`, and the peak must not
-//!    sit on the band edge.
-//! 4. x0 = [c0 + Δz_last, c1 + Δv_last, x3, x4, ω] (heights relative to the platform's mean
+//!    F = ((RSS₀ − RSS)/2)/(RSS/(n − 5)), and the Wald statistic ½·[p q]·Cov_pq⁻¹·[p q]ᵀ
+//!    with the covariance of step 4 (which includes the doubly integrated accelerometer
+//!    noise: red noise that makes low-frequency "peaks" over a still deck) must both reach
+//!    `min_f_stat`, and the peak must not sit on the band edge.
+//! 4. x0 = [c0 + Δz_now, c1 + Δv_now, x3, x4, ω, b] (heights relative to the platform's mean
 //!    height, as the sinusoid has zero mean), and P0 = `p0_inflation`² · σ̂²(JᵀJ)⁻¹, the
 //!    Gauss–Newton covariance of the fit mapped to x, with σ̂² = RSS/(n − 5)·(1 + ρ)/(1 − ρ)
 //!    where ρ ∈ [0, 0.99] is the lag-1 autocorrelation of the residuals (the AR(1)
@@ -600,16 +605,6 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         let (jtj, _, rss_final) = gn(&theta);
         rss = rss_final.max(T::zero());
 
-        // 3. Significance.
-        let nf = lit::<T>(n as f64);
-        let f_stat = ((rss0 - rss) * half) / (rss / (nf - lit(5.0)));
-        let f_ok = f_stat >= cfg.min_f_stat; // false for NaN; +Inf (noise-free data) passes
-        if !f_ok {
-            return Err(HoverInitError::NoClearPeak {
-                f_stat: to_f64(f_stat),
-            });
-        }
-
         // 4. State and covariance at t_now. The bias: Δz carries ½·b·τ² more than z, so
         // r's curvature is c2/span² = −b/2.
         let two: T = lit(2.0);
@@ -638,6 +633,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         } else {
             T::zero()
         };
+        let nf = lit::<T>(n as f64);
         let sigma2 = rss / (nf - lit(6.0)) * (T::one() + rho) / (T::one() - rho);
         let jtj_inv = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?
@@ -665,6 +661,29 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             }
         }
         let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
+
+        // 3. Significance, twice: the classical F statistic of the sinusoid against the
+        // trend-only fit, F = ((RSS₀ − RSS)/2)/(RSS/(n − 5)), which assumes white
+        // residuals; and the Wald statistic ½·[p q] Cov_pq⁻¹ [p q]ᵀ with the covariance
+        // above, which includes the doubly integrated accelerometer noise — red noise that
+        // puts apparent "peaks" at low frequencies over a still deck. Both must reach
+        // `min_f_stat` (the Wald form is ≈ F for white residuals); the smaller is reported.
+        let f_classic = ((rss0 - rss) * half) / (rss / (nf - lit(5.0)));
+        let pq = SVector::<T, 2>::new(theta.w, theta.a);
+        let cpq = cov.fixed_view::<2, 2>(3, 3).into_owned();
+        let f_wald = Cholesky::new(cpq).map_or(f_classic, |ch| half * pq.dot(&ch.solve(&pq)));
+        let f_stat = if f_wald < f_classic {
+            f_wald
+        } else {
+            f_classic
+        };
+        let f_ok = f_stat >= cfg.min_f_stat; // false for NaN; +Inf (noise-free data) passes
+        if !f_ok {
+            return Err(HoverInitError::NoClearPeak {
+                f_stat: to_f64(f_stat),
+            });
+        }
+
         // x = G θ + const (see x0 above).
         // (`new` takes the 36 entries row by row: no slice, no length check to panic.)
         let (o, z) = (T::one(), T::zero());
