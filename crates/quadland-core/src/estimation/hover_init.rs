@@ -43,7 +43,8 @@
 //!    Cov(n(u), n(v)) = q_a²·m²(3M − m)/6 (m = min(u, v), M = max(u, v)); a red (∝ 1/ω⁴)
 //!    error that dominates the range noise at long heave periods and that the AR(1)
 //!    factor does not describe. Its effect on the linearised fit is the sandwich
-//!    (JᵀJ)⁻¹ JᵀKJ (JᵀJ)⁻¹ with K_ij = Cov(n(u_i), n(u_j)) (O(n²), once per fit). The inflation
+//!    (JᵀJ)⁻¹ JᵀKJ (JᵀJ)⁻¹ with K_ij = Cov(n(u_i), n(u_j)), computed exactly in O(n)
+//!    (K is an integral of rank-one terms, see the code). The inflation
 //!    (default 3) covers what the white-residual model ignores (slow platform variation,
 //!    correlated residuals). The accelerometer noise integrated into Δz over the window
 //!    (span T) is added to the (z, ż) block as q_a²·[[T³/3, T²/2], [T²/2, T]]: without it
@@ -640,37 +641,51 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             .inverse();
         // The integrated-accelerometer sandwich (see the module docs).
         let qa = cfg.accel_density * cfg.accel_density;
+        // JᵀKJ in O(n): K(u, v) = ∫₀^min(u,v) (u − s)(v − s) ds, so
+        // JᵀKJ = q_a² ∫ G(s) G(s)ᵀ ds with G(s) = Σ_{u_i > s} J_i·(u_i − s), linear in s
+        // between consecutive sample times: G = A − σB on each interval (σ from its start,
+        // A = Σ J_i(u_i − s₁), B = Σ J_i over the samples still ahead), integrated exactly.
         let mut jkj = SMatrix::<T, 6, 6>::zeros();
         if qa > T::zero() {
-            let six: T = lit(6.0);
-            let three: T = lit(3.0);
-            for (ti, _) in data() {
-                let ji = model(&theta, ti).1;
-                let ui = ti - tau_min;
-                let mut acc = SVector::<T, 6>::zeros();
-                for (tj, _) in data() {
-                    let uj = tj - tau_min;
-                    let (m, mx) = if ui < uj { (ui, uj) } else { (uj, ui) };
-                    acc.axpy(
-                        m * m * (three * mx - m) / six,
-                        &model(&theta, tj).1,
-                        T::one(),
-                    );
-                }
-                jkj.ger(qa, &ji, &acc, T::one());
+            let (mut a_sum, mut b_sum) = (SVector::<T, 6>::zeros(), SVector::<T, 6>::zeros());
+            for (tau, _) in data() {
+                let j = model(&theta, tau).1;
+                a_sum.axpy(tau - tau_min, &j, T::one());
+                b_sum += j;
             }
+            let mut s1 = T::zero();
+            let third: T = lit(1.0 / 3.0);
+            for (tau, _) in data() {
+                let u = tau - tau_min;
+                let d = u - s1;
+                if d > T::zero() {
+                    let a = a_sum - b_sum * s1;
+                    let ab = a * b_sum.transpose();
+                    jkj += a * a.transpose() * d - (ab + ab.transpose()) * (half * d * d)
+                        + b_sum * b_sum.transpose() * (third * d * d * d);
+                }
+                let j = model(&theta, tau).1;
+                a_sum.axpy(-u, &j, T::one());
+                b_sum -= j;
+                s1 = u;
+            }
+            jkj *= qa;
         }
         let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
 
         // 3. Significance, twice: the classical F statistic of the sinusoid against the
         // trend-only fit, F = ((RSS₀ − RSS)/2)/(RSS/(n − 5)), which assumes white
         // residuals; and the Wald statistic ½·[p q] Cov_pq⁻¹ [p q]ᵀ with the covariance
-        // above, which includes the doubly integrated accelerometer noise — red noise that
+        // under "no sinusoid" (white σ² plus the sandwich), which includes the doubly integrated accelerometer noise — red noise that
         // puts apparent "peaks" at low frequencies over a still deck. Both must reach
         // `min_f_stat` (the Wald form is ≈ F for white residuals); the smaller is reported.
         let f_classic = ((rss0 - rss) * half) / (rss / (nf - lit(5.0)));
         let pq = SVector::<T, 2>::new(theta.w, theta.a);
-        let cpq = cov.fixed_view::<2, 2>(3, 3).into_owned();
+        // Under "no sinusoid" the residuals are range noise (white, σ² ≤ RSS/(n − 6)) plus
+        // the integrated accelerometer noise: no AR(1) factor here (residual colour beyond
+        // the accelerometer's is deck motion, i.e. signal).
+        let cov_h0 = jtj_inv * (rss / (nf - lit(6.0))) + jtj_inv * jkj * jtj_inv;
+        let cpq = cov_h0.fixed_view::<2, 2>(3, 3).into_owned();
         let f_wald = Cholesky::new(cpq).map_or(f_classic, |ch| half * pq.dot(&ch.solve(&pq)));
         let f_stat = if f_wald < f_classic {
             f_wald
