@@ -685,7 +685,9 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         // the integrated accelerometer noise: no AR(1) factor here (residual colour beyond
         // the accelerometer's is deck motion, i.e. signal).
         let cov_h0 = jtj_inv * (rss / (nf - lit(6.0))) + jtj_inv * jkj * jtj_inv;
-        let cpq = cov_h0.fixed_view::<2, 2>(3, 3).into_owned();
+        // (Element access by `get`, not `fixed_view`: no bounds assertion to prove away.)
+        let el = |i: usize, j: usize| cov_h0.get((i, j)).copied().unwrap_or(T::zero());
+        let cpq = SMatrix::<T, 2, 2>::new(el(3, 3), el(3, 4), el(4, 3), el(4, 4));
         let f_wald = Cholesky::new(cpq).map_or(f_classic, |ch| half * pq.dot(&ch.solve(&pq)));
         let f_stat = if f_wald < f_classic {
             f_wald

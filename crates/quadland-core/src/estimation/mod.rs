@@ -1,14 +1,21 @@
 //! **Stage 1 — motion estimation (paper §V).**
 //!
-//! Measurements in: the relative distance y = z − z_d (maybe missing in a period) and the
-//! vertical acceleration. Out: a [`MotionEstimate`] of the vehicle and the platform
-//! (eq. 19). The pieces:
+//! Measurements in: the relative distance y = z − z_d (maybe missing in a period, maybe
+//! delivered late) and the vertical acceleration (maybe biased). Out: a [`MotionEstimate`]
+//! of the vehicle, the platform (eq. 19) and the accelerometer bias. The pieces:
 //!
 //! - [`Ukf`]: a generic, heap-free Merwe sigma-point filter over a [`Model`];
-//! - [`PlatformModel`] / [`PlatformUkf`]: the platform-and-vehicle model of eq. (18),
-//!   discretised exactly over each dt;
-//! - [`HoverInitializer`]: the fit of a hover window that gives the UKF its close start;
-//! - [`HoverObserver`]: the complementary filter that holds height before the UKF runs;
+//! - [`PlatformModel`] / [`PlatformUkf`]: the platform-and-vehicle model of eq. (18) with
+//!   the accelerometer bias appended (x6; its observability from y alone is argued in
+//!   `platform_model`), discretised exactly over each dt; the deck as a narrow-band
+//!   process (the linear wave model, see [`NoiseDensities`]), range latency compensated
+//!   ([`PlatformUkf::with_latency`]), and the deck predicted with its σ over a horizon
+//!   ([`PlatformUkf::predict_platform`]);
+//! - [`HoverInitializer`]: the fit of a hover window that gives the UKF its close start,
+//!   binned by real time ([`HoverInitializer::push_timed`]) and decimated for long
+//!   windows ([`hover_bin_length`]);
+//! - [`HoverObserver`]: the third-order complementary filter (height, velocity, bias) that
+//!   holds height before the UKF runs, exactly discretised (rate-invariant);
 //! - [`PlatformState`]: the platform's predicted motion, as the reference stage uses it.
 
 mod estimate;

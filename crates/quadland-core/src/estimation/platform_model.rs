@@ -233,7 +233,11 @@ impl<T: Real> AccelRing<T> {
 
     /// Newest first.
     fn newest_first(&self) -> impl Iterator<Item = &(T, T)> + '_ {
-        let (a, b) = self.buf.split_at(self.head.min(LATENCY_RING));
+        // head < LATENCY_RING always, so the split succeeds.
+        let (a, b) = self
+            .buf
+            .split_at_checked(self.head)
+            .unwrap_or((&self.buf, &[]));
         a.iter().rev().chain(b.iter().rev()).take(self.len)
     }
 
