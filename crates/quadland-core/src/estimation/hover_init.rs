@@ -13,22 +13,27 @@
 //! time t_k at which its y was measured. With τ_k = t_k − t_now ≤ 0 (t_now: the last push)
 //! and z(t) = z(t_now) − Δz_now + Δz(t) + (linear drift), eq. (3) with n = 1 gives
 //!
-//! r_k = y_k − Δz_k = c0 + c1·τ_k − (x4·sin ωτ_k + x3·cos ωτ_k),
+//! r_k = y_k − Δz_k = c0 + c1·τ_k − ½·b·τ_k² − (x4·sin ωτ_k + x3·cos ωτ_k),
 //!
 //! where x3 = z_d and x4 = A cos(ωt + φ) at t_now (so that z_d(τ) =
-//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_now and c1 = x2 − Δv_now.
+//! x3 cos ωτ + x4 sin ωτ), c0 = x1 − Δz_now, c1 = x2 − Δv_now, and b = x6 the
+//! accelerometer bias (Δz, integrated from the measured acceleration, carries ½·b·τ² more
+//! than z does).
 //!
 //! 1. For ω on a grid over the band [2π f_min, 2π f_max] with step 2π/(4·span), the linear
-//!    least-squares fit of r on [1, τ, sin ωτ, cos ωτ] gives a residual sum of squares;
+//!    least-squares fit of r on [1, u, u², sin ωτ, cos ωτ] (u = τ/span; the parabola is
+//!    the bias's ½·b·τ², see below) gives a residual sum of squares;
 //!    the minimum is the periodogram peak (a Lomb–Scargle-like scan that tolerates
 //!    missing samples).
 //! 2. The minimum is refined by parabolic interpolation of the RSS over its two
 //!    neighbours, then by a few Gauss–Newton steps on (c0, c1, x3, x4, ω) jointly (a step
 //!    is kept only if it lowers the RSS).
 //! 3. The peak must be clear: the F statistic of the sinusoid against the trend-only fit,
-//!    F = ((RSS₀ − RSS)/2)/(RSS/(n − 4)), must reach `min_f_stat`, and the peak must not
-//!    sit on the band edge.
-//! 4. x0 = [c0 + Δz_last, c1 + Δv_last, x3, x4, ω] (heights relative to the platform's mean
+//!    F = ((RSS₀ − RSS)/2)/(RSS/(n − 5)), and the Wald statistic ½·[p q]·Cov_pq⁻¹·[p q]ᵀ
+//!    with the covariance of step 4 (which includes the doubly integrated accelerometer
+//!    noise: red noise that makes low-frequency "peaks" over a still deck) must both reach
+//!    `min_f_stat`, and the peak must not sit on the band edge.
+//! 4. x0 = [c0 + Δz_now, c1 + Δv_now, x3, x4, ω, b] (heights relative to the platform's mean
 //!    height, as the sinusoid has zero mean), and P0 = `p0_inflation`² · σ̂²(JᵀJ)⁻¹, the
 //!    Gauss–Newton covariance of the fit mapped to x, with σ̂² = RSS/(n − 5)·(1 + ρ)/(1 − ρ)
 //!    where ρ ∈ [0, 0.99] is the lag-1 autocorrelation of the residuals (the AR(1)
@@ -38,7 +43,8 @@
 //!    Cov(n(u), n(v)) = q_a²·m²(3M − m)/6 (m = min(u, v), M = max(u, v)); a red (∝ 1/ω⁴)
 //!    error that dominates the range noise at long heave periods and that the AR(1)
 //!    factor does not describe. Its effect on the linearised fit is the sandwich
-//!    (JᵀJ)⁻¹ JᵀKJ (JᵀJ)⁻¹ with K_ij = Cov(n(u_i), n(u_j)) (O(n²), once per fit). The inflation
+//!    (JᵀJ)⁻¹ JᵀKJ (JᵀJ)⁻¹ with K_ij = Cov(n(u_i), n(u_j)), computed exactly in O(n)
+//!    (K is an integral of rank-one terms, see the code). The inflation
 //!    (default 3) covers what the white-residual model ignores (slow platform variation,
 //!    correlated residuals). The accelerometer noise integrated into Δz over the window
 //!    (span T) is added to the (z, ż) block as q_a²·[[T³/3, T²/2], [T²/2, T]]: without it
@@ -600,16 +606,6 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         let (jtj, _, rss_final) = gn(&theta);
         rss = rss_final.max(T::zero());
 
-        // 3. Significance.
-        let nf = lit::<T>(n as f64);
-        let f_stat = ((rss0 - rss) * half) / (rss / (nf - lit(5.0)));
-        let f_ok = f_stat >= cfg.min_f_stat; // false for NaN; +Inf (noise-free data) passes
-        if !f_ok {
-            return Err(HoverInitError::NoClearPeak {
-                f_stat: to_f64(f_stat),
-            });
-        }
-
         // 4. State and covariance at t_now. The bias: Δz carries ½·b·τ² more than z, so
         // r's curvature is c2/span² = −b/2.
         let two: T = lit(2.0);
@@ -638,33 +634,73 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         } else {
             T::zero()
         };
+        let nf = lit::<T>(n as f64);
         let sigma2 = rss / (nf - lit(6.0)) * (T::one() + rho) / (T::one() - rho);
         let jtj_inv = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?
             .inverse();
         // The integrated-accelerometer sandwich (see the module docs).
         let qa = cfg.accel_density * cfg.accel_density;
+        // JᵀKJ in O(n): K(u, v) = ∫₀^min(u,v) (u − s)(v − s) ds, so
+        // JᵀKJ = q_a² ∫ G(s) G(s)ᵀ ds with G(s) = Σ_{u_i > s} J_i·(u_i − s), linear in s
+        // between consecutive sample times: G = A − σB on each interval (σ from its start,
+        // A = Σ J_i(u_i − s₁), B = Σ J_i over the samples still ahead), integrated exactly.
         let mut jkj = SMatrix::<T, 6, 6>::zeros();
         if qa > T::zero() {
-            let six: T = lit(6.0);
-            let three: T = lit(3.0);
-            for (ti, _) in data() {
-                let ji = model(&theta, ti).1;
-                let ui = ti - tau_min;
-                let mut acc = SVector::<T, 6>::zeros();
-                for (tj, _) in data() {
-                    let uj = tj - tau_min;
-                    let (m, mx) = if ui < uj { (ui, uj) } else { (uj, ui) };
-                    acc.axpy(
-                        m * m * (three * mx - m) / six,
-                        &model(&theta, tj).1,
-                        T::one(),
-                    );
-                }
-                jkj.ger(qa, &ji, &acc, T::one());
+            let (mut a_sum, mut b_sum) = (SVector::<T, 6>::zeros(), SVector::<T, 6>::zeros());
+            for (tau, _) in data() {
+                let j = model(&theta, tau).1;
+                a_sum.axpy(tau - tau_min, &j, T::one());
+                b_sum += j;
             }
+            let mut s1 = T::zero();
+            let third: T = lit(1.0 / 3.0);
+            for (tau, _) in data() {
+                let u = tau - tau_min;
+                let d = u - s1;
+                if d > T::zero() {
+                    let a = a_sum - b_sum * s1;
+                    let ab = a * b_sum.transpose();
+                    jkj += a * a.transpose() * d - (ab + ab.transpose()) * (half * d * d)
+                        + b_sum * b_sum.transpose() * (third * d * d * d);
+                }
+                let j = model(&theta, tau).1;
+                a_sum.axpy(-u, &j, T::one());
+                b_sum -= j;
+                s1 = u;
+            }
+            jkj *= qa;
         }
         let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
+
+        // 3. Significance, twice: the classical F statistic of the sinusoid against the
+        // trend-only fit, F = ((RSS₀ − RSS)/2)/(RSS/(n − 5)), which assumes white
+        // residuals; and the Wald statistic ½·[p q] Cov_pq⁻¹ [p q]ᵀ with the covariance
+        // under "no sinusoid" (white σ² plus the sandwich), which includes the doubly integrated accelerometer noise — red noise that
+        // puts apparent "peaks" at low frequencies over a still deck. Both must reach
+        // `min_f_stat` (the Wald form is ≈ F for white residuals); the smaller is reported.
+        let f_classic = ((rss0 - rss) * half) / (rss / (nf - lit(5.0)));
+        let pq = SVector::<T, 2>::new(theta.w, theta.a);
+        // Under "no sinusoid" the residuals are range noise (white, σ² ≤ RSS/(n − 6)) plus
+        // the integrated accelerometer noise: no AR(1) factor here (residual colour beyond
+        // the accelerometer's is deck motion, i.e. signal).
+        let cov_h0 = jtj_inv * (rss / (nf - lit(6.0))) + jtj_inv * jkj * jtj_inv;
+        // (Element access by `get`, not `fixed_view`: no bounds assertion to prove away.)
+        let el = |i: usize, j: usize| cov_h0.get((i, j)).copied().unwrap_or(T::zero());
+        let cpq = SMatrix::<T, 2, 2>::new(el(3, 3), el(3, 4), el(4, 3), el(4, 4));
+        let f_wald = Cholesky::new(cpq).map_or(f_classic, |ch| half * pq.dot(&ch.solve(&pq)));
+        let f_stat = if f_wald < f_classic {
+            f_wald
+        } else {
+            f_classic
+        };
+        let f_ok = f_stat >= cfg.min_f_stat; // false for NaN; +Inf (noise-free data) passes
+        if !f_ok {
+            return Err(HoverInitError::NoClearPeak {
+                f_stat: to_f64(f_stat),
+            });
+        }
+
         // x = G θ + const (see x0 above).
         // (`new` takes the 36 entries row by row: no slice, no length check to panic.)
         let (o, z) = (T::one(), T::zero());
