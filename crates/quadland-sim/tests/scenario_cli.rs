@@ -135,7 +135,7 @@ fn small_sweep_is_reproducible_across_thread_counts() {
         a.iter().map(key).collect::<Vec<_>>(),
         b.iter().map(key).collect::<Vec<_>>()
     );
-    print!("{}", quadland_sim::sweep::report(&a));
+    print!("{}", quadland_sim::sweep::report(&a, s.controller));
 }
 
 #[test]

@@ -1,0 +1,161 @@
+//! The reduced campaign: the safety invariants of the real-seas work, measured on a few
+//! hundred randomized runs around the `sea-campaign` scenario (random JONSWAP seas,
+//! accelerometer bias, range latency, dropouts and bursts, vehicle spread, 50–500 Hz
+//! control), plus the campaign machinery itself (around-not-instead, reproducibility,
+//! classification).
+
+use quadland_sim::sweep::{Envelope, Outcome, run_case, sweep_case};
+use quadland_sim::{PlatformSpec, Scenario, Summary, sweep};
+
+/// The campaign scenario made cheaper for a test: 45 s per run (the request at 5 s leaves
+/// 40 s, more than the hover window and a landing need) and 32 components per sea.
+fn reduced() -> Scenario {
+    let mut s = Scenario::builtin("sea-campaign").unwrap();
+    s.set("duration", "45").unwrap();
+    s.set("platform.n_components", "32").unwrap();
+    s
+}
+
+/// SAFETY invariants, whatever the sea and the sensors do:
+/// - no hard contact (> 0.3 m/s relative), and no contact at all outside a landing;
+/// - no NaN anywhere (and no run the simulator refused);
+/// - every run that did not land ends hovering or climbing (go-around), clear of the deck,
+///   with the lander's reason.
+#[test]
+#[ignore = "fails on the current core (200 runs, seed 1): 65 hard, every one a contact while hovering (202 such contacts), 0 non-finite, 2 soft, 133 declined; the clearance watchdog, bias state and trigger of issue 12 are the other helpers' work"]
+fn reduced_campaign_safety_invariants() {
+    let base = reduced();
+    let rows = sweep(&base, 200, 1, None, false).unwrap();
+    print!("{}", quadland_sim::sweep::report(&rows, base.controller));
+    let count = |o: Outcome| rows.iter().filter(|r| r.outcome == o).count();
+    let outside: usize = rows
+        .iter()
+        .map(|r| r.summary.contacts_outside_landing as usize)
+        .sum();
+    let mut unsafe_ends = Vec::new();
+    for r in &rows {
+        if r.summary.contacts == 0 {
+            let s = &r.summary;
+            let mode_ok = matches!(s.final_mode.as_str(), "hover" | "abort");
+            if !(mode_ok && !r.reason.is_empty() && s.final_clearance > 0.0) {
+                unsafe_ends.push((r.index, s.final_mode.clone(), r.reason.clone()));
+            }
+        }
+    }
+    assert_eq!(
+        (count(Outcome::Hard), outside, count(Outcome::NonFinite)),
+        (0, 0, 0),
+        "hard, contacts outside a landing, non-finite"
+    );
+    assert!(
+        unsafe_ends.is_empty(),
+        "runs that did not land and did not end safe: {unsafe_ends:?}"
+    );
+}
+
+#[test]
+fn sweep_randomises_around_the_scenario_never_instead() {
+    // JONSWAP stays JONSWAP, with its H_s/T_p/γ inside the [sweep] ranges.
+    let base = Scenario::builtin("sea-campaign").unwrap();
+    for i in 0..20 {
+        let (sc, _, inp) = sweep_case(&base, i, 3);
+        let PlatformSpec::Jonswap {
+            hs,
+            tp,
+            gamma,
+            n_components,
+            ..
+        } = sc.platform
+        else {
+            panic!("run {i}: the sea was swapped for {:?}", sc.platform);
+        };
+        assert_eq!(n_components, 64);
+        assert!(
+            (0.1..=2.0).contains(&hs) && (4.0..=15.0).contains(&tp) && (1.0..=7.0).contains(&gamma)
+        );
+        assert_eq!((hs, tp, gamma), (inp.hs, inp.tp, inp.gamma));
+        assert!(inp.accel_bias.abs() <= 0.3 && (0.0..=0.05).contains(&inp.latency));
+        assert!((50.0..=500.0).contains(&inp.control_rate_hz));
+        assert!((sc.control_dt - 1.0 / inp.control_rate_hz).abs() < 1e-15);
+        sc.validate().unwrap();
+    }
+    // ship-heave (the issue's example) keeps its sea kind too.
+    let ship = Scenario::builtin("ship-heave").unwrap();
+    let (sc, _, _) = sweep_case(&ship, 0, 1);
+    assert!(matches!(sc.platform, PlatformSpec::Jonswap { .. }));
+    // A two-sea scenario keeps both seas; the wind sea scales with the swell's H_s.
+    let two = Scenario::builtin("sea-swell-wind").unwrap();
+    let (sc, _, inp) = sweep_case(&two, 5, 1);
+    let PlatformSpec::SwellAndWindSea {
+        swell, wind_sea, ..
+    } = sc.platform
+    else {
+        panic!("two-sea scenario swapped");
+    };
+    assert!((10.0..=15.0).contains(&swell.tp) && swell.hs == inp.hs);
+    assert!((wind_sea.hs / swell.hs - 0.3 / 0.4).abs() < 1e-12 && wind_sea.tp == 5.0);
+    // The paper's sine stays one sine (scaled), a still deck stays still.
+    let paper = Scenario::builtin("fig6-oscillating").unwrap();
+    let (sc, _, _) = sweep_case(&paper, 2, 1);
+    assert!(
+        matches!(&sc.platform, PlatformSpec::Sinusoids { components } if components.len() == 1)
+    );
+    let still = Scenario::builtin("fig4-ground-effect").unwrap();
+    let (sc, _, _) = sweep_case(&still, 2, 1);
+    assert_eq!(sc.platform, still.platform);
+}
+
+#[test]
+fn run_inputs_depend_only_on_seed_and_index() {
+    let base = reduced();
+    // Debug text: the inputs hold NaN for the fields a sea scenario does not use.
+    let key = |i: usize, seed: u64| format!("{:?}", sweep_case(&base, i, seed));
+    assert_eq!(key(17, 9), key(17, 9));
+    assert_ne!(key(18, 9), key(17, 9));
+    assert_ne!(key(17, 10), key(17, 9));
+    // The same run inside sweeps of different sizes and thread counts.
+    let mut short = base.clone();
+    short.set("duration", "6").unwrap();
+    let r4 = sweep(&short, 4, 9, Some(1), false).unwrap();
+    let r6 = sweep(&short, 6, 9, Some(2), false).unwrap();
+    for (x, y) in r4.iter().zip(&r6) {
+        assert_eq!(x.csv_line(), y.csv_line());
+    }
+    assert_eq!(r6[3].csv_line(), run_case(&short, 3, 9).unwrap().csv_line());
+}
+
+#[test]
+fn outcome_and_envelope_classes() {
+    let mut s = Summary::empty();
+    s.final_mode = "hover".into();
+    assert_eq!(Outcome::classify(&s), Outcome::Declined);
+    s.final_mode = "abort".into();
+    assert_eq!(Outcome::classify(&s), Outcome::Aborted);
+    s.final_mode = "landing".into();
+    assert_eq!(Outcome::classify(&s), Outcome::Unfinished);
+    s.contacts = 1;
+    for (v, o) in [
+        (0.15, Outcome::Soft),
+        (0.1501, Outcome::Firm),
+        (0.3, Outcome::Firm),
+        (0.3001, Outcome::Hard),
+        (f64::NAN, Outcome::Hard),
+    ] {
+        s.worst_contact_speed = v;
+        assert_eq!(Outcome::classify(&s), o, "{v}");
+    }
+    s.worst_contact_speed = 0.05;
+    s.contacts_outside_landing = 1;
+    assert_eq!(
+        Outcome::classify(&s),
+        Outcome::Hard,
+        "a gentle contact while hovering is hard"
+    );
+    s.non_finite = true;
+    assert_eq!(Outcome::classify(&s), Outcome::NonFinite);
+    // v_max = 2, a_max = 5.5: half is 1 m/s and 2.75 m/s².
+    assert_eq!(Envelope::classify(1.0, 2.75, 2.0, 5.5), Envelope::Inside);
+    assert_eq!(Envelope::classify(1.01, 0.0, 2.0, 5.5), Envelope::UpToTwice);
+    assert_eq!(Envelope::classify(0.0, 5.5, 2.0, 5.5), Envelope::UpToTwice);
+    assert_eq!(Envelope::classify(0.0, 5.51, 2.0, 5.5), Envelope::Outside);
+}
