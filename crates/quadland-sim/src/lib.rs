@@ -3,10 +3,14 @@
 //! The simulator around `quadland-core`: the vehicle ([`plant`], eq. 1–2), the heaving
 //! platform ([`platform`], eq. 3 or a JONSWAP ship heave), the sensors ([`sensors`]:
 //! relative distance and vertical acceleration, §VI-D) and MCAP logging ([`log`]); on top of
-//! them the paper's experiments: [`scenario`] (TOML runs with `--set` overrides),
-//! [`simulate()`] (the closed loop through `Lander::step`), [`baseline`] (the
-//! constant-divergence landing of Herissé et al. 2012), [`sweep()`] (Monte Carlo) and [`figures`]
-//! (Figs. 3–6). The `quadland` binary is the CLI over all of these.
+//! them the paper's experiments: [`scenario`] (TOML runs; files and `--set` both go through
+//! the one override path, [`overrides`]), [`controller`] (the controllers behind one trait:
+//! the proposed `Lander`, and in [`baseline`] the constant-divergence landing of Herissé et
+//! al. 2012 and a PX4/ArduPilot-style constant-speed descent), [`simulate()`] (the closed
+//! loop and its one recorder: trace, MCAP log and metrics), [`sweep()`] (the campaign around
+//! a scenario: random seas, sensor faults, vehicle, control rate; outcome classes and the
+//! deck-motion envelope) and [`figures`] (Figs. 3–6 and the campaign figure). The
+//! `quadland` binary is the CLI over all of these.
 //! Everything is `f64`, every parameter struct is serde data with documented defaults and a
 //! `validate()`, and every random draw is seeded: a run is reproducible from
 //! (scenario, seed).

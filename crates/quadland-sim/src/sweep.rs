@@ -212,7 +212,9 @@ impl Outcome {
             return Self::NonFinite;
         }
         if s.contacts > 0 {
-            if s.contacts_outside_landing > 0 || !(s.worst_contact_speed <= FIRM) {
+            // A NaN speed fails the comparison and counts as hard.
+            let firm_or_better = s.worst_contact_speed <= FIRM;
+            if s.contacts_outside_landing > 0 || !firm_or_better {
                 return Self::Hard;
             }
             return if s.worst_contact_speed <= SOFT {

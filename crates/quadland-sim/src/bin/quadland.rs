@@ -32,7 +32,10 @@ enum Cmd {
         /// Run seed (default: the scenario's `seed`).
         #[arg(long)]
         seed: Option<u64>,
-        /// Override a (nested) scenario key, e.g. `--set lander.limits.v_max=1.0`; repeatable.
+        /// Override a (nested) scenario key, e.g. `--set lander.limits.v_max=1.0`,
+        /// `--set controller=px4` (proposed|divergence|px4), `--set platform.hs=1.0`;
+        /// repeatable, applied together, then validated. VALUE is a TOML value (`1.5`,
+        /// `true`, `[1, 2]`, `{ a = 1 }`) or a bare string.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
         /// MCAP log path (default `out/<scenario>-<seed>.mcap`).
@@ -42,8 +45,10 @@ enum Cmd {
         #[arg(long)]
         no_log: bool,
     },
-    /// Monte Carlo campaign AROUND a scenario: sea state, sensor faults, vehicle and control
-    /// rate redrawn per run within the scenario's [sweep] ranges; each run classified
+    /// Monte Carlo campaign around a scenario: scoreboard per deck-motion envelope, CSV per run.
+    ///
+    /// The scenario is kept; sea state, sensor faults, vehicle and control rate are
+    /// redrawn per run within the scenario's [sweep] ranges; each run classified
     /// (soft/firm/hard/declined/aborted/unfinished/non_finite) and placed in the deck-motion
     /// envelope; prints the scoreboard per envelope class and writes a CSV row per run.
     ///
