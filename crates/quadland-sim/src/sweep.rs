@@ -546,9 +546,10 @@ pub fn run_case(base: &Scenario, index: usize, seed: u64) -> Result<SweepRow> {
             let o = Outcome::classify(&s);
             let reason = match o {
                 Outcome::Soft | Outcome::Firm => String::new(),
-                Outcome::Hard if s.contacts_outside_landing > 0 => {
-                    format!("contact while in {}", s.contact_mode)
-                }
+                Outcome::Hard if s.contacts_outside_landing > 0 => format!(
+                    "contact outside a landing (first contact while in {})",
+                    s.contact_mode
+                ),
                 Outcome::Hard => format!("contact above {FIRM} m/s while landing"),
                 _ if !s.final_waiting.is_empty() => s.final_waiting.clone(),
                 _ => s.last_reason.clone(),
