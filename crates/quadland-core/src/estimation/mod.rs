@@ -23,6 +23,7 @@ mod hover_init;
 mod hover_observer;
 mod platform;
 mod platform_model;
+mod state;
 mod ukf;
 
 pub use estimate::*;
@@ -30,4 +31,5 @@ pub use hover_init::*;
 pub use hover_observer::*;
 pub use platform::*;
 pub use platform_model::*;
+pub use state::*;
 pub use ukf::*;

@@ -37,15 +37,9 @@ use crate::error::{ConfigError, InputError, check_input, check_non_negative, che
 use crate::estimation::MotionEstimate;
 use crate::estimation::PlatformState;
 use crate::estimation::{Model, ScalarInnovation, SigmaConfig, Ukf, UkfError};
+use crate::estimation::{PLATFORM_STATES, PlatformMatrix, PlatformVector};
 use crate::scalar::{Real, lit};
 use nalgebra::{SMatrix, SVector};
-
-/// Size of the state: [z, ż, s, c, ω, b].
-pub const PLATFORM_STATES: usize = 6;
-/// The state x = [z, ż, s, c, ω, b] of eq. (18) with the accelerometer bias b appended.
-pub type PlatformVector<T> = SVector<T, PLATFORM_STATES>;
-/// A 6 × 6 covariance of [`PlatformVector`].
-pub type PlatformMatrix<T> = SMatrix<T, PLATFORM_STATES, PLATFORM_STATES>;
 
 /// Eq. (18) with the accelerometer bias, exactly discretised (see the module docs).
 /// Input: measured vertical acceleration, m/s².
