@@ -10,9 +10,9 @@ use quadland::core::Real;
 use quadland::core::scalar::{lit, to_f64};
 use quadland::core::{EstimatorConfig, Lander, Mode};
 use quadland::core::{PlatformMatrix, PlatformUkf, PlatformVector};
-use quadland_sim::plant::{Plant, PlantParams};
+use quadland_sim::plant::{Plant, PlantConfig};
 use quadland_sim::platform::{Platform, Sinusoid};
-use quadland_sim::sensors::{AccelParams, DistanceSensorParams, SensorParams, Sensors};
+use quadland_sim::sensors::{AccelConfig, DistanceSensorConfig, SensorConfig, Sensors};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal};
@@ -56,7 +56,7 @@ pub struct Trace<T> {
     pub land: bool,
 }
 
-/// Records `n` closed-loop steps of the simulator's plant ([`PlantParams::default`]: 0.5 kg,
+/// Records `n` closed-loop steps of the simulator's plant ([`PlantConfig::default`]: 0.5 kg,
 /// the ground effect of eq. 2, thrust in [0, 2·m·g], 1 ms RK4 substeps) from a hover at
 /// 3 m over the paper's platform, with the simulator's sensors at the noise above.
 /// `land`: request a landing at t = 0 (it starts once the estimate is consistent).
@@ -79,19 +79,19 @@ pub fn record_with<T: Real>(n: usize, land: bool, seed: u64, loss: Option<RangeL
         lander.request_landing();
     }
     let platform = platform();
-    let mut plant = Plant::new(PlantParams {
+    let mut plant = Plant::new(PlantConfig {
         mass: to_f64(cfg.arc.mass),
         z0: 3.0,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     })
     .expect("valid plant");
-    let sensor_params = SensorParams {
-        distance: DistanceSensorParams {
+    let sensor_params = SensorConfig {
+        distance: DistanceSensorConfig {
             rate_hz: RANGE_HZ,
             noise_std: RANGE_SIGMA,
-            ..DistanceSensorParams::default()
+            ..DistanceSensorConfig::default()
         },
-        accel: AccelParams {
+        accel: AccelConfig {
             rate_hz: 1.0 / DT,
             noise_std: ACCEL_SIGMA,
             bias: 0.0,

@@ -5,7 +5,7 @@
 //! simulator's.
 //!
 //! What this file chooses, and why:
-//! * the vehicle is [`PlantParams::default`] with the lander's mass and the ARC's default
+//! * the vehicle is [`PlantConfig::default`] with the lander's mass and the ARC's default
 //!   thrust limits [0, 2·m·g], **without the ground effect** (k_G ≡ 1, as these tests have
 //!   always flown: they test the supervisor, not the ARC's adaptation, which the core's
 //!   `arc_*` tests cover) and **without lift-off** (the vehicle stays on the deck after the
@@ -18,7 +18,7 @@
 //! * the sensor noise is this file's own (see [`Sensors`] for why).
 #![allow(dead_code)]
 
-use quadland_sim::plant::{Plant as SimPlant, PlantParams, PlantState};
+use quadland_sim::plant::{Plant as SimPlant, PlantConfig, PlantState};
 use quadland_sim::platform::{Platform as SimPlatform, Sinusoid};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -64,7 +64,7 @@ pub struct Plant {
 impl Plant {
     /// A vehicle of mass `m` (kg) at rest at height `z0` (m) over `platform`.
     pub fn new(m: f64, z0: f64, platform: Platform) -> Self {
-        let params = PlantParams {
+        let params = PlantConfig {
             mass: m,
             ground_effect: false,
             liftoff: false,
@@ -75,7 +75,7 @@ impl Plant {
             max_substep: 1.0,
             z0,
             v0: 0.0,
-            ..PlantParams::default()
+            ..PlantConfig::default()
         };
         Self {
             sim: SimPlant::new(params).expect("valid plant parameters"),

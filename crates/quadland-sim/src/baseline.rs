@@ -39,7 +39,7 @@ use serde::{Deserialize, Serialize};
 /// Gains of the divergence baseline (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct DivergenceParams {
+pub struct DivergenceConfig {
     /// The constant divergence c, 1/s (default 0.5).
     pub divergence: f64,
     /// Velocity gain k_v, 1/s (default 4).
@@ -58,7 +58,7 @@ pub struct DivergenceParams {
     pub touchdown_ramp: f64,
 }
 
-impl Default for DivergenceParams {
+impl Default for DivergenceConfig {
     fn default() -> Self {
         Self {
             divergence: 0.5,
@@ -73,7 +73,7 @@ impl Default for DivergenceParams {
     }
 }
 
-impl DivergenceParams {
+impl DivergenceConfig {
     /// Checks every gain.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         for (f, v) in [
@@ -133,7 +133,7 @@ pub struct DivergenceOutput {
 /// The constant-divergence lander.
 #[derive(Debug, Clone)]
 pub struct DivergenceLander {
-    p: DivergenceParams,
+    p: DivergenceConfig,
     mass: f64,
     gravity: f64,
     u_min: f64,
@@ -164,7 +164,7 @@ impl DivergenceMode {
 
 impl DivergenceLander {
     /// A baseline with nominal `mass` and thrust limits (the ARC's).
-    pub fn new(p: DivergenceParams, mass: f64, gravity: f64, u_min: f64, u_max: f64) -> Self {
+    pub fn new(p: DivergenceConfig, mass: f64, gravity: f64, u_min: f64, u_max: f64) -> Self {
         Self {
             p,
             mass,
@@ -338,7 +338,7 @@ impl LandingController for DivergenceLander {
 /// Settings of the PX4/ArduPilot-style constant-speed descent ([`ConstantSpeedLander`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct ConstantSpeedParams {
+pub struct ConstantSpeedConfig {
     /// Descent speed, m/s (default 0.5: PX4's `MPC_LAND_SPEED`, ArduPilot's `LAND_SPEED`).
     pub descent_speed: f64,
     /// Land detector: |ẏ̂| below this, m/s (default 0.25)...
@@ -359,7 +359,7 @@ pub struct ConstantSpeedParams {
     pub touchdown_ramp: f64,
 }
 
-impl Default for ConstantSpeedParams {
+impl Default for ConstantSpeedConfig {
     fn default() -> Self {
         Self {
             descent_speed: 0.5,
@@ -375,7 +375,7 @@ impl Default for ConstantSpeedParams {
     }
 }
 
-impl ConstantSpeedParams {
+impl ConstantSpeedConfig {
     /// Checks every setting.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         for (f, v) in [
@@ -406,7 +406,7 @@ impl ConstantSpeedParams {
 /// α–β filter as the divergence baseline). Hold before the request as that baseline does.
 #[derive(Debug, Clone)]
 pub struct ConstantSpeedLander {
-    p: ConstantSpeedParams,
+    p: ConstantSpeedConfig,
     mass: f64,
     gravity: f64,
     u_min: f64,
@@ -425,7 +425,7 @@ pub struct ConstantSpeedLander {
 
 impl ConstantSpeedLander {
     /// A constant-speed lander with nominal `mass` and thrust limits (the ARC's).
-    pub fn new(p: ConstantSpeedParams, mass: f64, gravity: f64, u_min: f64, u_max: f64) -> Self {
+    pub fn new(p: ConstantSpeedConfig, mass: f64, gravity: f64, u_min: f64, u_max: f64) -> Self {
         Self {
             p,
             mass,

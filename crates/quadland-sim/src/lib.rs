@@ -20,15 +20,15 @@
 //!
 //! ```
 //! use quadland_sim::log::{LogMeta, Logger, SensorsMsg, TruthMsg};
-//! use quadland_sim::plant::{Plant, PlantParams};
+//! use quadland_sim::plant::{Plant, PlantConfig};
 //! use quadland_sim::platform::{Platform, PlatformSpec};
-//! use quadland_sim::sensors::{SensorParams, Sensors};
+//! use quadland_sim::sensors::{SensorConfig, Sensors};
 //!
 //! # fn main() -> Result<(), quadland_sim::SimError> {
 //! let seed = 1;
 //! let platform = Platform::new(&PlatformSpec::paper_eq20(), seed)?;
-//! let mut plant = Plant::new(PlantParams { z0: 0.5, ..PlantParams::default() })?;
-//! let mut sensors = Sensors::new(&SensorParams::default(), seed)?;
+//! let mut plant = Plant::new(PlantConfig { z0: 0.5, ..PlantConfig::default() })?;
+//! let mut sensors = Sensors::new(&SensorConfig::default(), seed)?;
 //! let path = std::env::temp_dir().join(format!("quadland-lib-doc-{}.mcap", std::process::id()));
 //! let mut log = Logger::create(&path, &LogMeta::new("free-fall", seed))?;
 //! let (dt, mut t) = (0.02, 0.0);
@@ -68,10 +68,10 @@ pub mod sweep;
 pub use error::{Result, SimError};
 pub use log::{LogMeta, Logger};
 pub use overrides::OverrideError;
-pub use plant::{Contact, Plant, PlantParams, PlantState};
+pub use plant::{Contact, Plant, PlantConfig, PlantState};
 pub use platform::{Platform, PlatformSpec, Sinusoid};
 pub use scenario::{Controller, Scenario, ScenarioError};
-pub use sensors::{SensorParams, SensorReading, Sensors};
+pub use sensors::{SensorConfig, SensorReading, Sensors};
 pub use simulate::{
     MODE_NAMES, MODES, PHASE_NAMES, PHASES, SimResult, Summary, Trace, mode_code, phase_code,
     simulate, simulate_with,

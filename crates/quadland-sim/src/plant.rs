@@ -13,7 +13,7 @@
 //! recorded as a [`Contact`]. From then on the vehicle rests on the platform and moves with
 //! it (z = z_d, ż = ż_d, v̇ = z̈_d).
 //!
-//! **Lift-off** (when [`PlantParams::liftoff`] is on, the default): a rigid contact can only
+//! **Lift-off** (when [`PlantConfig::liftoff`] is on, the default): a rigid contact can only
 //! push. The vehicle leaves the platform at the start of a substep in which its free-flight
 //! acceleration k_G(0⁺)·u/m − g = k_Gmax·u/m − g exceeds the platform's z̈_d. Note what this
 //! means with the ground-effect model: hover thrust u = m·g on the platform lifts off
@@ -21,10 +21,10 @@
 //! supervisor does. With `liftoff = false` the vehicle stays landed whatever the thrust.
 //!
 //! ```
-//! use quadland_sim::plant::{Plant, PlantParams};
+//! use quadland_sim::plant::{Plant, PlantConfig};
 //! use quadland_sim::platform::{Platform, PlatformSpec};
 //! let platform = Platform::new(&PlatformSpec::Still, 0).unwrap();
-//! let mut plant = Plant::new(PlantParams { z0: 1.0, ..PlantParams::default() }).unwrap();
+//! let mut plant = Plant::new(PlantConfig { z0: 1.0, ..PlantConfig::default() }).unwrap();
 //! let (dt, mut t) = (0.02, 0.0);
 //! while plant.touchdown().is_none() {
 //!     plant.step(dt, 0.0, &platform, t).unwrap(); // motors off: free fall
@@ -42,11 +42,11 @@ use quadland_core::error::{
 };
 use serde::{Deserialize, Serialize};
 
-/// Vehicle parameters. Every field has a default (see [`PlantParams::default`]), so a
+/// Vehicle parameters. Every field has a default (see [`PlantConfig::default`]), so a
 /// scenario file needs to name only what it changes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct PlantParams {
+pub struct PlantConfig {
     /// Mass m, kg (default 0.5).
     pub mass: f64,
     /// Gravity g, m/s² (default 9.81).
@@ -75,7 +75,7 @@ pub struct PlantParams {
     pub v0: f64,
 }
 
-impl Default for PlantParams {
+impl Default for PlantConfig {
     fn default() -> Self {
         Self {
             mass: 0.5,
@@ -94,7 +94,7 @@ impl Default for PlantParams {
     }
 }
 
-impl PlantParams {
+impl PlantConfig {
     /// Checks every field; the error names the field and the bound it broke.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         check_positive("plant.mass", self.mass)?;
@@ -174,7 +174,7 @@ pub struct Contact {
 /// The simulated vehicle. See the module docs for the model.
 #[derive(Debug, Clone)]
 pub struct Plant {
-    params: PlantParams,
+    params: PlantConfig,
     state: PlantState,
     accel: f64,
     k_g: f64,
@@ -187,7 +187,7 @@ pub struct Plant {
 impl Plant {
     /// A plant at (z0, v0), t = 0, flying, motors at the hover thrust m·g (clamped to the
     /// limits).
-    pub fn new(params: PlantParams) -> Result<Self> {
+    pub fn new(params: PlantConfig) -> Result<Self> {
         params.validate()?;
         let thrust = (params.mass * params.gravity).clamp(params.u_min, params.u_max);
         Ok(Self {
@@ -209,7 +209,7 @@ impl Plant {
     }
 
     /// The parameters.
-    pub fn params(&self) -> &PlantParams {
+    pub fn params(&self) -> &PlantConfig {
         &self.params
     }
 

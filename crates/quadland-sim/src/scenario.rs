@@ -6,11 +6,11 @@
 //! key; a `platform` table with a `kind` is replaced whole, as its `kind` decides its
 //! fields). A key that the result does not contain is an error naming it.
 
-use crate::baseline::{ConstantSpeedParams, DivergenceParams};
+use crate::baseline::{ConstantSpeedConfig, DivergenceConfig};
 use crate::overrides::{self, OverrideError};
-use crate::plant::PlantParams;
+use crate::plant::PlantConfig;
 use crate::platform::PlatformSpec;
-use crate::sensors::SensorParams;
+use crate::sensors::SensorConfig;
 use crate::sweep::SweepConfig;
 use quadland_core::ConfigError;
 use quadland_core::LanderConfig;
@@ -54,22 +54,22 @@ pub struct Scenario {
     pub controller: Controller,
     /// The vehicle (eq. 1–2).
     #[serde(default)]
-    pub plant: PlantParams,
+    pub plant: PlantConfig,
     /// The platform (eq. 3 or JONSWAP).
     #[serde(default)]
     pub platform: PlatformSpec,
     /// The sensors.
     #[serde(default)]
-    pub sensors: SensorParams,
+    pub sensors: SensorConfig,
     /// The lander (core) configuration.
     #[serde(default)]
     pub lander: LanderConfig<f64>,
     /// The divergence baseline's gains (used when `controller = "divergence"`).
     #[serde(default)]
-    pub baseline: DivergenceParams,
+    pub baseline: DivergenceConfig,
     /// The constant-speed baseline's settings (used when `controller = "px4"`).
     #[serde(default)]
-    pub px4: ConstantSpeedParams,
+    pub px4: ConstantSpeedConfig,
     /// The ranges `quadland sweep` draws from around this scenario.
     #[serde(default)]
     pub sweep: SweepConfig,
@@ -89,12 +89,12 @@ impl Default for Scenario {
             control_dt: default_control_dt(),
             land_request_at: 0.0,
             controller: Controller::Proposed,
-            plant: PlantParams::default(),
+            plant: PlantConfig::default(),
             platform: PlatformSpec::default(),
-            sensors: SensorParams::default(),
+            sensors: SensorConfig::default(),
             lander: LanderConfig::default(),
-            baseline: DivergenceParams::default(),
-            px4: ConstantSpeedParams::default(),
+            baseline: DivergenceConfig::default(),
+            px4: ConstantSpeedConfig::default(),
             sweep: SweepConfig::default(),
         }
     }

@@ -15,8 +15,8 @@
 //! (The sensors are not `Clone`: the ChaCha generators deliberately are not.)
 //!
 //! ```
-//! use quadland_sim::sensors::{SensorParams, Sensors};
-//! let mut sensors = Sensors::new(&SensorParams::default(), 42).unwrap();
+//! use quadland_sim::sensors::{SensorConfig, Sensors};
+//! let mut sensors = Sensors::new(&SensorConfig::default(), 42).unwrap();
 //! let r = sensors.update(0.0, 1.5, -0.2).unwrap(); // y_true = 1.5 m, a_true = −0.2 m/s²
 //! assert!((r.rel_distance.unwrap() - 1.5).abs() < 0.05);
 //! ```
@@ -36,7 +36,7 @@ const TIME_EPS: f64 = 1e-9;
 /// Relative-distance sensor parameters (the motion-capture link of §VI-A).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct DistanceSensorParams {
+pub struct DistanceSensorConfig {
     /// Sample rate, Hz (default 100).
     pub rate_hz: f64,
     /// White-noise standard deviation σ, m (default 0.005).
@@ -54,7 +54,7 @@ pub struct DistanceSensorParams {
     pub max_buffer: usize,
 }
 
-impl Default for DistanceSensorParams {
+impl Default for DistanceSensorConfig {
     fn default() -> Self {
         Self {
             rate_hz: 100.0,
@@ -76,7 +76,7 @@ fn check_probability(field: &'static str, p: f64) -> std::result::Result<(), Con
     }
 }
 
-impl DistanceSensorParams {
+impl DistanceSensorConfig {
     /// Checks every field; the error names the field and the bound it broke.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         check_positive("sensors.distance.rate_hz", self.rate_hz)?;
@@ -102,7 +102,7 @@ impl DistanceSensorParams {
 /// Vertical accelerometer parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct AccelParams {
+pub struct AccelConfig {
     /// Sample rate, Hz (default 200); the output is held between samples.
     pub rate_hz: f64,
     /// White-noise standard deviation σ, m/s² (default 0.05).
@@ -111,7 +111,7 @@ pub struct AccelParams {
     pub bias: f64,
 }
 
-impl Default for AccelParams {
+impl Default for AccelConfig {
     fn default() -> Self {
         Self {
             rate_hz: 200.0,
@@ -121,7 +121,7 @@ impl Default for AccelParams {
     }
 }
 
-impl AccelParams {
+impl AccelConfig {
     /// Checks every field; the error names the field and the bound it broke.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         check_positive("sensors.accel.rate_hz", self.rate_hz)?;
@@ -133,14 +133,14 @@ impl AccelParams {
 /// Both sensors' parameters (`[sensors.distance]` and `[sensors.accel]` in a scenario).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct SensorParams {
+pub struct SensorConfig {
     /// The relative-distance sensor.
-    pub distance: DistanceSensorParams,
+    pub distance: DistanceSensorConfig,
     /// The accelerometer.
-    pub accel: AccelParams,
+    pub accel: AccelConfig,
 }
 
-impl SensorParams {
+impl SensorConfig {
     /// Checks both sensors.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         self.distance.validate()?;
@@ -180,7 +180,7 @@ struct Pending {
 /// The relative-distance sensor y = z − z_d + noise, delayed, with dropouts.
 #[derive(Debug)]
 pub struct DistanceSensor {
-    params: DistanceSensorParams,
+    params: DistanceSensorConfig,
     rng: ChaCha8Rng,
     t_first: Option<f64>,
     next_index: u64,
@@ -192,7 +192,7 @@ pub struct DistanceSensor {
 
 impl DistanceSensor {
     /// A sensor drawing from stream 1 of `seed`.
-    pub fn new(params: DistanceSensorParams, seed: u64) -> Result<Self> {
+    pub fn new(params: DistanceSensorConfig, seed: u64) -> Result<Self> {
         params.validate()?;
         Ok(Self {
             params,
@@ -279,7 +279,7 @@ impl DistanceSensor {
     }
 
     /// The parameters.
-    pub fn params(&self) -> &DistanceSensorParams {
+    pub fn params(&self) -> &DistanceSensorConfig {
         &self.params
     }
 }
@@ -287,7 +287,7 @@ impl DistanceSensor {
 /// The vertical accelerometer: a_true + bias + noise, sampled at its rate and held.
 #[derive(Debug)]
 pub struct Accelerometer {
-    params: AccelParams,
+    params: AccelConfig,
     rng: ChaCha8Rng,
     t_first: Option<f64>,
     next_index: u64,
@@ -296,7 +296,7 @@ pub struct Accelerometer {
 
 impl Accelerometer {
     /// An accelerometer drawing from stream 2 of `seed`.
-    pub fn new(params: AccelParams, seed: u64) -> Result<Self> {
+    pub fn new(params: AccelConfig, seed: u64) -> Result<Self> {
         params.validate()?;
         Ok(Self {
             params,
@@ -324,7 +324,7 @@ impl Accelerometer {
     }
 
     /// The parameters.
-    pub fn params(&self) -> &AccelParams {
+    pub fn params(&self) -> &AccelConfig {
         &self.params
     }
 }
@@ -351,7 +351,7 @@ pub struct Sensors {
 
 impl Sensors {
     /// Both sensors from `params` and the run `seed`.
-    pub fn new(params: &SensorParams, seed: u64) -> Result<Self> {
+    pub fn new(params: &SensorConfig, seed: u64) -> Result<Self> {
         Ok(Self {
             distance: DistanceSensor::new(params.distance, seed)?,
             accel: Accelerometer::new(params.accel, seed)?,

@@ -1,7 +1,7 @@
 //! The plant: RK4 accuracy, hover, ground effect, contact, lift-off, limits, validation.
 
 use quadland_sim::SimError;
-use quadland_sim::plant::{Plant, PlantParams, PlantState, ground_effect};
+use quadland_sim::plant::{Plant, PlantConfig, PlantState, ground_effect};
 use quadland_sim::platform::{Platform, PlatformSpec};
 
 fn still() -> Platform {
@@ -16,10 +16,10 @@ fn run(plant: &mut Plant, platform: &Platform, dt: f64, steps: usize, u: f64) {
 
 #[test]
 fn free_fall_matches_closed_form() {
-    let p = PlantParams {
+    let p = PlantConfig {
         z0: 50.0,
         v0: 1.5,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     };
     let mut plant = Plant::new(p).unwrap();
     run(&mut plant, &still(), 0.02, 100, 0.0);
@@ -48,13 +48,13 @@ fn rk4_is_fourth_order_with_motor_lag() {
         (z, v)
     };
     let err = |h: f64| {
-        let p = PlantParams {
+        let p = PlantConfig {
             mass: m,
             ground_effect: false,
             motor_tau: tau,
             max_substep: h,
             z0: 100.0,
-            ..PlantParams::default()
+            ..PlantConfig::default()
         };
         let mut plant = Plant::new(p).unwrap();
         assert!((plant.state().thrust - u0).abs() < 1e-12); // starts at m·g
@@ -76,19 +76,19 @@ fn rk4_is_fourth_order_with_motor_lag() {
 #[test]
 fn hover_is_an_equilibrium() {
     // Without ground effect: u = m·g holds z exactly.
-    let p = PlantParams {
+    let p = PlantConfig {
         ground_effect: false,
         z0: 2.0,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     };
     let mut plant = Plant::new(p).unwrap();
     run(&mut plant, &still(), 0.02, 500, p.mass * p.gravity);
     assert!((plant.state().z - 2.0).abs() < 1e-12 && plant.state().z_dot.abs() < 1e-12);
     assert!(plant.acceleration().abs() < 1e-12);
     // With ground effect, far from the platform k_G ≈ 1 and u = m·g/k_G(h) holds h.
-    let p = PlantParams {
+    let p = PlantConfig {
         z0: 2.0,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     };
     assert!((p.k_g(2.0) - 1.0).abs() < 2e-4);
     let mut plant = Plant::new(p).unwrap();
@@ -124,18 +124,18 @@ fn ground_effect_is_eq2_clamped() {
         assert!((1.0..=kmax).contains(&k) && k <= last);
         last = k;
     }
-    let off = PlantParams {
+    let off = PlantConfig {
         ground_effect: false,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     };
     assert_eq!(off.k_g(0.0), 1.0);
 }
 
 #[test]
 fn drop_on_still_ground_impacts_at_sqrt_2gh() {
-    let p = PlantParams {
+    let p = PlantConfig {
         z0: 1.0,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     };
     let mut plant = Plant::new(p).unwrap();
     run(&mut plant, &still(), 0.02, 50, 0.0);
@@ -166,9 +166,9 @@ fn drop_on_heaving_platform_matches_exact_crossing() {
     }
     let ts = 0.5 * (lo + hi);
     let v_rel = -g * ts - a * w * (w * ts).cos();
-    let p = PlantParams {
+    let p = PlantConfig {
         z0,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     };
     let mut plant = Plant::new(p).unwrap();
     run(&mut plant, &platform, 0.02, 50, 0.0);
@@ -196,7 +196,7 @@ fn liftoff_rule() {
         landed: true,
     };
     // Stays with the motors off.
-    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let mut plant = Plant::new(PlantConfig::default()).unwrap();
     plant.set_state(landed).unwrap();
     run(&mut plant, &still(), 0.02, 10, 0.0);
     assert!(plant.state().landed && plant.state().z == 0.0);
@@ -204,9 +204,9 @@ fn liftoff_rule() {
     run(&mut plant, &still(), 0.02, 10, 9.81);
     assert!(!plant.state().landed && plant.state().z > 0.01);
     // With lift-off disabled it stays whatever the thrust.
-    let mut plant = Plant::new(PlantParams {
+    let mut plant = Plant::new(PlantConfig {
         liftoff: false,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     })
     .unwrap();
     plant.set_state(landed).unwrap();
@@ -216,9 +216,9 @@ fn liftoff_rule() {
 
 #[test]
 fn thrust_is_clamped_and_flagged() {
-    let mut plant = Plant::new(PlantParams {
+    let mut plant = Plant::new(PlantConfig {
         ground_effect: false,
-        ..PlantParams::default()
+        ..PlantConfig::default()
     })
     .unwrap();
     plant.step(0.02, 100.0, &still(), 0.0).unwrap();
@@ -233,7 +233,7 @@ fn thrust_is_clamped_and_flagged() {
 
 #[test]
 fn bad_input_leaves_state_unchanged() {
-    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let mut plant = Plant::new(PlantConfig::default()).unwrap();
     let before = plant.state();
     assert!(matches!(
         plant.step(0.0, 1.0, &still(), 0.0),
@@ -253,22 +253,22 @@ fn bad_input_leaves_state_unchanged() {
 
 #[test]
 fn validate_names_field_and_bound() {
-    let bad = |p: PlantParams| match Plant::new(p) {
+    let bad = |p: PlantConfig| match Plant::new(p) {
         Err(SimError::Config(e)) => (e.field, e.bound),
         other => panic!("expected a config error, got {other:?}"),
     };
-    let d = PlantParams::default();
-    assert_eq!(bad(PlantParams { mass: -1.0, ..d }).0, "plant.mass");
+    let d = PlantConfig::default();
+    assert_eq!(bad(PlantConfig { mass: -1.0, ..d }).0, "plant.mass");
     assert_eq!(
-        bad(PlantParams { k_g_max: 0.5, ..d }),
+        bad(PlantConfig { k_g_max: 0.5, ..d }),
         ("plant.k_g_max", "finite and >= 1")
     );
     assert_eq!(
-        bad(PlantParams { u_max: 0.0, ..d }),
+        bad(PlantConfig { u_max: 0.0, ..d }),
         ("plant.u_max", "> u_min")
     );
     assert_eq!(
-        bad(PlantParams {
+        bad(PlantConfig {
             motor_tau: f64::NAN,
             ..d
         })
@@ -276,14 +276,14 @@ fn validate_names_field_and_bound() {
         "plant.motor_tau"
     );
     assert_eq!(
-        bad(PlantParams {
+        bad(PlantConfig {
             max_substep: 0.0,
             ..d
         })
         .0,
         "plant.max_substep"
     );
-    let e = Plant::new(PlantParams { mass: -1.0, ..d })
+    let e = Plant::new(PlantConfig { mass: -1.0, ..d })
         .unwrap_err()
         .to_string();
     assert!(e.contains("plant.mass") && e.contains("> 0"), "{e}");
@@ -291,17 +291,17 @@ fn validate_names_field_and_bound() {
 
 #[test]
 fn params_from_toml_with_defaults() {
-    let p: PlantParams = toml::from_str("mass = 0.3\nground_effect = false\n").unwrap();
+    let p: PlantConfig = toml::from_str("mass = 0.3\nground_effect = false\n").unwrap();
     assert_eq!(
         p,
-        PlantParams {
+        PlantConfig {
             mass: 0.3,
             ground_effect: false,
-            ..PlantParams::default()
+            ..PlantConfig::default()
         }
     );
     assert!(
-        toml::from_str::<PlantParams>("mas = 0.3").is_err(),
+        toml::from_str::<PlantConfig>("mas = 0.3").is_err(),
         "unknown fields are refused"
     );
 }

@@ -2,13 +2,13 @@
 
 use quadland_sim::SimError;
 use quadland_sim::sensors::{
-    AccelParams, Accelerometer, DistanceSensor, DistanceSensorParams, SensorParams, Sensors,
+    AccelConfig, Accelerometer, DistanceSensor, DistanceSensorConfig, SensorConfig, Sensors,
 };
 
 const DT: f64 = 0.02; // the paper's 50 Hz loop
 
 fn distance(
-    p: DistanceSensorParams,
+    p: DistanceSensorConfig,
     seed: u64,
     n: usize,
     truth: impl Fn(usize) -> f64,
@@ -19,24 +19,24 @@ fn distance(
         .collect()
 }
 
-fn at_50hz() -> DistanceSensorParams {
-    DistanceSensorParams {
+fn at_50hz() -> DistanceSensorConfig {
+    DistanceSensorConfig {
         rate_hz: 50.0,
-        ..DistanceSensorParams::default()
+        ..DistanceSensorConfig::default()
     }
 }
 
 #[test]
 fn seeded_runs_replay() {
-    let p = SensorParams {
-        distance: DistanceSensorParams {
+    let p = SensorConfig {
+        distance: DistanceSensorConfig {
             dropout_prob: 0.1,
             latency: 0.03,
             ..at_50hz()
         },
-        accel: AccelParams {
+        accel: AccelConfig {
             bias: 0.1,
-            ..AccelParams::default()
+            ..AccelConfig::default()
         },
     };
     let run = |seed| {
@@ -48,9 +48,9 @@ fn seeded_runs_replay() {
     assert_eq!(run(5), run(5));
     assert_ne!(run(5), run(6));
     // The accelerometer's noise does not depend on the distance sensor's settings.
-    let accel_only = |dist: DistanceSensorParams| {
+    let accel_only = |dist: DistanceSensorConfig| {
         let mut s = Sensors::new(
-            &SensorParams {
+            &SensorConfig {
                 distance: dist,
                 ..p
             },
@@ -63,7 +63,7 @@ fn seeded_runs_replay() {
     };
     assert_eq!(
         accel_only(p.distance),
-        accel_only(DistanceSensorParams::default())
+        accel_only(DistanceSensorConfig::default())
     );
 }
 
@@ -74,7 +74,7 @@ fn noise_std_within_chi_square_band() {
     let n = 20_000;
     let sigma = 0.01;
     let ys = distance(
-        DistanceSensorParams {
+        DistanceSensorConfig {
             noise_std: sigma,
             ..at_50hz()
         },
@@ -96,7 +96,7 @@ fn noise_std_within_chi_square_band() {
     // Accelerometer at the call rate: noise and bias.
     let (sigma, bias) = (0.05, 0.2);
     let mut acc = Accelerometer::new(
-        AccelParams {
+        AccelConfig {
             rate_hz: 50.0,
             noise_std: sigma,
             bias,
@@ -121,7 +121,7 @@ fn noise_std_within_chi_square_band() {
 fn dropout_fraction_within_binomial_band() {
     let (n, p) = (20_000, 0.2);
     let ys = distance(
-        DistanceSensorParams {
+        DistanceSensorConfig {
             dropout_prob: p,
             ..at_50hz()
         },
@@ -142,7 +142,7 @@ fn dropout_fraction_within_binomial_band() {
 #[test]
 fn bursts_have_their_length_and_rate() {
     let (n, q, len) = (50_000, 0.01, 5);
-    let p = DistanceSensorParams {
+    let p = DistanceSensorConfig {
         burst_prob: q,
         burst_len: len,
         ..at_50hz()
@@ -173,13 +173,13 @@ fn bursts_have_their_length_and_rate() {
 
 #[test]
 fn dropouts_keep_the_noise_of_the_other_samples() {
-    let base = DistanceSensorParams {
+    let base = DistanceSensorConfig {
         noise_std: 0.01,
         ..at_50hz()
     };
     let clean = distance(base, 4, 1000, |_| 0.0);
     let lossy = distance(
-        DistanceSensorParams {
+        DistanceSensorConfig {
             dropout_prob: 0.3,
             ..base
         },
@@ -199,7 +199,7 @@ fn latency_is_exact() {
     let truth = |k: usize| 2.0 + 0.01 * k as f64;
     // 3 periods of 20 ms.
     let ys = distance(
-        DistanceSensorParams {
+        DistanceSensorConfig {
             noise_std: 0.0,
             latency: 0.06,
             ..at_50hz()
@@ -214,7 +214,7 @@ fn latency_is_exact() {
     }
     // 50 ms is not a multiple of the period: delivered at the first call at or after it.
     let ys = distance(
-        DistanceSensorParams {
+        DistanceSensorConfig {
             noise_std: 0.0,
             latency: 0.05,
             ..at_50hz()
@@ -227,7 +227,7 @@ fn latency_is_exact() {
     assert_eq!(ys[3], Some(truth(0)));
     // The sample time is reported.
     let mut s = DistanceSensor::new(
-        DistanceSensorParams {
+        DistanceSensorConfig {
             latency: 0.06,
             ..at_50hz()
         },
@@ -246,7 +246,7 @@ fn latency_is_exact() {
 fn rates_and_hold() {
     // A 25 Hz sensor read by a 50 Hz loop: a sample every other period.
     let ys = distance(
-        DistanceSensorParams {
+        DistanceSensorConfig {
             rate_hz: 25.0,
             ..at_50hz()
         },
@@ -259,9 +259,9 @@ fn rates_and_hold() {
     }
     // A 10 Hz accelerometer read at 100 Hz: held for 10 calls.
     let mut acc = Accelerometer::new(
-        AccelParams {
+        AccelConfig {
             rate_hz: 10.0,
-            ..AccelParams::default()
+            ..AccelConfig::default()
         },
         2,
     )
@@ -274,7 +274,7 @@ fn rates_and_hold() {
     }
     assert!(out.windows(2).filter(|w| w[0] != w[1]).count() == 9);
     // A 100 Hz sensor read at 50 Hz delivers once per call (sampled at the call instants).
-    let ys = distance(DistanceSensorParams::default(), 1, 50, |_| 1.0);
+    let ys = distance(DistanceSensorConfig::default(), 1, 50, |_| 1.0);
     assert!(ys.iter().all(Option::is_some));
 }
 
@@ -287,28 +287,28 @@ fn bad_input_and_validation() {
         Err(SimError::Input(_))
     ));
     assert_eq!(s.stats().sampled, 0);
-    let field = |p: DistanceSensorParams| match DistanceSensor::new(p, 0) {
+    let field = |p: DistanceSensorConfig| match DistanceSensor::new(p, 0) {
         Err(SimError::Config(e)) => e.field,
         other => panic!("expected a config error, got {other:?}"),
     };
-    let d = DistanceSensorParams::default();
+    let d = DistanceSensorConfig::default();
     assert_eq!(
-        field(DistanceSensorParams {
+        field(DistanceSensorConfig {
             dropout_prob: 1.5,
             ..d
         }),
         "sensors.distance.dropout_prob"
     );
     assert_eq!(
-        field(DistanceSensorParams { rate_hz: 0.0, ..d }),
+        field(DistanceSensorConfig { rate_hz: 0.0, ..d }),
         "sensors.distance.rate_hz"
     );
     assert_eq!(
-        field(DistanceSensorParams { burst_len: 0, ..d }),
+        field(DistanceSensorConfig { burst_len: 0, ..d }),
         "sensors.distance.burst_len"
     );
     assert_eq!(
-        field(DistanceSensorParams {
+        field(DistanceSensorConfig {
             latency: 1.0,
             max_buffer: 50,
             ..d
@@ -316,9 +316,9 @@ fn bad_input_and_validation() {
         "sensors.distance.max_buffer"
     );
     let e = Accelerometer::new(
-        AccelParams {
+        AccelConfig {
             noise_std: -1.0,
-            ..AccelParams::default()
+            ..AccelConfig::default()
         },
         0,
     )
@@ -328,7 +328,7 @@ fn bad_input_and_validation() {
 
 #[test]
 fn params_from_toml() {
-    let p: SensorParams =
+    let p: SensorConfig =
         toml::from_str("[distance]\nlatency = 0.02\ndropout_prob = 0.05\n[accel]\nbias = 0.1\n")
             .unwrap();
     assert_eq!(p.distance.latency, 0.02);

@@ -49,7 +49,7 @@ impl Platform {
 
 /// Vehicle parameters (the core's default ARC is tuned for this vehicle).
 #[derive(Debug, Clone, Copy)]
-pub struct PlantParams {
+pub struct PlantConfig {
     /// Mass m, kg.
     pub mass: f32,
     /// R of eq. (2), m.
@@ -64,7 +64,7 @@ pub struct PlantParams {
     pub substeps: u32,
 }
 
-impl Default for PlantParams {
+impl Default for PlantConfig {
     fn default() -> Self {
         Self {
             mass: 0.5,
@@ -101,7 +101,7 @@ pub struct Contact {
 #[derive(Debug, Clone, Copy)]
 pub struct Plant {
     /// Parameters.
-    pub params: PlantParams,
+    pub params: PlantConfig,
     /// Height z, m.
     pub z: f32,
     /// Velocity ż, m/s.
@@ -119,7 +119,7 @@ pub struct Plant {
 
 impl Plant {
     /// At rest in the air at height `z`.
-    pub fn new(params: PlantParams, z: f32) -> Self {
+    pub fn new(params: PlantConfig, z: f32) -> Self {
         Self {
             params,
             z,

@@ -1,7 +1,7 @@
 //! The closed loop: `Lander<f32>` (default configuration) against [`crate::plant`], from a
 //! 3 m hover to motors off. Deterministic: sensor noise from a fixed-seed xorshift32.
 
-use crate::plant::{Plant, PlantParams, Platform};
+use crate::plant::{Plant, PlantConfig, Platform};
 use quadland_core::{Lander, Mode, Reason};
 use quadland_core::LanderConfig;
 
@@ -106,7 +106,7 @@ pub fn run() -> Outcome {
         return o;
     };
     lander.request_landing();
-    let mut plant = Plant::new(PlantParams::default(), START_HEIGHT);
+    let mut plant = Plant::new(PlantConfig::default(), START_HEIGHT);
     let mut rng = XorShift32(0x2545_f491);
     let mut thrust = plant.params.mass * crate::plant::GRAVITY;
     let mut k = 0u32;

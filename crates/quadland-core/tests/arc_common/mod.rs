@@ -9,7 +9,7 @@
 
 use quadland_core::scalar::GRAVITY;
 use quadland_core::{ArcConfig, Phase, Reference};
-use quadland_sim::plant::{Plant as SimPlant, PlantParams, PlantState};
+use quadland_sim::plant::{Plant as SimPlant, PlantConfig, PlantState};
 use quadland_sim::platform::{Platform, Sinusoid};
 
 /// How the plant's ground-effect gain k_G is produced.
@@ -43,7 +43,7 @@ impl Plant {
             GroundEffect::Model { r, k_g_max } => (arc.mass, true, r, k_g_max),
             GroundEffect::Constant(k) => (arc.mass / k, false, 0.1, 2.0),
         };
-        let params = PlantParams {
+        let params = PlantConfig {
             mass,
             gravity: GRAVITY,
             ground_effect,
@@ -55,7 +55,7 @@ impl Plant {
             max_substep: 1.0,
             // Heights are relative to the ground's platform: z0 above it.
             z0,
-            ..PlantParams::default()
+            ..PlantConfig::default()
         };
         // A still ground at height `ground`: the sinusoid A·sin(0·t + π/2) = A.
         let ground = Platform::from_components(vec![Sinusoid {
