@@ -73,6 +73,11 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `contact_distance` | 0.01 | m | estimated relative distance at most this… |
 /// | `contact_speed` | 0.02 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the flare reference keeps descending at 0.03) |
 /// | `contact_time` | 0.1 | s | …for this long in a row, after the flare reached the estimated deck |
+/// | `deck_guard_height` | 0.1 | m | below this relative distance (measured or estimated) a landing is never aborted: contact wins. A go-around from here cannot avoid the deck anyway — the descent may be ≈ √(2·a_max·h) = 1 m/s, which the climb's brake (≈ 8 m/s²) needs ≈ 6 cm plus the ARC's lag to stop — and a touchdown's accelerometer spike or NIS jump must not command a climb from a deck the vehicle is on |
+/// | `infeasible_persist` | 0.2 | s | a landing is aborted for infeasibility only when the generator's refusal persists this long (ten 50 Hz range samples); meanwhile the reference coasts on its last acceleration and the generator is advanced over the whole interval when it accepts again: an estimate flickering across a feasibility rule's line is noise, not a change of the deck |
+/// | `clearance_floor` | 0.5 | m | outside Landing/Touchdown/Off, a measured relative distance below this commands a climb (`Reason::ClearanceLow`); well below the hover heights (≥ `safe_height` = 2 m) and above the heave of the decks the envelope admits |
+/// | `hold_offset_tau` | 3.0 | s | time constant of the low-passed ẑ − y that ties the hover/climb reference to the measured relative distance: long against the heave (a 0.3 Hz, 0.1 m heave moves the hold by 0.1/(ω·τ) ≈ 2 cm), short against an accelerometer-bias drift of the estimate |
+/// | `watchdog_lead` | 0.1 | s | the watchdog fires when y − v·(lead + sample age) − v²/(2·a_brake) < floor: the range latency (≤ 50 ms) plus the ARC's response, so that the braking ends above the floor |
 /// | `touchdown_ramp` | 0.5 | s | thrust ramps to idle over half a second |
 /// | `idle_thrust` | 0 | N | motors off after the ramp |
 /// | `safe_height` | 2.0 | m | go-around height above the platform's mean |
@@ -112,6 +117,20 @@ pub struct LanderConfig<T> {
     pub contact_speed: T,
     /// ... for this long in a row, s.
     pub contact_time: T,
+    /// Below this relative distance (the smaller of the last measured and the estimated
+    /// one) a landing is never aborted (contact takes precedence), m.
+    pub deck_guard_height: T,
+    /// A landing is aborted for infeasibility only when the generator refuses for this
+    /// long in a row, s (0 = at the first refusal).
+    pub infeasible_persist: T,
+    /// Outside a landing, a measured relative distance below this commands a climb, m.
+    pub clearance_floor: T,
+    /// The clearance watchdog's lead time, s: the measured distance is projected this far
+    /// ahead (plus the sample's age) at the current descent rate.
+    pub watchdog_lead: T,
+    /// Time constant of the low-passed offset ẑ − y that ties the hover and climb
+    /// references to the measured relative distance, s.
+    pub hold_offset_tau: T,
     /// Time over which thrust ramps down to `idle_thrust` after contact, s.
     pub touchdown_ramp: T,
     /// Thrust after the ramp, N (0 = motors off).
@@ -154,6 +173,11 @@ impl<T: Real> Default for LanderConfig<T> {
             contact_distance: lit(0.01),
             contact_speed: lit(0.02),
             contact_time: lit(0.1),
+            deck_guard_height: lit(0.1),
+            infeasible_persist: lit(0.2),
+            clearance_floor: lit(0.5),
+            hold_offset_tau: lit(3.0),
+            watchdog_lead: lit(0.1),
             touchdown_ramp: lit(0.5),
             idle_thrust: T::zero(),
             safe_height: lit(2.0),
@@ -214,6 +238,11 @@ impl<T: Real> LanderConfig<T> {
         check_non_negative("contact_distance", self.contact_distance)?;
         check_positive("contact_speed", self.contact_speed)?;
         check_non_negative("contact_time", self.contact_time)?;
+        check_non_negative("deck_guard_height", self.deck_guard_height)?;
+        check_non_negative("infeasible_persist", self.infeasible_persist)?;
+        check_positive("clearance_floor", self.clearance_floor)?;
+        check_positive("hold_offset_tau", self.hold_offset_tau)?;
+        check_non_negative("watchdog_lead", self.watchdog_lead)?;
         check_positive("touchdown_ramp", self.touchdown_ramp)?;
         check_non_negative("idle_thrust", self.idle_thrust)?;
         if self.idle_thrust > self.arc.u_max {
@@ -224,6 +253,13 @@ impl<T: Real> LanderConfig<T> {
             ));
         }
         check_positive("safe_height", self.safe_height)?;
+        if self.clearance_floor >= self.safe_height {
+            return Err(ConfigError::new(
+                "clearance_floor",
+                self.clearance_floor,
+                "< safe_height (the climb must end above the floor)",
+            ));
+        }
         check_positive("climb_speed", self.climb_speed)?;
         check_positive("climb_accel", self.climb_accel)?;
         let g: T = lit(GRAVITY);

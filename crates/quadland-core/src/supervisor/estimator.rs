@@ -97,7 +97,28 @@ pub(super) struct EstimatorStage<T: Real> {
     filter: Filter<T>,
     /// Time since the last relative distance, s.
     since_measurement: T,
+    /// The last measured relative distance y, m.
+    last_y: Option<T>,
+    /// Low-passed ẑ − y (time constant `hold_offset_tau`), m: the offset between the
+    /// estimate's frame and the measured relative distance. It contains no vehicle motion
+    /// (both terms move with the vehicle), only the estimate's drift (e.g. from an
+    /// accelerometer bias) and the deck's heave, which the low-pass averages out.
+    offset: Option<T>,
+    /// Rate of `offset`, m/s (the tracker is of type 2: a drift at constant rate — the
+    /// estimate's velocity error — is followed without lag, and handed to the ARC as the
+    /// reference's velocity, so that the velocity error is corrected too).
+    offset_rate: T,
+    /// Time constant of `offset`, s.
+    offset_tau: T,
+    /// Track the offset with [`ESCAPE_OFFSET_TAU`] instead (set while escaping a low
+    /// clearance: the reference then follows the measured distance closely).
+    pub(super) offset_fast: bool,
 }
+
+/// Time constant of the frame offset while escaping a low clearance, s: long against the
+/// range noise (1 cm) and latency (≤ 50 ms), short against any drift of the estimate; the
+/// deck's heave passes, which is what an escape wants (climb relative to the deck).
+pub const ESCAPE_OFFSET_TAU: f64 = 0.25;
 
 impl<T: Real> EstimatorStage<T> {
     pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
@@ -112,6 +133,11 @@ impl<T: Real> EstimatorStage<T> {
             init: HoverInitializer::new(init_cfg)?,
             filter: Filter::Collecting(HoverWindow::new()),
             since_measurement: T::zero(),
+            last_y: None,
+            offset: None,
+            offset_rate: T::zero(),
+            offset_tau: config.hold_offset_tau,
+            offset_fast: false,
         })
     }
 
@@ -119,10 +145,11 @@ impl<T: Real> EstimatorStage<T> {
     /// Inputs are validated by the caller.
     pub(super) fn step(&mut self, dt: T, accel: T, y: Option<T>) -> EstimateOutcome<T> {
         let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
+        self.since_measurement += dt;
+        let since_y = self.since_measurement;
         if y.is_some() {
             self.since_measurement = T::zero();
-        } else {
-            self.since_measurement += dt;
+            self.last_y = y;
         }
         let (innovation, fault) = match &mut self.filter {
             Filter::Running(r) => {
@@ -148,8 +175,36 @@ impl<T: Real> EstimatorStage<T> {
                 (None, false)
             }
         };
+        let estimate = self.estimate();
+        if let Some(y) = y {
+            // First-order low-pass weighted by the time since the previous sample, so that
+            // it does not depend on the range rate.
+            let d = estimate.z - y;
+            let tau = if self.offset_fast {
+                lit(ESCAPE_OFFSET_TAU)
+            } else {
+                self.offset_tau
+            };
+            // Critically damped second-order tracker with bandwidth 1/τ, integrated over the
+            // time since the previous sample (semi-implicit, so that it is stable for any
+            // range rate).
+            match self.offset {
+                None => self.offset = Some(d),
+                Some(o) => {
+                    let w = T::one() / tau;
+                    let h = since_y;
+                    // Exact-for-the-gains discretisation kept simple: the gains are scaled
+                    // so that a step h ≥ τ cannot overshoot (at most the full residual).
+                    let r = d - o;
+                    let k1 = (lit::<T>(2.0) * w * h).min(T::one());
+                    let k2 = (w * w * h).min(T::one() / h);
+                    self.offset_rate += k2 * r;
+                    self.offset = Some(o + self.offset_rate * h + k1 * r);
+                }
+            }
+        }
         EstimateOutcome {
-            estimate: self.estimate(),
+            estimate,
             innovation,
             fault,
         }
@@ -193,7 +248,11 @@ impl<T: Real> EstimatorStage<T> {
         });
         let init_window = self.init_window;
         match (start, &mut self.filter) {
-            (Ok(Ok(ukf)), _) => self.filter = Filter::Running(Running::new(ukf)),
+            (Ok(Ok(ukf)), _) => {
+                // The estimate's source changes: carry the frame offset across the jump.
+                self.shift_offset(ukf.estimate().z - self.observer.z());
+                self.filter = Filter::Running(Running::new(ukf));
+            }
             (Ok(Err(_)), Filter::Collecting(w)) => w.failure = Some(HoverInitFailure::Singular),
             // Keep collecting: the ring keeps the newest samples; retry every window/4.
             (Err(e), Filter::Collecting(w)) => {
@@ -246,6 +305,10 @@ impl<T: Real> EstimatorStage<T> {
     /// Back to collecting a fresh hover window; the hover observer, which has run all
     /// along, takes over the height hold.
     pub(super) fn restart(&mut self) {
+        if let Filter::Running(r) = &self.filter {
+            let jump = self.observer.z() - r.ukf.estimate().z;
+            self.shift_offset(jump);
+        }
         self.init.reset();
         self.filter = Filter::Collecting(HoverWindow::new());
     }
@@ -267,6 +330,28 @@ impl<T: Real> EstimatorStage<T> {
                 MotionEstimate::from_state(&x, &PlatformMatrix::<T>::identity())
             }
         }
+    }
+
+    fn shift_offset(&mut self, jump: T) {
+        if let Some(o) = self.offset.as_mut() {
+            *o += jump;
+        }
+    }
+
+    /// The frame offset: the estimated height that corresponds to a measured relative
+    /// distance y is y + offset (0 before the first sample).
+    pub(super) fn offset(&self) -> T {
+        self.offset.unwrap_or(T::zero())
+    }
+
+    /// The rate of the frame offset, m/s.
+    pub(super) fn offset_rate(&self) -> T {
+        self.offset_rate
+    }
+
+    /// The last measured relative distance, m (`None` before the first sample).
+    pub(super) fn last_y(&self) -> Option<T> {
+        self.last_y
     }
 
     pub(super) fn observer(&self) -> &HoverObserver<T> {

@@ -106,7 +106,7 @@ impl<T: Real> Lander<T> {
                 arc,
                 last_thrust: config.arc.mass * g,
             },
-            state: State::Hover { hold_z: None },
+            state: State::Hover { hold: None },
             mission: Mission {
                 request: false,
                 attempts: 0,
@@ -264,9 +264,15 @@ impl<T: Real> Lander<T> {
     ) -> Option<Waiting> {
         let cfg = self.config;
         match &mut self.state {
-            State::Hover { hold_z } => {
-                if hold_z.is_none() && self.estimator.observer().is_initialized() {
-                    *hold_z = Some(est.z);
+            State::Hover { hold } => {
+                if hold.is_none() && self.estimator.observer().is_initialized() {
+                    *hold = Some(est.z - self.estimator.offset());
+                }
+                // The clearance watchdog: the measured relative distance, not the estimate.
+                if self.clearance_low(est) {
+                    self.estimator.offset_fast = true;
+                    self.go_around(Reason::ClearanceLow, est, change);
+                    return None;
                 }
                 // An inconsistent filter while hovering (the platform changed its motion, or
                 // the NIS gate locked the filter out by rejecting every sample) is
@@ -295,6 +301,12 @@ impl<T: Real> Lander<T> {
                 }
             }
             State::Landing(landing) => {
+                // Contact first: a deck the vehicle is on is never left for a go-around.
+                if Self::contact(&cfg, landing, dt, est) {
+                    let reference = landing.reference;
+                    self.touch_down(reference, change);
+                    return None;
+                }
                 let reason = if fault {
                     Some(Reason::EstimatorFault)
                 } else if self.estimator.since_measurement() > cfg.measurement_timeout {
@@ -304,13 +316,9 @@ impl<T: Real> Lander<T> {
                 } else {
                     None
                 };
-                match reason {
-                    Some(r) => self.go_around(r, est, change),
-                    None => {
-                        if Self::contact(&cfg, landing, dt, est) {
-                            let reference = landing.reference;
-                            self.touch_down(reference, change);
-                        }
+                if let Some(r) = reason {
+                    if !self.near_deck(est) {
+                        self.go_around(r, est, change);
                     }
                 }
                 None
@@ -328,11 +336,25 @@ impl<T: Real> Lander<T> {
             }
             State::Off { .. } => None,
             State::Abort { climb } => {
-                if (climb.z - cfg.safe_height).abs() < lit(0.01) && climb.z_dot.abs() < lit(0.05) {
+                let climb = *climb;
+                // A clearance below the floor while climbing: the climb is the remedy; it
+                // then tracks the measured distance closely until it is complete.
+                if self.clearance_low(est) {
+                    self.estimator.offset_fast = true;
+                }
+                let clear = self
+                    .estimator
+                    .last_y()
+                    .is_some_and(|y| y >= cfg.clearance_floor);
+                if (climb.z - cfg.safe_height).abs() < lit(0.01)
+                    && climb.z_dot.abs() < lit(0.05)
+                    && clear
+                {
+                    self.estimator.offset_fast = false;
                     self.estimator.clear_monitors();
                     self.switch(
                         State::Hover {
-                            hold_z: Some(cfg.safe_height),
+                            hold: Some(cfg.safe_height),
                         },
                         Reason::ClimbComplete,
                         change,
@@ -363,12 +385,28 @@ impl<T: Real> Lander<T> {
                 (u, *reference, None)
             }
             State::Off { reference } => (cfg.idle_thrust, *reference, None),
-            State::Hover { hold_z } => {
-                let r = Reference::hold(hold_z.unwrap_or(est.z));
+            State::Hover { hold } => {
+                let r = match hold {
+                    Some(h) => Reference {
+                        z: *h + self.estimator.offset(),
+                        z_dot: self.estimator.offset_rate(),
+                        ..Reference::hold(*h)
+                    },
+                    None => Reference::hold(est.z),
+                };
                 let (u, c) = self.controller.track(dt, &r, est);
                 (u, r, c)
             }
-            State::Landing(Landing { reference, .. }) | State::Abort { climb: reference } => {
+            State::Abort { climb } => {
+                let r = Reference {
+                    z: climb.z + self.estimator.offset(),
+                    z_dot: climb.z_dot + self.estimator.offset_rate(),
+                    ..*climb
+                };
+                let (u, c) = self.controller.track(dt, &r, est);
+                (u, r, c)
+            }
+            State::Landing(Landing { reference, .. }) => {
                 let r = *reference;
                 let (u, c) = self.controller.track(dt, &r, est);
                 (u, r, c)
@@ -417,27 +455,65 @@ impl<T: Real> Lander<T> {
     }
 
     /// Go-around for `reason`: the climb starts from the current estimate
-    /// (initial-condition matching); a pending request is retried while attempts remain; a
-    /// suspect estimate (NIS, fault) is re-estimated from a new hover window.
+    /// (initial-condition matching); a landing's request (or a pending one) is retried
+    /// while attempts remain; a suspect estimate (NIS, fault) is re-estimated from a new
+    /// hover window. θ̂ returns to its initial value ([`ArcController::reset`]): an
+    /// adaptation to the ground effect near the deck (k_G > 1 drives θ̂ towards m/k_G) must
+    /// not carry into the climb, where k_G = 1 and that θ̂ would under-thrust.
     fn go_around(
         &mut self,
         reason: Reason,
         est: &MotionEstimate<T>,
         change: &mut Option<ModeChange>,
     ) {
+        // The climb is a relative distance: start it where the ARC's reference is continuous.
         let climb = Reference {
-            z: est.z,
-            z_dot: est.z_dot,
+            z: est.z - self.estimator.offset(),
+            z_dot: est.z_dot - self.estimator.offset_rate(),
             z_ddot: T::zero(),
             phase: Phase::Hold,
         };
-        self.mission.request = self.mission.attempts < self.config.max_attempts;
-        if !matches!(reason, Reason::Infeasible(_) | Reason::MeasurementTimeout)
-            && self.estimator.running().is_some()
+        let wanted = self.mission.request || self.state.mode() == Mode::Landing;
+        self.mission.request = wanted && self.mission.attempts < self.config.max_attempts;
+        if !matches!(
+            reason,
+            Reason::Infeasible(_) | Reason::MeasurementTimeout | Reason::ClearanceLow
+        ) && self.estimator.running().is_some()
         {
             self.estimator.restart();
         }
+        self.controller.arc.reset();
         self.switch(State::Abort { climb }, reason, change);
+    }
+
+    /// The measured relative distance, projected over the watchdog's lead time (plus the
+    /// age of the sample) and the braking distance at the current descent rate, is below
+    /// `clearance_floor`: y − v·(t_lead + age) − v²/(2·a_b) < floor, with v the estimated
+    /// descent rate (≥ 0) and a_b the climb's brake (see `climb_step`).
+    fn clearance_low(&self, est: &MotionEstimate<T>) -> bool {
+        let cfg = &self.config;
+        let v = (-est.z_dot).max(T::zero());
+        let lead = cfg.watchdog_lead + self.estimator.since_measurement();
+        let two: T = lit(2.0);
+        let stop = v * lead + v * v / (two * Self::brake(cfg));
+        self.estimator
+            .last_y()
+            .is_some_and(|y| y - stop < cfg.clearance_floor)
+    }
+
+    /// The climb's deceleration of a descent: 80 % of the thrust margin u_max/m − g, at
+    /// least the generator's `a_max` and `climb_accel`, m/s².
+    fn brake(cfg: &LanderConfig<T>) -> T {
+        let g: T = lit(GRAVITY);
+        (lit::<T>(0.8) * (cfg.arc.u_max / cfg.arc.mass - g))
+            .max(cfg.limits.a_max)
+            .max(cfg.climb_accel)
+    }
+
+    /// Within `deck_guard_height` of the deck, by the last measurement or the estimate.
+    fn near_deck(&self, est: &MotionEstimate<T>) -> bool {
+        let h = self.config.deck_guard_height;
+        est.relative_distance() <= h || self.estimator.last_y().is_some_and(|y| y <= h)
     }
 
     /// Plans a landing from the current estimate: the §VI-D trigger, a full window of
@@ -470,6 +546,7 @@ impl<T: Real> Lander<T> {
             approach: Approach::Generator(generator),
             reference: Reference { z: r.z + h_f, ..r },
             contact_elapsed: T::zero(),
+            refused_for: T::zero(),
         })
     }
 
@@ -506,8 +583,26 @@ impl<T: Real> Lander<T> {
             Approach::Generator(g) => g,
         };
         let in_decel = generator.phase() == Phase::Decelerate;
-        match generator.step(dt, &est.platform) {
+        // After refusals the generator has not advanced: advance it over the whole interval.
+        let step_dt = dt + landing.refused_for;
+        let refused = |landing: &mut Landing<T>, reason: InfeasibleReason| {
+            landing.refused_for += dt;
+            if landing.refused_for > cfg.infeasible_persist {
+                return Err(Reason::Infeasible(reason));
+            }
+            // Coast: the reference continues on its acceleration until the generator
+            // accepts again (or the refusal persists).
+            let r = landing.reference;
+            landing.reference = Reference {
+                z: r.z + r.z_dot * dt + r.z_ddot * dt * dt * lit::<T>(0.5),
+                z_dot: r.z_dot + r.z_ddot * dt,
+                ..r
+            };
+            Ok(())
+        };
+        match generator.step(step_dt, &est.platform) {
             Ok(r) => {
+                landing.refused_for = T::zero();
                 let landed = r.phase == Phase::Landed && h_f > T::zero();
                 if landed {
                     landing.approach = Approach::Flare { h: h_f };
@@ -534,8 +629,8 @@ impl<T: Real> Lander<T> {
                 };
                 Self::landing_step(cfg, landing, dt, est)
             }
-            Err(GeneratorError::Infeasible { reason: r }) => Err(Reason::Infeasible(r)),
-            Err(_) => Err(Reason::Infeasible(InfeasibleReason::NumericalFailure)),
+            Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
+            Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
         }
     }
 
@@ -581,10 +676,7 @@ impl<T: Real> Lander<T> {
         } else {
             -(lit::<T>(2.0) * a_up * -d).sqrt().min(cfg.climb_speed)
         };
-        let g: T = lit(GRAVITY);
-        let brake = (lit::<T>(0.8) * (cfg.arc.u_max / cfg.arc.mass - g))
-            .max(cfg.limits.a_max)
-            .max(a_up);
+        let brake = Self::brake(cfg);
         let a_lim = if r.z_dot < T::zero() { brake } else { a_up };
         let dv = (v_des - r.z_dot).max(-a_up * dt).min(a_lim * dt);
         let v = r.z_dot + dv;

@@ -67,6 +67,8 @@ pub enum Reason {
     EstimatorFault,
     /// The go-around reached the safe height.
     ClimbComplete,
+    /// Outside a landing the measured relative distance fell below `clearance_floor`.
+    ClearanceLow,
 }
 
 impl Reason {
@@ -81,6 +83,7 @@ impl Reason {
             Self::Infeasible(r) => r.as_str(),
             Self::EstimatorFault => "estimator numerical fault",
             Self::ClimbComplete => "go-around complete, re-estimating",
+            Self::ClearanceLow => "measured clearance below the floor outside a landing",
         }
     }
 }
@@ -266,16 +269,21 @@ pub(super) struct Landing<T> {
     pub(super) reference: Reference<T>,
     /// How long the contact condition has held in a row, s.
     pub(super) contact_elapsed: T,
+    /// How long the generator has refused in a row, s (the reference coasts meanwhile).
+    pub(super) refused_for: T,
 }
 
 /// The supervisor's state: the mode with its own data.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum State<T> {
-    /// Hold `hold_z` (the first observed height, or the safe height after a go-around;
-    /// `None` until the hover observer has seen a relative distance: hold the estimate).
+    /// Hold the relative distance `hold` (the first measured one, or the safe height after
+    /// a go-around; `None` until the hover observer has seen a relative distance: hold the
+    /// estimate). The reference handed to the ARC is `hold` + the frame offset ẑ − y
+    /// (low-passed), so that what is held is the measured clearance, whatever the estimate
+    /// drifts.
     Hover {
-        /// Height held, m.
-        hold_z: Option<T>,
+        /// Relative distance held, m.
+        hold: Option<T>,
     },
     /// Tracking the landing reference.
     Landing(Landing<T>),
@@ -293,9 +301,10 @@ pub(super) enum State<T> {
         /// The landing reference at contact (reported, not tracked).
         reference: Reference<T>,
     },
-    /// Go-around: the climb reference toward `safe_height`.
+    /// Go-around: the climb reference toward `safe_height`, as a relative distance (the
+    /// ARC tracks it shifted by the frame offset, like the hover hold).
     Abort {
-        /// The climb reference for the next control step.
+        /// The climb reference for the next control step (relative distance), m.
         climb: Reference<T>,
     },
 }

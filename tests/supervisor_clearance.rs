@@ -1,0 +1,124 @@
+//! Issue 12: clearance can never be lost outside a landing. While hovering, estimating,
+//! restarting, climbing or going around, the hold is on the measured relative distance
+//! and a watchdog climbs away below `clearance_floor`. Checked in closed loop with the
+//! simulator's plant and sensors under accelerometer bias ±0.3 m/s², 50 ms range latency,
+//! 20 % dropouts plus bursts, at dt = 0.002, 0.01 and 0.02 s, for 120 s of hover with a
+//! landing never requested and with one requested at t = 0.
+//!
+//! The asserted bound is the floor itself, on the TRUE clearance (from the plant), at every
+//! step whose mode is not Landing/Touchdown/Off. No tolerance: the invariant is that the
+//! vehicle never gets below the floor there.
+
+mod supervisor_common;
+
+use quadland::core::{LanderConfig, Mode, Reason};
+use quadland_sim::SensorParams;
+use supervisor_common::{Sim, sine};
+
+fn faulty_sensors(bias: f64, dt: f64) -> SensorParams {
+    let mut s = SensorParams::default();
+    s.accel.bias = bias;
+    // The accelerometer at least at the control rate.
+    s.accel.rate_hz = (1.0 / dt).max(s.accel.rate_hz);
+    s.distance.latency = 0.05;
+    s.distance.dropout_prob = 0.2;
+    s.distance.burst_prob = 0.01;
+    s.distance.burst_len = 20;
+    s
+}
+
+fn check(bias: f64, dt: f64, request: bool, seed: u64) {
+    let cfg = LanderConfig::<f64>::default();
+    let floor = cfg.clearance_floor;
+    let mut sim = Sim::new(cfg, faulty_sensors(bias, dt), sine(0.1, 0.3, 0.0), dt, seed);
+    if request {
+        sim.lander.request_landing();
+    }
+    let n = (120.0 / dt).round() as usize;
+    for _ in 0..n {
+        sim.step();
+        if matches!(sim.mode(), Mode::Off) {
+            break;
+        }
+    }
+    assert!(
+        sim.min_clearance_outside_landing >= floor,
+        "bias {bias}, dt {dt}, request {request}: true clearance {:.3} m < floor {floor} m outside a landing; changes {:?}",
+        sim.min_clearance_outside_landing,
+        sim.changes
+    );
+    if !request {
+        assert!(
+            sim.changes.iter().all(|(_, c)| c.to != Mode::Landing),
+            "a landing started without a request"
+        );
+    }
+    // No contact with the deck outside a landing.
+    if let Some(c) = sim.plant.touchdown() {
+        let landing_started = sim
+            .changes
+            .iter()
+            .any(|(t, ch)| ch.reason == Reason::LandingStarted && *t <= c.t);
+        assert!(
+            landing_started,
+            "contact at t = {:.2} s outside a landing",
+            c.t
+        );
+    }
+    println!(
+        "bias {bias:+.1} dt {dt} request {request}: min clearance outside landing {:.3} m, final mode {:?}, changes {}",
+        sim.min_clearance_outside_landing,
+        sim.mode(),
+        sim.changes.len()
+    );
+}
+
+#[test]
+fn clearance_held_without_request() {
+    for dt in [0.002, 0.01, 0.02] {
+        for bias in [-0.3, 0.3] {
+            check(bias, dt, false, 7);
+        }
+    }
+}
+
+#[test]
+fn clearance_held_with_request() {
+    for dt in [0.002, 0.01, 0.02] {
+        for bias in [-0.3, 0.3] {
+            check(bias, dt, true, 11);
+        }
+    }
+}
+
+/// The watchdog itself: a hover hold commanded below the floor (a hover height under the
+/// floor is what a drifting estimate produces) is left with `ClearanceLow` and a climb.
+#[test]
+fn watchdog_climbs_away_below_the_floor() {
+    let cfg = LanderConfig::<f64> {
+        clearance_floor: 1.5,
+        ..LanderConfig::default()
+    };
+    let mut sensors = SensorParams::default();
+    sensors.accel.bias = 0.0;
+    let mut sim = Sim::new(cfg, sensors, sine(0.1, 0.3, 0.0), 0.01, 3);
+    // Start below the floor: the plant starts at 3 m; fake the range as 2 m lower for 1 s.
+    let mut saw = false;
+    for _ in 0..300 {
+        let cmd = sim.step_with(|t, _, y| {
+            if t < 1.0 {
+                if let Some(v) = y.as_mut() {
+                    *v -= 2.0;
+                }
+            }
+        });
+        if let Some(c) = cmd.change {
+            if c.reason == Reason::ClearanceLow {
+                assert_eq!(c.from, Mode::Hover);
+                assert_eq!(c.to, Mode::Abort);
+                saw = true;
+            }
+        }
+    }
+    assert!(saw, "no ClearanceLow; changes {:?}", sim.changes);
+}

@@ -1,0 +1,134 @@
+//! Closed-loop harness for the supervisor tests: the simulator's plant (eq. 1–2, ground
+//! effect, contact), platform and sensors (noise, bias, latency, dropouts, bursts), with
+//! the core's `Lander` stepped exactly as firmware would (one `step` per control period),
+//! recording every mode change and the true clearance per step.
+#![allow(dead_code)]
+
+use quadland::core::{Command, Lander, LanderConfig, Mode, ModeChange};
+use quadland_sim::{Plant, PlantParams, Platform, PlatformSpec, SensorParams, Sensors, Sinusoid};
+
+pub struct Sim {
+    pub plant: Plant,
+    pub platform: Platform,
+    pub sensors: Sensors,
+    pub lander: Lander<f64>,
+    pub dt: f64,
+    pub k: usize,
+    /// (t, change) of every mode change.
+    pub changes: Vec<(f64, ModeChange)>,
+    /// Lowest true clearance z − z_d seen while the mode was not Landing/Touchdown/Off.
+    pub min_clearance_outside_landing: f64,
+    /// An extra deck displacement added to the platform (deck = platform + extra(t)).
+    pub last: Option<Command<f64>>,
+}
+
+pub fn sine(amplitude: f64, freq_hz: f64, phase: f64) -> PlatformSpec {
+    PlatformSpec::Sinusoids {
+        components: vec![Sinusoid {
+            amplitude,
+            freq_hz,
+            phase,
+        }],
+    }
+}
+
+impl Sim {
+    pub fn new(
+        cfg: LanderConfig<f64>,
+        sensors: SensorParams,
+        platform: PlatformSpec,
+        dt: f64,
+        seed: u64,
+    ) -> Self {
+        let plant = Plant::new(PlantParams {
+            mass: cfg.arc.mass,
+            u_min: cfg.arc.u_min,
+            u_max: cfg.arc.u_max,
+            ..PlantParams::default()
+        })
+        .unwrap();
+        Self {
+            plant,
+            platform: Platform::new(&platform, seed).unwrap(),
+            sensors: Sensors::new(&sensors, seed).unwrap(),
+            lander: Lander::new(cfg).unwrap(),
+            dt,
+            k: 0,
+            changes: Vec::new(),
+            min_clearance_outside_landing: f64::INFINITY,
+            last: None,
+        }
+    }
+
+    pub fn t(&self) -> f64 {
+        self.k as f64 * self.dt
+    }
+
+    /// True clearance z − z_d, m.
+    pub fn clearance(&self) -> f64 {
+        self.plant.state().z - self.platform.zd(self.t())
+    }
+
+    /// One control period with the sensors' readings; `edit` may alter them (to inject
+    /// faults) before the Lander sees them.
+    pub fn step_with(
+        &mut self,
+        edit: impl FnOnce(f64, &mut f64, &mut Option<f64>),
+    ) -> Command<f64> {
+        let t = self.t();
+        let s = self.plant.state();
+        let zd = self.platform.zd(t);
+        let mut rd = self
+            .sensors
+            .update(t, s.z - zd, self.plant.acceleration())
+            .unwrap();
+        edit(t, &mut rd.accel, &mut rd.rel_distance);
+        let mode_before = self.lander.mode();
+        if !matches!(mode_before, Mode::Landing | Mode::Touchdown | Mode::Off) {
+            self.min_clearance_outside_landing = self.min_clearance_outside_landing.min(s.z - zd);
+        }
+        let cmd = self
+            .lander
+            .step(self.dt, rd.accel, rd.rel_distance)
+            .unwrap();
+        assert!(cmd.thrust.is_finite());
+        if let Some(c) = cmd.change {
+            self.changes.push((t, c));
+        }
+        self.plant
+            .step(self.dt, cmd.thrust, &self.platform, t)
+            .unwrap();
+        self.k += 1;
+        self.last = Some(cmd);
+        cmd
+    }
+
+    pub fn step(&mut self) -> Command<f64> {
+        self.step_with(|_, _, _| {})
+    }
+
+    /// Runs for `seconds`, or until `stop(self)` is true; returns whether it stopped.
+    pub fn run_until(&mut self, seconds: f64, mut stop: impl FnMut(&Self) -> bool) -> bool {
+        let n = (seconds / self.dt).round() as usize;
+        for _ in 0..n {
+            self.step();
+            if stop(self) {
+                return true;
+            }
+        }
+        false
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.lander.mode()
+    }
+
+    /// The reasons of the changes into `to`.
+    pub fn reasons_into(&self, to: Mode) -> Vec<String> {
+        self.changes
+            .iter()
+            .filter(|(_, c)| c.to == to)
+            .map(|(t, c)| format!("t={t:.2} {:?}", c.reason))
+            .collect()
+    }
+}
