@@ -18,8 +18,10 @@ pub struct Sim {
     pub changes: Vec<(f64, ModeChange)>,
     /// Lowest true clearance z − z_d seen while the mode was not Landing/Touchdown/Off.
     pub min_clearance_outside_landing: f64,
-    /// An extra deck displacement added to the platform (deck = platform + extra(t)).
+    /// The last command.
     pub last: Option<Command<f64>>,
+    /// (t, mode before the step, true clearance) of every step.
+    pub log: Vec<(f64, Mode, f64)>,
 }
 
 pub fn sine(amplitude: f64, freq_hz: f64, phase: f64) -> PlatformSpec {
@@ -57,6 +59,7 @@ impl Sim {
             changes: Vec::new(),
             min_clearance_outside_landing: f64::INFINITY,
             last: None,
+            log: Vec::new(),
         }
     }
 
@@ -84,6 +87,7 @@ impl Sim {
             .unwrap();
         edit(t, &mut rd.accel, &mut rd.rel_distance);
         let mode_before = self.lander.mode();
+        self.log.push((t, mode_before, s.z - zd));
         if !matches!(mode_before, Mode::Landing | Mode::Touchdown | Mode::Off) {
             self.min_clearance_outside_landing = self.min_clearance_outside_landing.min(s.z - zd);
         }

@@ -302,7 +302,12 @@ impl<T: Real> Lander<T> {
             }
             State::Landing(landing) => {
                 // Contact first: a deck the vehicle is on is never left for a go-around.
-                if Self::contact(&cfg, landing, dt, est) {
+                // Near the deck with an inconsistent estimate (a touchdown's accelerometer
+                // spike can throw the UKF off and its gate then rejects every range sample),
+                // the measured distance decides.
+                let y = self.estimator.last_y();
+                let distrust = self.estimator.nis_exceeds(cfg.nis_abort_threshold) || fault;
+                if Self::contact(&cfg, landing, dt, est, y, distrust) {
                     let reference = landing.reference;
                     self.touch_down(reference, change);
                     return None;
@@ -546,6 +551,7 @@ impl<T: Real> Lander<T> {
             approach: Approach::Generator(generator),
             reference: Reference { z: r.z + h_f, ..r },
             contact_elapsed: T::zero(),
+            measured_contact_elapsed: T::zero(),
             refused_for: T::zero(),
         })
     }
@@ -640,11 +646,17 @@ impl<T: Real> Lander<T> {
     /// slower than `contact_speed` (the deck has stopped it, while the flare reference
     /// keeps descending), for `contact_time` in a row. Uses the filtered distance and
     /// velocity, so that noisy samples cannot fake a contact.
+    ///
+    /// When the estimate is distrusted (`distrust`: NIS over its threshold or a fault) the
+    /// measurement decides instead: the last measured distance `y` at most
+    /// `contact_distance` + 3·`range_sigma` (the range noise) for `contact_time` in a row.
     fn contact(
         cfg: &LanderConfig<T>,
         landing: &mut Landing<T>,
         dt: T,
         est: &MotionEstimate<T>,
+        y: Option<T>,
+        distrust: bool,
     ) -> bool {
         let approach_done = match &landing.approach {
             Approach::Flare { h } => *h <= T::zero(),
@@ -659,7 +671,14 @@ impl<T: Real> Lander<T> {
         } else {
             landing.contact_elapsed = T::zero();
         }
+        let y_max = cfg.contact_distance + lit::<T>(3.0) * cfg.estimator.range_sigma;
+        if approach_done && y.is_some_and(|y| y <= y_max) {
+            landing.measured_contact_elapsed += dt;
+        } else {
+            landing.measured_contact_elapsed = T::zero();
+        }
         landing.contact_elapsed >= cfg.contact_time
+            || (distrust && landing.measured_contact_elapsed >= cfg.contact_time)
     }
 
     /// Advances the go-around reference by `dt`: toward `safe_height` at most `climb_speed`,

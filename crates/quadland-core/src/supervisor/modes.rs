@@ -269,6 +269,10 @@ pub(super) struct Landing<T> {
     pub(super) reference: Reference<T>,
     /// How long the contact condition has held in a row, s.
     pub(super) contact_elapsed: T,
+    /// How long the measured relative distance has been at most `contact_distance` +
+    /// 3·`range_sigma`, s (the contact test on the measurement, used near the deck when the
+    /// estimate is inconsistent).
+    pub(super) measured_contact_elapsed: T,
     /// How long the generator has refused in a row, s (the reference coasts meanwhile).
     pub(super) refused_for: T,
 }

@@ -1,0 +1,267 @@
+//! Issue 12 (supervisor safety) and issue 16 (abort and retry in closed loop), on the
+//! simulator's plant and sensors (default: 0.5 kg vehicle with ground effect, the paper's
+//! 0.1 m, 0.3 Hz deck, 100 Hz range with 5 mm noise, 200 Hz accelerometer).
+//!
+//! Faults are injected into the sensor readings the Lander sees: a range outlier of 0.3 m
+//! is ≈ 60σ of the range noise, so its NIS (≈ 10³) alone lifts the mean over the 32-sample
+//! window far above the 1.953 threshold: one outlier is an "NIS jump".
+
+mod supervisor_common;
+
+use quadland::core::{LanderConfig, Mode, Reason};
+use quadland_sim::SensorParams;
+use supervisor_common::{Sim, sine};
+
+const DT: f64 = 0.01;
+
+fn sim(cfg: LanderConfig<f64>, seed: u64) -> Sim {
+    let mut s = Sim::new(cfg, SensorParams::default(), sine(0.1, 0.3, 0.0), DT, seed);
+    s.lander.request_landing();
+    s
+}
+
+/// Estimated relative distance of the last step (∞ before the first).
+fn est_rel(s: &Sim) -> f64 {
+    s.lander
+        .diagnostics()
+        .map_or(f64::INFINITY, |d| d.estimate.relative_distance())
+}
+
+/// Runs until Off or `seconds`; injects one range outlier (+0.3 m) at the first sample
+/// taken in Landing with the estimated relative distance below `below`. Returns whether it
+/// injected.
+fn run_with_outlier(s: &mut Sim, seconds: f64, below: f64, mut once: bool) -> bool {
+    let mut injected = false;
+    for _ in 0..(seconds / DT) as usize {
+        let arm = s.mode() == Mode::Landing && est_rel(s) < below && once;
+        s.step_with(|_, _, y| {
+            if arm {
+                if let Some(v) = y.as_mut() {
+                    *v += 0.3;
+                    injected = true;
+                }
+            }
+        });
+        if injected {
+            once = false;
+        }
+        if s.mode() == Mode::Off {
+            break;
+        }
+    }
+    injected
+}
+
+fn aborts(s: &Sim) -> Vec<Reason> {
+    s.changes
+        .iter()
+        .filter(|(_, c)| c.to == Mode::Abort)
+        .map(|(_, c)| c.reason)
+        .collect()
+}
+
+/// 12a: an NIS jump within `deck_guard_height` never commands a go-around; the same jump
+/// higher up does (so the injection is strong enough to abort: the test can fail).
+#[test]
+fn nis_jump_near_the_deck_does_not_abort() {
+    let cfg = LanderConfig::<f64>::default();
+    let mut s = sim(cfg, 1);
+    assert!(run_with_outlier(
+        &mut s,
+        40.0,
+        0.8 * cfg.deck_guard_height,
+        true
+    ));
+    assert!(aborts(&s).is_empty(), "aborts {:?}", aborts(&s));
+    assert_eq!(s.mode(), Mode::Off);
+
+    let mut s = sim(cfg, 1);
+    assert!(run_with_outlier(&mut s, 40.0, 0.5, true));
+    assert_eq!(aborts(&s).first(), Some(&Reason::NisInconsistent));
+}
+
+/// 12a: a touchdown's accelerometer spike (here 3 g for 30 ms at the plant's contact, and
+/// a range outlier in the same period) never takes the vehicle off the deck it is on.
+#[test]
+fn contact_spike_does_not_abort() {
+    let mut s = sim(LanderConfig::default(), 2);
+    let mut spiked = 0;
+    for _ in 0..(40.0 / DT) as usize {
+        let on_deck = s.plant.touchdown().is_some();
+        let spike = on_deck && spiked < 3;
+        s.step_with(|_, a, y| {
+            if spike {
+                *a += 3.0 * 9.81;
+                if let Some(v) = y.as_mut() {
+                    *v += 0.3;
+                }
+            }
+        });
+        if spike {
+            spiked += 1;
+        }
+        if s.mode() == Mode::Off {
+            break;
+        }
+    }
+    assert_eq!(spiked, 3, "never touched down; changes {:?}", s.changes);
+    assert!(aborts(&s).is_empty(), "aborts {:?}", aborts(&s));
+    assert_eq!(s.mode(), Mode::Off);
+}
+
+/// 12b: θ̂ on go-around is its initial value: the ARC output of the abort step used
+/// exactly `initial_theta_hat`, though θ̂ had moved during the landing.
+#[test]
+fn go_around_resets_theta() {
+    let cfg = LanderConfig::<f64>::default();
+    let theta0 = cfg.arc.initial_theta_hat();
+    let mut s = sim(cfg, 1);
+    let mut moved = false;
+    let mut at_abort = None;
+    let mut armed = true;
+    for _ in 0..(40.0 / DT) as usize {
+        let arm = s.mode() == Mode::Landing && est_rel(&s) < 0.5 && armed;
+        let cmd = s.step_with(|_, _, y| {
+            if arm {
+                if let Some(v) = y.as_mut() {
+                    *v += 0.3;
+                }
+            }
+        });
+        if arm {
+            armed = false;
+        }
+        if s.mode() == Mode::Landing {
+            moved |= (s.lander.arc().theta_hat() - theta0).abs() > 1e-9;
+        }
+        if cmd.change.is_some_and(|c| c.to == Mode::Abort) {
+            at_abort = s
+                .lander
+                .diagnostics()
+                .and_then(|d| d.control)
+                .map(|c| c.theta_hat);
+            break;
+        }
+    }
+    assert!(
+        moved,
+        "θ̂ never moved during the landing: the test would be vacuous"
+    );
+    assert_eq!(at_abort, Some(theta0));
+}
+
+/// 12b: a landing is not aborted by a single-step flicker of the feasibility rule: on a
+/// 9 cm, 1 Hz deck (A·ω² = 3.55 m/s², at the rule's line for a_max = 5.5) the refusal
+/// flickers; with `infeasible_persist = 0` some runs go around, with the default none do.
+#[test]
+fn feasibility_flicker_does_not_abort() {
+    let run = |persist: f64, phase: f64| {
+        let cfg = LanderConfig::<f64> {
+            infeasible_persist: persist,
+            ..LanderConfig::default()
+        };
+        let mut s = Sim::new(cfg, SensorParams::default(), sine(0.09, 1.0, phase), DT, 1);
+        s.lander.request_landing();
+        s.run_until(60.0, |s| s.mode() == Mode::Off);
+        (aborts(&s), s.mode())
+    };
+    let mut flickered = 0;
+    for phase in [0.0, 1.0, 2.0] {
+        let (a, _) = run(0.0, phase);
+        flickered += a
+            .iter()
+            .filter(|r| matches!(r, Reason::Infeasible(_)))
+            .count();
+        let (a, mode) = run(LanderConfig::<f64>::default().infeasible_persist, phase);
+        assert!(a.is_empty(), "phase {phase}: aborts {a:?}");
+        assert_eq!(mode, Mode::Off, "phase {phase}");
+    }
+    assert!(
+        flickered > 0,
+        "no flicker without hysteresis: the test would be vacuous"
+    );
+}
+
+/// 16: go-around, climb, re-estimation, and a second landing that lands.
+#[test]
+fn nis_abort_then_second_landing_lands() {
+    let cfg = LanderConfig::<f64>::default();
+    let mut s = sim(cfg, 3);
+    assert!(run_with_outlier(&mut s, 90.0, 0.5, true));
+    assert_eq!(aborts(&s), vec![Reason::NisInconsistent]);
+    let climbed = s
+        .changes
+        .iter()
+        .any(|(_, c)| c.reason == Reason::ClimbComplete);
+    assert!(climbed, "changes {:?}", s.changes);
+    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
+    assert_eq!(s.lander.attempts(), 2);
+    let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
+    // Soft: the issue's class boundary for a soft contact.
+    assert!(v.is_some_and(|v| v <= 0.15), "touchdown {v:?}");
+}
+
+/// 16: `max_attempts` exhausted: the request is dropped and the vehicle hovers at the safe
+/// height (a safe, reported state: Hover, no request pending, no contact).
+#[test]
+fn attempts_exhausted_ends_hovering() {
+    let cfg = LanderConfig::<f64> {
+        max_attempts: 1,
+        ..LanderConfig::default()
+    };
+    let mut s = sim(cfg, 3);
+    assert!(run_with_outlier(&mut s, 60.0, 0.5, true));
+    assert_eq!(aborts(&s), vec![Reason::NisInconsistent]);
+    assert_eq!(s.mode(), Mode::Hover);
+    assert!(!s.lander.landing_requested());
+    assert_eq!(s.lander.attempts(), 1);
+    assert!(s.plant.touchdown().is_none());
+    // Holding the safe height (measured): within 0.1 m, the hold's heave wobble and noise.
+    let y = s.clearance();
+    assert!((y - cfg.safe_height).abs() < 0.2, "clearance {y}");
+    // After the climb (which starts from the landing, below the floor by construction),
+    // the clearance never went below the floor again.
+    let climbed = s
+        .changes
+        .iter()
+        .find(|(_, c)| c.reason == Reason::ClimbComplete)
+        .map(|(t, _)| *t)
+        .expect("climb completed");
+    let min_after = s
+        .log
+        .iter()
+        .filter(|(t, _, _)| *t >= climbed)
+        .map(|(_, _, c)| *c)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        min_after >= cfg.clearance_floor,
+        "min clearance after the climb {min_after}"
+    );
+}
+
+/// 16: each abort reason from the landing — measurement timeout (range lost for longer
+/// than `measurement_timeout`) — climbs, and the retry lands.
+#[test]
+fn timeout_abort_then_lands() {
+    let cfg = LanderConfig::<f64>::default();
+    let mut s = sim(cfg, 4);
+    let mut lost_from = None;
+    for _ in 0..(90.0 / DT) as usize {
+        let t = s.t();
+        if lost_from.is_none() && s.mode() == Mode::Landing && est_rel(&s) < 1.0 {
+            lost_from = Some(t);
+        }
+        let lost = lost_from.is_some_and(|t0| t - t0 < 1.0);
+        s.step_with(|_, _, y| {
+            if lost {
+                *y = None;
+            }
+        });
+        if s.mode() == Mode::Off {
+            break;
+        }
+    }
+    assert_eq!(aborts(&s), vec![Reason::MeasurementTimeout]);
+    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
+    assert_eq!(s.lander.attempts(), 2);
+}
