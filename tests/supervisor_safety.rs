@@ -265,3 +265,109 @@ fn timeout_abort_then_lands() {
     assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
     assert_eq!(s.lander.attempts(), 2);
 }
+
+/// 16: no abort reason acts in Touchdown: range lost and outliers after contact still end
+/// Off, with no go-around.
+#[test]
+fn faults_during_touchdown_do_not_abort() {
+    let mut s = sim(LanderConfig::default(), 6);
+    let mut faulted = 0;
+    for k in 0..(40.0 / DT) as usize {
+        let td = s.mode() == Mode::Touchdown;
+        s.step_with(|_, a, y| {
+            if td {
+                *a += 20.0;
+                *y = if k % 2 == 0 { Some(0.5) } else { None };
+            }
+        });
+        if td {
+            faulted += 1;
+        }
+        if s.mode() == Mode::Off {
+            break;
+        }
+    }
+    assert!(faulted > 10, "touchdown lasted {faulted} steps");
+    assert!(aborts(&s).is_empty(), "aborts {:?}", aborts(&s));
+    assert_eq!(s.mode(), Mode::Off);
+}
+
+/// 16 / 12a: range lost within the deck guard during the final approach: no timeout
+/// go-around; the landing completes.
+#[test]
+fn range_lost_in_the_final_approach_does_not_abort() {
+    let cfg = LanderConfig::<f64>::default();
+    let mut s = sim(cfg, 4);
+    let mut lost_from = None;
+    for _ in 0..(40.0 / DT) as usize {
+        let t = s.t();
+        if lost_from.is_none() && s.mode() == Mode::Landing && est_rel(&s) < cfg.deck_guard_height {
+            lost_from = Some(t);
+        }
+        let lost = lost_from.is_some();
+        s.step_with(|_, _, y| {
+            if lost {
+                *y = None;
+            }
+        });
+        if s.mode() == Mode::Off {
+            break;
+        }
+    }
+    assert!(lost_from.is_some());
+    assert!(aborts(&s).is_empty(), "aborts {:?}", aborts(&s));
+    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
+}
+
+/// 16: contact during an abort. With the deck guard off (`deck_guard_height = 0`), an NIS
+/// jump 6 cm above the deck aborts so late that the deck (rising at up to 0.94 m/s) meets
+/// the vehicle while it brakes and climbs.
+/// The go-around must carry on: no touchdown is declared in Abort, the climb lifts off and
+/// completes, and after it the clearance never falls below the floor again.
+#[test]
+fn contact_during_an_abort_climbs_away() {
+    let cfg = LanderConfig::<f64> {
+        deck_guard_height: 0.0,
+        max_attempts: 1,
+        ..LanderConfig::default()
+    };
+    // A livelier deck (0.3 m at 0.5 Hz: up to 0.94 m/s, 3 m/s²) that can catch the
+    // vehicle while the climb (2 m/s²) gets going.
+    let mut s = Sim::new(cfg, SensorParams::default(), sine(0.3, 0.5, 0.0), DT, 1);
+    s.lander.request_landing();
+    assert!(run_with_outlier(&mut s, 40.0, 0.06, true));
+    assert_eq!(aborts(&s), vec![Reason::NisInconsistent]);
+    let t_abort = s
+        .changes
+        .iter()
+        .find(|(_, c)| c.to == Mode::Abort)
+        .map(|(t, _)| *t)
+        .unwrap();
+    let contact = s.plant.last_contact().expect("a contact");
+    assert!(
+        contact.t >= t_abort,
+        "last contact at {} before the abort at {t_abort}",
+        contact.t
+    );
+    let modes_after: Vec<Mode> = s
+        .changes
+        .iter()
+        .filter(|(t, _)| *t >= t_abort)
+        .map(|(_, c)| c.to)
+        .collect();
+    assert!(!modes_after.contains(&Mode::Touchdown), "{modes_after:?}");
+    let climbed = s
+        .changes
+        .iter()
+        .find(|(_, c)| c.reason == Reason::ClimbComplete)
+        .map(|(t, _)| *t);
+    let climbed = climbed.expect("climb completed");
+    let min_after = s
+        .log
+        .iter()
+        .filter(|(t, _, _)| *t >= climbed)
+        .map(|(_, _, c)| *c)
+        .fold(f64::INFINITY, f64::min);
+    assert!(min_after >= cfg.clearance_floor, "{min_after}");
+    assert_eq!(s.mode(), Mode::Hover);
+}

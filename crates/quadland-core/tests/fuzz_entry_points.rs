@@ -10,7 +10,7 @@
 //! - `ArcController::step`: the thrust is finite and within [u_min, u_max], θ̂ stays in its
 //!   bounds, an error leaves the controller unchanged;
 //! - `Lander::step`: the thrust is finite and within [0, u_max], the UKF (once running)
-//!   stays finite and symmetric, an error changes nothing observable.
+//!   stays finite and symmetric, an error changes nothing (the whole state is compared).
 //!
 //! Bounded by default (a few seconds in the dev profile). Longer runs:
 //! `QUADLAND_LONG_TESTS=1` (100× the cases) or `PROPTEST_CASES=n` (n cases per property).
@@ -283,20 +283,12 @@ fn lander_op<T: std::fmt::Debug + Copy>(
     ]
 }
 
-/// Everything observable of a Lander, for "an error changes nothing".
+/// The Lander's whole state, for "an error changes nothing": its `Debug` covers every
+/// field (configuration, clock, estimation stage with the hover window or the UKF and its
+/// monitors, controller, mode state, mission, last diagnostics). NaN-safe, unlike
+/// `PartialEq`, and bit-exact: `{:?}` prints floats with round-trip precision.
 fn snapshot<T: Real>(l: &Lander<T>) -> String {
-    format!(
-        "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-        l.time(),
-        l.mode(),
-        l.attempts(),
-        l.landing_requested(),
-        l.estimate(),
-        l.ukf().map(|u| (*u.x(), *u.P())),
-        l.arc(),
-        l.generator(),
-        l.landing()
-    )
+    format!("{l:?}")
 }
 
 /// A Lander whose UKF runs, with a landing requested: 20 s of hover data over the paper's platform with a little
