@@ -1,0 +1,112 @@
+//! Issue 12d: a touchdown robust to prediction error and fast.
+//!
+//! * Fast: the trigger-to-contact time (the plant's physical contact) is at most 1.05× the
+//!   time-optimal bound from the same state, `LandingRecord::time_optimal` (the generator
+//!   without deceleration reserve and without any terminal phase, to zero relative velocity
+//!   at full a_max).
+//! * Robust: after the trigger the deck leaves the estimator's prediction — a second
+//!   sinusoid starts at the trigger with zero displacement and a velocity of ±0.2 m/s,
+//!   timed so that the deviation is again ±0.2 m/s around the contact — and the contact
+//!   is still soft, |v_rel| ≤ 0.15 m/s (the issue's soft class).
+
+mod supervisor_common;
+
+use quadland::core::{LanderConfig, Mode};
+use quadland_sim::{Platform, SensorParams, Sinusoid};
+use supervisor_common::{Sim, sine};
+
+const DT: f64 = 0.01;
+
+struct Landed {
+    ratio: f64,
+    v_rel: f64,
+}
+
+/// Runs a requested landing; `deviate(t_trigger)` may return an extra deck component.
+fn land(seed: u64, deck: (f64, f64, f64), deviate: impl Fn(f64) -> Option<Sinusoid>) -> Landed {
+    land_with(LanderConfig::default(), seed, deck, deviate)
+}
+
+fn land_with(
+    cfg: LanderConfig<f64>,
+    seed: u64,
+    deck: (f64, f64, f64),
+    deviate: impl Fn(f64) -> Option<Sinusoid>,
+) -> Landed {
+    let mut s = Sim::new(
+        cfg,
+        SensorParams::default(),
+        sine(deck.0, deck.1, deck.2),
+        DT,
+        seed,
+    );
+    s.lander.request_landing();
+    let mut t_trigger = None;
+    for _ in 0..(60.0 / DT) as usize {
+        let cmd = s.step();
+        if cmd.change.is_some_and(|c| c.to == Mode::Landing) && t_trigger.is_none() {
+            let t0 = s.t() - DT;
+            t_trigger = Some(t0);
+            if let Some(extra) = deviate(t0) {
+                let mut comps = s.platform.components().to_vec();
+                comps.push(extra);
+                s.platform = Platform::from_components(comps).unwrap();
+            }
+        }
+        if s.plant.touchdown().is_some() {
+            break;
+        }
+    }
+    let c = s.plant.touchdown().expect("contact");
+    let rec = *s.lander.landing().expect("landing record");
+    let t0 = t_trigger.expect("trigger");
+    assert!(
+        s.changes.iter().all(|(_, c)| c.to != Mode::Abort),
+        "{:?}",
+        s.changes
+    );
+    Landed {
+        ratio: (c.t - t0) / rec.time_optimal,
+        v_rel: c.rel_velocity,
+    }
+}
+
+#[test]
+fn contact_within_5_percent_of_the_time_optimal_bound() {
+    let mut worst: f64 = 0.0;
+    for seed in 1..=5 {
+        let l = land(seed, (0.1, 0.3, 0.0), |_| None);
+        println!("seed {seed}: ratio {:.4}, v_rel {:.4}", l.ratio, l.v_rel);
+        worst = worst.max(l.ratio);
+        assert!(l.ratio <= 1.05, "seed {seed}: {:.4}", l.ratio);
+        assert!(l.v_rel.abs() <= 0.15, "seed {seed}: {:.4}", l.v_rel);
+    }
+    println!("worst ratio {worst:.4}");
+}
+
+#[test]
+fn soft_contact_on_a_deck_that_leaves_the_prediction() {
+    // ±0.2 m/s at the trigger; at 0.5 Hz the deviation's velocity is ±0.2 m/s again 2 s
+    // later (≈ the landing time), at 0.25 Hz it is ∓0.2 m/s.
+    for (f2, sign) in [(0.5, 1.0), (0.5, -1.0), (0.25, 1.0), (0.25, -1.0)] {
+        for seed in 1..=3 {
+            let w2 = 2.0 * std::f64::consts::PI * f2;
+            let l = land(seed, (0.1, 0.3, 0.0), |t0| {
+                Some(Sinusoid {
+                    amplitude: sign * 0.2 / w2,
+                    freq_hz: f2,
+                    phase: -w2 * t0,
+                })
+            });
+            println!(
+                "f2 {f2} sign {sign} seed {seed}: v_rel {:.4} ratio {:.4}",
+                l.v_rel, l.ratio
+            );
+            assert!(
+                l.v_rel.abs() <= 0.15,
+                "f2 {f2} sign {sign} seed {seed}: {:.4}",
+                l.v_rel
+            );
+        }
+    }
+}
