@@ -320,10 +320,10 @@ fn range_lost_in_the_final_approach_does_not_abort() {
 }
 
 /// 16: contact during an abort. With the deck guard off (`deck_guard_height = 0`), an NIS
-/// jump 6 cm above the deck aborts so late that the deck (rising at up to 0.94 m/s) meets
-/// the vehicle while it brakes and climbs.
-/// The go-around must carry on: no touchdown is declared in Abort, the climb lifts off and
-/// completes, and after it the clearance never falls below the floor again.
+/// jump at the moment the plant touches the deck commands a go-around from the deck: the
+/// abort starts in contact. The go-around must carry on: no touchdown declared after the
+/// abort, the vehicle lifts off, the climb completes, and after it the clearance never
+/// falls below the floor again.
 #[test]
 fn contact_during_an_abort_climbs_away() {
     let cfg = LanderConfig::<f64> {
@@ -331,43 +331,57 @@ fn contact_during_an_abort_climbs_away() {
         max_attempts: 1,
         ..LanderConfig::default()
     };
-    // A livelier deck (0.3 m at 0.5 Hz: up to 0.94 m/s, 3 m/s²) that can catch the
-    // vehicle while the climb (2 m/s²) gets going.
-    let mut s = Sim::new(cfg, SensorParams::default(), sine(0.3, 0.5, 0.0), DT, 1);
-    s.lander.request_landing();
-    assert!(run_with_outlier(&mut s, 40.0, 0.06, true));
-    assert_eq!(aborts(&s), vec![Reason::NisInconsistent]);
-    let t_abort = s
-        .changes
-        .iter()
-        .find(|(_, c)| c.to == Mode::Abort)
-        .map(|(t, _)| *t)
-        .unwrap();
-    let contact = s.plant.last_contact().expect("a contact");
-    assert!(
-        contact.t >= t_abort,
-        "last contact at {} before the abort at {t_abort}",
-        contact.t
-    );
-    let modes_after: Vec<Mode> = s
-        .changes
-        .iter()
-        .filter(|(t, _)| *t >= t_abort)
-        .map(|(_, c)| c.to)
-        .collect();
-    assert!(!modes_after.contains(&Mode::Touchdown), "{modes_after:?}");
-    let climbed = s
-        .changes
-        .iter()
-        .find(|(_, c)| c.reason == Reason::ClimbComplete)
-        .map(|(t, _)| *t);
-    let climbed = climbed.expect("climb completed");
-    let min_after = s
-        .log
-        .iter()
-        .filter(|(t, _, _)| *t >= climbed)
-        .map(|(_, _, c)| *c)
-        .fold(f64::INFINITY, f64::min);
-    assert!(min_after >= cfg.clearance_floor, "{min_after}");
-    assert_eq!(s.mode(), Mode::Hover);
+    for seed in 1..=3 {
+        let mut s = sim(cfg, seed);
+        let mut injected = false;
+        for _ in 0..(60.0 / DT) as usize {
+            let arm = !injected && s.plant.touchdown().is_some();
+            s.step_with(|_, _, y| {
+                if arm {
+                    if let Some(v) = y.as_mut() {
+                        *v += 0.3;
+                    }
+                }
+            });
+            injected |= arm;
+        }
+        assert!(injected, "seed {seed}: never touched down");
+        let (t_abort, _) = *s
+            .changes
+            .iter()
+            .find(|(_, c)| c.to == Mode::Abort)
+            .unwrap_or_else(|| panic!("seed {seed}: no abort; {:?}", s.changes));
+        // In contact when the abort was commanded.
+        let clr_at_abort = s
+            .log
+            .iter()
+            .find(|(t, _, _)| *t >= t_abort)
+            .map(|(_, _, c)| *c)
+            .unwrap();
+        assert!(
+            clr_at_abort < 1e-3,
+            "seed {seed}: clearance {clr_at_abort} at the abort"
+        );
+        let after: Vec<Mode> = s
+            .changes
+            .iter()
+            .filter(|(t, _)| *t >= t_abort)
+            .map(|(_, c)| c.to)
+            .collect();
+        assert!(!after.contains(&Mode::Touchdown), "seed {seed}: {after:?}");
+        let climbed = s
+            .changes
+            .iter()
+            .find(|(_, c)| c.reason == Reason::ClimbComplete)
+            .map(|(t, _)| *t)
+            .expect("climb completed");
+        let min_after = s
+            .log
+            .iter()
+            .filter(|(t, _, _)| *t >= climbed)
+            .map(|(_, _, c)| *c)
+            .fold(f64::INFINITY, f64::min);
+        assert!(min_after >= cfg.clearance_floor, "seed {seed}: {min_after}");
+        assert_eq!(s.mode(), Mode::Hover);
+    }
 }

@@ -63,6 +63,27 @@ impl Sim {
         }
     }
 
+    /// A built-in scenario of the simulator (its plant, platform, sensors, lander config,
+    /// control period), for `seed`, with the landing requested at the scenario's time
+    /// (returned).
+    pub fn from_scenario(name: &str, seed: u64) -> (Self, f64) {
+        let sc = quadland_sim::Scenario::builtin(name).unwrap();
+        let plant = Plant::new(sc.plant).unwrap();
+        let sim = Self {
+            plant,
+            platform: Platform::new(&sc.platform, seed).unwrap(),
+            sensors: Sensors::new(&sc.sensors, seed).unwrap(),
+            lander: Lander::new(sc.lander).unwrap(),
+            dt: sc.control_dt,
+            k: 0,
+            changes: Vec::new(),
+            min_clearance_outside_landing: f64::INFINITY,
+            last: None,
+            log: Vec::new(),
+        };
+        (sim, sc.land_request_at)
+    }
+
     pub fn t(&self) -> f64 {
         self.k as f64 * self.dt
     }

@@ -68,17 +68,15 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `hover_bandwidth` | 0.3 | rad/s | complementary-filter ω_c before the UKF runs. Its proportional correction passes y at first order, \|H(jω)\| ≈ 2ζω_c/ω for ω ≫ ω_c: a 0.3 Hz heave reaches ẑ attenuated ≈ 4.4× (0.23), not (ω_c/ω)²; the hover hold only needs a rough height |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
-/// | `terminal_height` | 0.3 | m | below this measured relative distance the terminal law replaces the generator's reference: the braking curve ẏ_r(y) = −min(√(2·a_f·y + v_td²), v_td + k·y), a_f = (1 − reserve)·a_max the generator's own planned deceleration, closed on the measured relative state. 0.3 m is inside the generator's final deceleration for arrivals up to √(2·4.4·0.3) = 1.6 m/s, so with a correct prediction the curve coincides with Ω3 |
-/// | `touchdown_speed` | 0.1 | m/s | v_td, the relative speed the curve arrives at: ⅔ of the 0.15 m/s soft-contact bound, leaving 0.05 m/s for tracking error and noise; arriving with v_td > 0 instead of 0 is what makes the contact time-optimal (no slow final creep) |
-/// | `terminal_gain` | 10 | 1/s | k, the curve's slope near the deck (below y = 2(a_f − v_td k)/k² ≈ 7 cm): keeps the reference's sensitivity to range noise at k (1 cm → 0.1 m/s at most, filtered by the tracker) instead of a_f/v_td = 44 |
-/// | `relative_bandwidth` | 6 | rad/s | ω_r of the measured relative-state tracker: a deck leaving the prediction is followed within ≈ 1/ω_r = 0.17 s; the 5–10 mm range noise passes at ≈ 2–3 mm in ŷ |
+/// | `flare_height` | 0.015 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |
+/// | `flare_speed` | 0.03 | m/s | then the last `flare_height` is closed at this relative speed (0.5 s): the contact speed no longer depends on mm-level estimate errors |
 /// | `contact_distance` | 0.01 | m | estimated relative distance at most this… |
-/// | `contact_speed` | 0.02 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the terminal reference keeps descending at `touchdown_speed`) |
-/// | `contact_time` | 0.1 | s | …for this long in a row, once the terminal law has reached the deck |
+/// | `contact_speed` | 0.02 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the flare reference keeps descending at 0.03) |
+/// | `contact_time` | 0.1 | s | …for this long in a row, after the flare reached the estimated deck |
 /// | `deck_guard_height` | 0.1 | m | below this relative distance (measured or estimated) a landing is never aborted: contact wins. A go-around from here cannot avoid the deck anyway — the descent may be ≈ √(2·a_max·h) = 1 m/s, which the climb's brake (≈ 8 m/s²) needs ≈ 6 cm plus the ARC's lag to stop — and a touchdown's accelerometer spike or NIS jump must not command a climb from a deck the vehicle is on |
 /// | `infeasible_persist` | 0.2 | s | a landing is aborted for infeasibility only when the generator's refusal persists this long (ten 50 Hz range samples); meanwhile the reference coasts on its last acceleration and the generator is advanced over the whole interval when it accepts again: an estimate flickering across a feasibility rule's line is noise, not a change of the deck |
 /// | `clearance_floor` | 0.5 | m | outside Landing/Touchdown/Off, a measured relative distance below this commands a climb (`Reason::ClearanceLow`); well below the hover heights (≥ `safe_height` = 2 m) and above the heave of the decks the envelope admits |
-/// | `hold_offset_tau` | 3.0 | s | time constant of the low-passed ẑ − y that ties the hover/climb reference to the measured relative distance: long against the heave (a 0.3 Hz, 0.1 m heave moves the hold by 0.1/(ω·τ) ≈ 2 cm), short against an accelerometer-bias drift of the estimate |
+/// | `hold_offset_tau` | 6.0 | s | 1/bandwidth of the (type-2, critically damped) tracker of the estimate's relative-distance error (ẑ − ẑ_d) − y that ties the hover/climb reference to the measured relative distance: slow against noise and, before the UKF runs (ẑ_d = 0), against the heave; when the measured clearance has lost half its margin to `clearance_floor` the tracker switches to 0.25 s (the estimate drifts faster than it follows) until three quarters are back |
 /// | `watchdog_lead` | 0.1 | s | the watchdog fires when y − v·(lead + sample age) − v²/(2·a_brake) < floor: the range latency (≤ 50 ms) plus the ARC's response, so that the braking ends above the floor |
 /// | `touchdown_ramp` | 0.5 | s | thrust ramps to idle over half a second |
 /// | `idle_thrust` | 0 | N | motors off after the ramp |
@@ -106,17 +104,13 @@ pub struct LanderConfig<T> {
     pub nis_abort_threshold: T,
     /// Abort a landing when no relative distance arrived for this long, s.
     pub measurement_timeout: T,
-    /// Below this measured relative distance the terminal law takes over, m. With estimated
-    /// states the full-deceleration arrival of §IV meets the deck at ≈ √(2·a·δ) for an
-    /// error δ (0.2 m/s for 5 mm at 4 m/s²); the terminal law closes the last part on the
-    /// measured relative state instead, arriving at `touchdown_speed`.
-    pub terminal_height: T,
-    /// Relative speed the terminal law arrives at, m/s.
-    pub touchdown_speed: T,
-    /// Slope of the terminal curve near the deck, 1/s.
-    pub terminal_gain: T,
-    /// Bandwidth of the measured relative-state tracker, rad/s.
-    pub relative_bandwidth: T,
+    /// Height above the platform of the generator's touchdown point (the flare point), m.
+    /// With estimated states the full-deceleration arrival of §IV reaches the deck at
+    /// ≈ √(2·a·δ) for an error δ (0.2 m/s for 5 mm at 4 m/s²); the flare closes the last
+    /// `flare_height` at `flare_speed` instead. 0 disables it.
+    pub flare_height: T,
+    /// Relative descent speed during the flare, m/s.
+    pub flare_speed: T,
     /// Contact when the relative distance is at most this, m.
     pub contact_distance: T,
     /// ... and the estimated relative descent speed at most this, m/s.
@@ -134,7 +128,7 @@ pub struct LanderConfig<T> {
     /// The clearance watchdog's lead time, s: the measured distance is projected this far
     /// ahead (plus the sample's age) at the current descent rate.
     pub watchdog_lead: T,
-    /// Time constant of the low-passed offset ẑ − y that ties the hover and climb
+    /// 1/bandwidth of the tracked offset (ẑ − ẑ_d) − y that ties the hover and climb
     /// references to the measured relative distance, s.
     pub hold_offset_tau: T,
     /// Time over which thrust ramps down to `idle_thrust` after contact, s.
@@ -174,17 +168,15 @@ impl<T: Real> Default for LanderConfig<T> {
             hover_bandwidth: lit(0.3),
             nis_abort_threshold: lit(NIS_MEAN_THRESHOLD_999),
             measurement_timeout: lit(0.5),
-            terminal_height: lit(0.3),
-            touchdown_speed: lit(0.06),
-            terminal_gain: lit(10.0),
-            relative_bandwidth: lit(6.0),
+            flare_height: lit(0.015),
+            flare_speed: lit(0.03),
             contact_distance: lit(0.01),
             contact_speed: lit(0.02),
             contact_time: lit(0.1),
             deck_guard_height: lit(0.1),
             infeasible_persist: lit(0.2),
             clearance_floor: lit(0.5),
-            hold_offset_tau: lit(3.0),
+            hold_offset_tau: lit(6.0),
             watchdog_lead: lit(0.1),
             touchdown_ramp: lit(0.5),
             idle_thrust: T::zero(),
@@ -234,17 +226,15 @@ impl<T: Real> LanderConfig<T> {
             ));
         }
         check_positive("measurement_timeout", self.measurement_timeout)?;
-        check_positive("terminal_height", self.terminal_height)?;
-        check_positive("touchdown_speed", self.touchdown_speed)?;
-        if self.touchdown_speed > self.limits.v_max {
+        check_non_negative("flare_height", self.flare_height)?;
+        check_positive("flare_speed", self.flare_speed)?;
+        if self.flare_speed > self.limits.v_max {
             return Err(ConfigError::new(
-                "touchdown_speed",
-                self.touchdown_speed,
+                "flare_speed",
+                self.flare_speed,
                 "<= limits.v_max",
             ));
         }
-        check_positive("terminal_gain", self.terminal_gain)?;
-        check_positive("relative_bandwidth", self.relative_bandwidth)?;
         check_non_negative("contact_distance", self.contact_distance)?;
         check_positive("contact_speed", self.contact_speed)?;
         check_non_negative("contact_time", self.contact_time)?;

@@ -82,59 +82,6 @@ pub(super) struct EstimateOutcome<T> {
     pub(super) fault: bool,
 }
 
-/// The measured relative state (y, ẏ) for the terminal law: a critically damped
-/// second-order tracker of the relative distance, driven between samples by the relative
-/// acceleration a − z̈_d (the accelerometer minus the platform model's acceleration) and
-/// corrected by every range sample with bandwidth ω_r. Unlike the UKF's relative part it
-/// does not trust the platform model beyond one sample: a deck that leaves the prediction
-/// at constant speed is followed without lag (type 2), within ≈ 1/ω_r seconds.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct RelativeTracker<T> {
-    /// Relative distance ŷ, m (`None` before the first sample).
-    y: Option<T>,
-    /// Relative velocity, m/s.
-    v: T,
-    /// Time since the last sample, s.
-    since: T,
-}
-
-impl<T: Real> RelativeTracker<T> {
-    fn new() -> Self {
-        Self {
-            y: None,
-            v: T::zero(),
-            since: T::zero(),
-        }
-    }
-
-    fn step(&mut self, dt: T, a_rel: T, y: Option<T>, bandwidth: T) {
-        if let Some(yh) = self.y.as_mut() {
-            *yh += self.v * dt + a_rel * dt * dt * lit::<T>(0.5);
-            self.v += a_rel * dt;
-        }
-        self.since += dt;
-        if let Some(y) = y {
-            match self.y {
-                None => self.y = Some(y),
-                Some(yh) => {
-                    let h = self.since;
-                    let r = y - yh;
-                    let k1 = (lit::<T>(2.0) * bandwidth * h).min(T::one());
-                    let k2 = (bandwidth * bandwidth * h).min(T::one() / h);
-                    self.y = Some(yh + k1 * r);
-                    self.v += k2 * r;
-                }
-            }
-            self.since = T::zero();
-        }
-    }
-
-    /// (ŷ, ẏ̂), once a sample has been seen.
-    pub(super) fn state(&self) -> Option<(T, T)> {
-        self.y.map(|y| (y, self.v))
-    }
-}
-
 /// The estimation stage (see the module docs).
 #[derive(Debug, Clone)]
 pub(super) struct EstimatorStage<T: Real> {
@@ -152,10 +99,11 @@ pub(super) struct EstimatorStage<T: Real> {
     since_measurement: T,
     /// The last measured relative distance y, m.
     last_y: Option<T>,
-    /// Low-passed ẑ − y (time constant `hold_offset_tau`), m: the offset between the
-    /// estimate's frame and the measured relative distance. It contains no vehicle motion
+    /// Low-passed (ẑ − ẑ_d) − y (bandwidth 1/`hold_offset_tau`), m: the error of the
+    /// estimate's relative distance against the measured one. It contains no vehicle motion
     /// (both terms move with the vehicle), only the estimate's drift (e.g. from an
-    /// accelerometer bias) and the deck's heave, which the low-pass averages out.
+    /// accelerometer bias) and, before the UKF runs (ẑ_d = 0), the deck's heave, which the
+    /// low-pass attenuates.
     offset: Option<T>,
     /// Rate of `offset`, m/s (the tracker is of type 2: a drift at constant rate — the
     /// estimate's velocity error — is followed without lag, and handed to the ARC as the
@@ -163,10 +111,6 @@ pub(super) struct EstimatorStage<T: Real> {
     offset_rate: T,
     /// Time constant of `offset`, s.
     offset_tau: T,
-    /// The measured relative state for the terminal law.
-    relative: RelativeTracker<T>,
-    /// Bandwidth of `relative`, rad/s.
-    relative_bandwidth: T,
     /// Track the offset with [`ESCAPE_OFFSET_TAU`] instead (set while escaping a low
     /// clearance: the reference then follows the measured distance closely).
     pub(super) offset_fast: bool,
@@ -194,8 +138,6 @@ impl<T: Real> EstimatorStage<T> {
             offset: None,
             offset_rate: T::zero(),
             offset_tau: config.hold_offset_tau,
-            relative: RelativeTracker::new(),
-            relative_bandwidth: config.relative_bandwidth,
             offset_fast: false,
         })
     }
@@ -235,12 +177,13 @@ impl<T: Real> EstimatorStage<T> {
             }
         };
         let estimate = self.estimate();
-        let a_rel = accel - estimate.zd_ddot;
-        self.relative.step(dt, a_rel, y, self.relative_bandwidth);
         if let Some(y) = y {
             // First-order low-pass weighted by the time since the previous sample, so that
             // it does not depend on the range rate.
-            let d = estimate.z - y;
+            // The error of the estimate's relative distance: its frame error minus its deck
+            // error; no vehicle motion and, once the UKF runs, no heave either (before,
+            // ẑ_d = 0 and the heave passes through the low-pass).
+            let d = estimate.relative_distance() - y;
             let tau = if self.offset_fast {
                 lit(ESCAPE_OFFSET_TAU)
             } else {
@@ -311,7 +254,7 @@ impl<T: Real> EstimatorStage<T> {
         match (start, &mut self.filter) {
             (Ok(Ok(ukf)), _) => {
                 // The estimate's source changes: carry the frame offset across the jump.
-                self.shift_offset(ukf.estimate().z - self.observer.z());
+                self.shift_offset(ukf.estimate().relative_distance() - self.observer.z());
                 self.filter = Filter::Running(Running::new(ukf));
             }
             (Ok(Err(_)), Filter::Collecting(w)) => w.failure = Some(HoverInitFailure::Singular),
@@ -367,7 +310,7 @@ impl<T: Real> EstimatorStage<T> {
     /// along, takes over the height hold.
     pub(super) fn restart(&mut self) {
         if let Filter::Running(r) = &self.filter {
-            let jump = self.observer.z() - r.ukf.estimate().z;
+            let jump = self.observer.z() - r.ukf.estimate().relative_distance();
             self.shift_offset(jump);
         }
         self.init.reset();
@@ -403,11 +346,6 @@ impl<T: Real> EstimatorStage<T> {
     /// distance y is y + offset (0 before the first sample).
     pub(super) fn offset(&self) -> T {
         self.offset.unwrap_or(T::zero())
-    }
-
-    /// The measured relative state (ŷ, ẏ̂), once a sample has been seen.
-    pub(super) fn relative(&self) -> Option<(T, T)> {
-        self.relative.state()
     }
 
     /// The rate of the frame offset, m/s.

@@ -19,17 +19,14 @@
 //!   [`Diagnostics::waiting`] says why it waits.
 //!   If the hover fit finds no sinusoid (a still deck), the UKF starts with A = 0; an
 //!   inconsistent filter (mean NIS over its threshold) is restarted from a new window.
-//! * **Landing**: the generator's reference (§IV, to the estimated deck with zero relative
-//!   velocity, planned with the deceleration reserve), tracked by the ARC; below
-//!   `terminal_height` of measured relative distance the *terminal law* takes over
-//!   (phase [`Phase::Flare`]): the braking curve ẏ_r(y) = −min(√(2·a_f·y + v_td²), v_td + k·y)
-//!   executed in closed loop on the measured relative state (a tracker of y driven by the
-//!   accelerometer, not the predicted deck), so that a deck that leaves the prediction is
-//!   still met at ≈ `touchdown_speed`. With a correct prediction the curve is the
-//!   generator's own final deceleration (a_f = (1 − reserve)·a_max), ending at v_td instead
-//!   of 0: the contact comes no later than the plan's touchdown. Contact takes precedence
-//!   over every abort, and within `deck_guard_height` of the deck no abort acts.
-//! * **Touchdown**: once the terminal law has reached the deck, contact is declared when
+//! * **Landing**: the generator's reference, tracked by the ARC. The generator lands on the
+//!   *flare point*, `flare_height` above the estimated deck, with zero relative velocity;
+//!   the flare then closes that gap at `flare_speed` (phase [`Phase::Flare`]). With
+//!   estimated states a full-deceleration arrival meets the deck at ≈ √(2·a·δ) for an
+//!   error δ; the flare makes the contact speed ≈ `flare_speed` instead. An estimate change
+//!   the generator's deceleration reserve cannot absorb at the end of Ω3 starts the flare
+//!   early instead of going around.
+//! * **Touchdown**: once the flare has reached the estimated deck, contact is declared when
 //!   the filtered relative distance is ≤ `contact_distance` and the relative descent is
 //!   slower than `contact_speed` for `contact_time`; thrust ramps down to idle.
 //! * **Abort** (go-around): climb to `safe_height`, then back to Hover, re-estimating; a
@@ -159,7 +156,7 @@ impl<T: Real> Lander<T> {
     }
 
     /// The reference generator of the landing in progress (`None` outside Landing and
-    /// during the terminal law).
+    /// during the flare).
     pub fn generator(&self) -> Option<&TrajectoryGenerator<T>> {
         match &self.state {
             State::Landing(Landing {
@@ -274,6 +271,17 @@ impl<T: Real> Lander<T> {
                 if hold.is_none() && self.estimator.observer().is_initialized() {
                     *hold = Some(est.z - self.estimator.offset());
                 }
+                // Half the margin to the floor lost: the estimate drifts faster than the slow
+                // offset tracker follows; follow the measured distance closely until three
+                // quarters of the margin are back.
+                if let (Some(h), Some(y)) = (*hold, self.estimator.last_y()) {
+                    let margin = h - cfg.clearance_floor;
+                    if y < cfg.clearance_floor + margin * lit(0.5) {
+                        self.estimator.offset_fast = true;
+                    } else if y > cfg.clearance_floor + margin * lit(0.75) {
+                        self.estimator.offset_fast = false;
+                    }
+                }
                 // The clearance watchdog: the measured relative distance, not the estimate.
                 if self.clearance_low(est) {
                     self.estimator.offset_fast = true;
@@ -313,11 +321,7 @@ impl<T: Real> Lander<T> {
                 // the measured distance decides.
                 let y = self.estimator.last_y();
                 let distrust = self.estimator.nis_exceeds(cfg.nis_abort_threshold) || fault;
-                let rel = match self.estimator.relative() {
-                    Some(r) => r,
-                    None => (est.relative_distance(), est.z_dot - est.zd_dot),
-                };
-                if Self::contact(&cfg, landing, dt, est, y, distrust, rel) {
+                if Self::contact(&cfg, landing, dt, est, y, distrust) {
                     let reference = landing.reference;
                     self.touch_down(reference, change);
                     return None;
@@ -435,11 +439,7 @@ impl<T: Real> Lander<T> {
     fn advance(&mut self, dt: T, est: &MotionEstimate<T>, change: &mut Option<ModeChange>) {
         match &mut self.state {
             State::Landing(landing) => {
-                let rel = match self.estimator.relative() {
-                    Some(r) => r,
-                    None => (est.relative_distance(), est.z_dot - est.zd_dot),
-                };
-                if let Err(reason) = Self::landing_step(&self.config, landing, dt, est, rel) {
+                if let Err(reason) = Self::landing_step(&self.config, landing, dt, est) {
                     self.go_around(reason, est, change);
                 }
             }
@@ -548,8 +548,11 @@ impl<T: Real> Lander<T> {
         };
         let mut generator = TrajectoryGenerator::new(cfg.limits)
             .map_err(|_| Waiting::Infeasible(InfeasibleReason::NumericalFailure))?;
+        // The generator lands on the flare point, `flare_height` above the platform: it runs
+        // in a frame shifted down by that height.
+        let h_f = cfg.flare_height;
         let r = generator
-            .start(est.z, est.z_dot, &est.platform)
+            .start(est.z - h_f, est.z_dot, &est.platform)
             .map_err(infeasible)?;
         let plan = generator.plan(&est.platform).map_err(infeasible)?;
         let unreserved = GeneratorConfig {
@@ -562,32 +565,46 @@ impl<T: Real> Lander<T> {
             started_at: self.time,
             plan,
             time_optimal,
-            planned_duration: plan.touchdown,
+            planned_duration: plan.touchdown + h_f / cfg.flare_speed,
             contact_at: None,
         });
         Ok(Landing {
             approach: Approach::Generator(generator),
-            reference: r,
+            reference: Reference { z: r.z + h_f, ..r },
             contact_elapsed: T::zero(),
             measured_contact_elapsed: T::zero(),
             refused_for: T::zero(),
         })
     }
 
-    /// Advances the landing reference to t_k + dt: the generator's, then, below
-    /// `terminal_height` of measured relative distance (or once the generator has landed,
-    /// or when an estimate change at the end of Ω3 leaves it unable to stop above the deck),
-    /// the terminal law. `Err` is the go-around reason.
+    /// Advances the landing reference to t_k + dt: the generator's (shifted up by the flare
+    /// height), then, once the generator has touched down on the flare point, the flare:
+    /// z_r = ẑ_d + h with h falling at `flare_speed` (down to −2·`flare_height`, so that a
+    /// platform estimated slightly low is still reached). `Err` is the go-around reason.
     fn landing_step(
         cfg: &LanderConfig<T>,
         landing: &mut Landing<T>,
         dt: T,
         est: &MotionEstimate<T>,
-        rel: (T, T),
     ) -> Result<(), Reason> {
+        let h_f = cfg.flare_height;
         let generator = match &mut landing.approach {
-            Approach::Terminal { z_r } => {
-                landing.reference = Self::terminal_reference(cfg, est, rel, z_r, dt);
+            Approach::Flare { h } => {
+                let v_f = cfg.flare_speed;
+                let floor = -lit::<T>(2.0) * h_f;
+                let (h_next, v_rel) = if *h - v_f * dt > floor {
+                    (*h - v_f * dt, -v_f)
+                } else {
+                    (floor, T::zero())
+                };
+                let m = est.platform.motion_at(dt);
+                *h = h_next;
+                landing.reference = Reference {
+                    z: m.zd + h_next,
+                    z_dot: m.zd_dot + v_rel,
+                    z_ddot: m.zd_ddot,
+                    phase: Phase::Flare,
+                };
                 return Ok(());
             }
             Approach::Generator(g) => g,
@@ -613,70 +630,39 @@ impl<T: Real> Lander<T> {
         match generator.step(step_dt, &est.platform) {
             Ok(r) => {
                 landing.refused_for = T::zero();
-                if r.phase == Phase::Landed || rel.0 <= cfg.terminal_height {
-                    let mut z_r = landing.reference.z;
-                    landing.reference = Self::terminal_reference(cfg, est, rel, &mut z_r, dt);
-                    landing.approach = Approach::Terminal { z_r };
-                } else {
-                    landing.reference = r;
+                let landed = r.phase == Phase::Landed && h_f > T::zero();
+                if landed {
+                    landing.approach = Approach::Flare { h: h_f };
                 }
+                landing.reference = Reference {
+                    z: r.z + h_f,
+                    phase: if landed { Phase::Flare } else { r.phase },
+                    ..r
+                };
                 Ok(())
             }
             // At the end of Ω3 an estimate change larger than the reserve can absorb leaves
-            // the generator unable to stop on (or already below) the estimated deck: the
-            // terminal law, which closes on the measured distance, takes over.
+            // the generator unable to stop on (or already below) the flare point; with a
+            // flare that is harmless (the flare point is `flare_height` above the deck):
+            // start the flare from the current height instead of going around.
             Err(GeneratorError::Infeasible {
                 reason: InfeasibleReason::CannotStopAbovePlatform | InfeasibleReason::BelowPlatform,
-            }) if in_decel => {
-                let mut z_r = landing.reference.z;
-                landing.reference = Self::terminal_reference(cfg, est, rel, &mut z_r, dt);
-                landing.approach = Approach::Terminal { z_r };
-                Ok(())
+            }) if in_decel && h_f > T::zero() => {
+                let h = (landing.reference.z - est.platform.motion_at(dt).zd)
+                    .max(T::zero())
+                    .min(h_f);
+                landing.approach = Approach::Flare {
+                    h: h + cfg.flare_speed * dt,
+                };
+                Self::landing_step(cfg, landing, dt, est)
             }
             Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
             Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
         }
     }
 
-    /// The terminal law's reference from the measured relative state (y, ẏ): the braking
-    /// curve ẏ_r(y) = −g(y), g = min(√(2·a_f·y + v_td²), v_td + k·y) with a_f the
-    /// generator's planned deceleration (1 − reserve)·a_max, v_td = `touchdown_speed`, k =
-    /// `terminal_gain`. It is handed to the ARC as a velocity command relative to the deck:
-    /// ż_r = ẑ̇ − ẏ + ẏ_r (so the ARC's velocity error is the measured relative one,
-    /// ẏ − ẏ_r), z̈_r = ẑ̈_d + g·g′ (the curve's deceleration: a_f on the square root, k·g on
-    /// the line), and z_r integrated from ż_r (`z_r` is advanced by `dt`), so that the ARC's
-    /// position term acts on the accumulated velocity error.
-    fn terminal_reference(
-        cfg: &LanderConfig<T>,
-        est: &MotionEstimate<T>,
-        rel: (T, T),
-        z_r: &mut T,
-        dt: T,
-    ) -> Reference<T> {
-        let (y, v) = rel;
-        let y = y.max(T::zero());
-        let a_f = cfg.limits.a_max * (T::one() - cfg.limits.decel_reserve);
-        let v_td = cfg.touchdown_speed;
-        let k = cfg.terminal_gain;
-        let g_sqrt = (lit::<T>(2.0) * a_f * y + v_td * v_td).sqrt();
-        let g_lin = v_td + k * y;
-        let (g, decel) = if g_sqrt <= g_lin {
-            (g_sqrt, a_f)
-        } else {
-            (g_lin, k * g_lin)
-        };
-        let z_dot = est.z_dot - v - g;
-        *z_r += z_dot * dt;
-        Reference {
-            z: *z_r,
-            z_dot,
-            z_ddot: est.zd_ddot + decel,
-            phase: Phase::Flare,
-        }
-    }
-
-    /// Contact: once the approach is done (the terminal law runs and the measured relative
-    /// distance is within `contact_distance` + 3·`range_sigma` of the deck), the estimated relative distance
+    /// Contact: once the approach is done (the flare reached the estimated deck, h ≤ 0, or,
+    /// without a flare, the generator touched down), the estimated relative distance
     /// ẑ − ẑ_d is at most `contact_distance` and the vehicle descends relative to the deck
     /// slower than `contact_speed` (the deck has stopped it, while the flare reference
     /// keeps descending), for `contact_time` in a row. Uses the filtered distance and
@@ -692,23 +678,21 @@ impl<T: Real> Lander<T> {
         est: &MotionEstimate<T>,
         y: Option<T>,
         distrust: bool,
-        rel: (T, T),
     ) -> bool {
-        let y_max = cfg.contact_distance + lit::<T>(3.0) * cfg.estimator.range_sigma;
         let approach_done = match &landing.approach {
-            Approach::Terminal { .. } => rel.0 <= y_max,
-            Approach::Generator(_) => false,
+            Approach::Flare { h } => *h <= T::zero(),
+            Approach::Generator(g) => cfg.flare_height <= T::zero() && g.landed(),
         };
-        // Resting on the deck, by the UKF's relative estimate or by the measured tracker.
         let rel_v = est.z_dot - est.zd_dot;
         let resting = approach_done
-            && ((est.relative_distance() <= cfg.contact_distance && rel_v >= -cfg.contact_speed)
-                || (rel.0 <= cfg.contact_distance && rel.1 >= -cfg.contact_speed));
+            && est.relative_distance() <= cfg.contact_distance
+            && rel_v >= -cfg.contact_speed;
         if resting {
             landing.contact_elapsed += dt;
         } else {
             landing.contact_elapsed = T::zero();
         }
+        let y_max = cfg.contact_distance + lit::<T>(3.0) * cfg.estimator.range_sigma;
         if approach_done && y.is_some_and(|y| y <= y_max) {
             landing.measured_contact_elapsed += dt;
         } else {

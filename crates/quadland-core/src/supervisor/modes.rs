@@ -1,6 +1,6 @@
 //! The supervisor's vocabulary — modes, reasons, what a step returns — and its state
 //! machine: [`State`] holds each mode's data in the mode's variant, so that (for example) a
-//! terminal law without a landing, or a thrust ramp outside touchdown, cannot be
+//! flare height without a landing, or a thrust ramp outside touchdown, cannot be
 //! represented.
 
 use crate::control::ArcOutput;
@@ -237,14 +237,16 @@ impl From<InputError> for LanderError {
 pub struct LandingRecord<T> {
     /// Time of the trigger (entry into Landing), s since the Lander was created.
     pub started_at: T,
-    /// The generator's plan at the trigger (to the estimated deck).
+    /// The generator's plan at the trigger (to the flare point, `flare_height` above the
+    /// deck).
     pub plan: Plan<T>,
     /// The time-optimal bound from the trigger state: the generator's touchdown time
-    /// without deceleration reserve (full a_max to zero relative velocity on the
-    /// estimated deck), s. The trigger-to-contact time over this is the landing's
-    /// optimality ratio.
+    /// without deceleration reserve and without the flare (full a_max to zero relative
+    /// velocity on the estimated deck), s. The trigger-to-contact time over this is the
+    /// landing's optimality ratio.
     pub time_optimal: T,
-    /// Planned duration from the trigger to contact: the plan's touchdown, s.
+    /// Planned duration from the trigger to contact: the plan's touchdown plus the flare
+    /// (`flare_height / flare_speed`), s.
     pub planned_duration: T,
     /// Time of the detected contact, if any.
     pub contact_at: Option<T>,
@@ -253,13 +255,14 @@ pub struct LandingRecord<T> {
 /// How the landing reference is produced.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum Approach<T> {
-    /// The generator of §IV.
+    /// The generator of §IV, in a frame shifted down by `flare_height` (it lands on the
+    /// flare point).
     Generator(TrajectoryGenerator<T>),
-    /// The terminal law: the braking curve on the measured relative state.
-    Terminal {
-        /// The reference height, integrated from the commanded velocity (so that the ARC's
-        /// position term acts on the integral of the relative-velocity error), m.
-        z_r: T,
+    /// The flare: the reference is `h` above the estimated deck, h falling at
+    /// `flare_speed` (down to −2·`flare_height`).
+    Flare {
+        /// Height of the reference above the estimated deck, m.
+        h: T,
     },
 }
 
@@ -284,7 +287,7 @@ pub(super) struct Landing<T> {
 pub(super) enum State<T> {
     /// Hold the relative distance `hold` (the first measured one, or the safe height after
     /// a go-around; `None` until the hover observer has seen a relative distance: hold the
-    /// estimate). The reference handed to the ARC is `hold` + the frame offset ẑ − y
+    /// estimate). The reference handed to the ARC is `hold` + the frame offset (ẑ − ẑ_d) − y
     /// (low-passed), so that what is held is the measured clearance, whatever the estimate
     /// drifts.
     Hover {
