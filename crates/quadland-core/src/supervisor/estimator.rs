@@ -119,7 +119,7 @@ pub(super) struct EstimatorStage<T: Real> {
 /// Time constant of the frame offset while escaping a low clearance, s: long against the
 /// range noise (1 cm) and latency (≤ 50 ms), short against any drift of the estimate; the
 /// deck's heave passes, which is what an escape wants (climb relative to the deck).
-pub const ESCAPE_OFFSET_TAU: f64 = 0.25;
+pub(super) const ESCAPE_OFFSET_TAU: f64 = 0.25;
 
 impl<T: Real> EstimatorStage<T> {
     pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
