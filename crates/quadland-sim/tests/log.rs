@@ -330,3 +330,485 @@ fn bad_time_stamps_are_refused() {
     log.finish().unwrap();
     std::fs::remove_file(&path).unwrap();
 }
+
+// ---------------------------------------------------------------------------------------
+// Round trip of a simulated run: every field of every topic read back from the MCAP file
+// and compared, sample by sample, with the run.
+//
+// Oracle. `simulate` returns the run's arrays (`Trace`); the trace does not hold every
+// logged field (the UKF state x and diag P, ẑ̈_d, `saturated`, `contact`, the mode-change
+// reasons), so the test also replays the run with the crate's public parts (plant,
+// platform, sensors, controller: the loop of `simulate::run_loop`) and keeps each step's
+// truth, reading and `StepRecord`. First the replay must reproduce every column of the
+// trace bit for bit (so it *is* the run), then the log must equal the replay field by
+// field.
+//
+// Exactness. The messages are f64 written through serde_json, which prints the shortest
+// decimal that parses back to the same f64 (ryu) and parses decimals correctly rounded, so
+// a finite f64 round-trips bit for bit: the comparison is `to_bits` equality, no
+// tolerance. Non-finite values: JSON has none, serde_json writes NaN/±∞ as `null`; so a
+// non-finite run value must read back as `null`, and an `Option` field's `None` (no range
+// sample, no innovation) as `null` too. The documented encodings of the recorder are
+// checked as such: x and diag P are 0 where the run has NaN/∞ or no UKF yet (fixed-size
+// arrays, `fin`), /control's θ̂, w1, w2 are 0 and `saturated` false on steps without ARC
+// output. Log and publish times must be `to_nanos(t)` of the message's own t.
+// ---------------------------------------------------------------------------------------
+
+use quadland_core::{Mode, Phase, PlatformMotion};
+use quadland_sim::controller::{self, StepRecord};
+use quadland_sim::scenario::DEFAULT_SCENARIO;
+use quadland_sim::{
+    MODES, PHASES, Plant, PlantState, Platform, Scenario, SensorReading, Sensors, Trace,
+    mode_code, phase_code, simulate,
+};
+
+/// One control period of the replayed run.
+struct Step {
+    t: f64,
+    truth: PlantState,
+    motion: PlatformMotion<f64>,
+    reading: SensorReading,
+    rec: StepRecord,
+}
+
+/// The loop of `simulate`: same order of calls, same stop rule (0.5 s after `Off`).
+fn replay(sc: &Scenario, seed: u64) -> Vec<Step> {
+    let dt = sc.control_dt;
+    let platform = Platform::new(&sc.platform, seed).unwrap();
+    let mut plant = Plant::new(sc.plant).unwrap();
+    let mut sensors = Sensors::new(&sc.sensors, seed).unwrap();
+    let mut ctl = controller::for_scenario(sc).unwrap();
+    let mut requested = false;
+    let mut off_since = None::<f64>;
+    let mut steps = Vec::new();
+    for k in 0..(sc.duration / dt).ceil() as usize {
+        let t = k as f64 * dt;
+        let s = plant.state();
+        let m = platform.motion(t);
+        let rd = sensors
+            .update(t, s.z - m.zd, plant.acceleration())
+            .unwrap();
+        if !requested && t >= sc.land_request_at {
+            requested = true;
+            ctl.request_landing();
+        }
+        let rec = ctl.step(dt, rd.accel, rd.rel_distance).unwrap();
+        plant.step(dt, rec.thrust, &platform, t).unwrap();
+        let off = rec.mode == Mode::Off;
+        steps.push(Step {
+            t,
+            truth: s,
+            motion: m,
+            reading: rd,
+            rec,
+        });
+        if off && t - *off_since.get_or_insert(t) >= 0.5 {
+            break;
+        }
+    }
+    steps
+}
+
+/// The trace columns of the replay, by the recorder's documented rules (NaN where the UKF
+/// did not run / no ARC output / no innovation / no sample).
+fn replay_columns(steps: &[Step]) -> Vec<(&'static str, Vec<f64>)> {
+    let nan = f64::NAN;
+    let col = |f: &dyn Fn(&Step) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
+    let ready = |s: &Step, v: f64| if s.rec.estimate.ready { v } else { nan };
+    vec![
+        ("t", col(&|s| s.t)),
+        ("z", col(&|s| s.truth.z)),
+        ("z_dot", col(&|s| s.truth.z_dot)),
+        ("zd", col(&|s| s.motion.zd)),
+        ("zd_dot", col(&|s| s.motion.zd_dot)),
+        ("z_hat", col(&|s| s.rec.estimate.z)),
+        ("z_dot_hat", col(&|s| s.rec.estimate.z_dot)),
+        ("zd_hat", col(&|s| ready(s, s.rec.estimate.zd))),
+        ("zd_dot_hat", col(&|s| ready(s, s.rec.estimate.zd_dot))),
+        ("omega_hat", col(&|s| ready(s, s.rec.estimate.omega))),
+        ("z_ref", col(&|s| s.rec.reference.z)),
+        ("z_ref_dot", col(&|s| s.rec.reference.z_dot)),
+        ("z_ref_ddot", col(&|s| s.rec.reference.z_ddot)),
+        ("u", col(&|s| s.rec.thrust)),
+        ("theta_hat", col(&|s| s.rec.control.map_or(nan, |c| c.theta_hat))),
+        ("w1", col(&|s| s.rec.control.map_or(nan, |c| c.w1))),
+        ("w2", col(&|s| s.rec.control.map_or(nan, |c| c.w2))),
+        ("nis", col(&|s| s.rec.nis.unwrap_or(nan))),
+        ("mode", col(&|s| mode_code(s.rec.mode))),
+        ("phase", col(&|s| phase_code(s.rec.reference.phase))),
+        ("rel_distance", col(&|s| s.reading.rel_distance.unwrap_or(nan))),
+        ("accel_meas", col(&|s| s.reading.accel)),
+    ]
+}
+
+/// Same f64, bit for bit (NaN equals NaN: the trace's "absent" marker).
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+fn assert_replay_is_the_run(trace: &Trace, steps: &[Step]) {
+    let want = trace.columns();
+    let got = replay_columns(steps);
+    assert_eq!(
+        want.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
+        got.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
+        "the replay covers every trace column"
+    );
+    for ((name, w), (_, g)) in want.iter().zip(&got) {
+        assert_eq!(w.len(), g.len(), "{name}: length");
+        for (k, (a, b)) in w.iter().zip(g).enumerate() {
+            assert!(same(*a, *b), "{name}[{k}]: trace {a} vs replay {b}");
+        }
+    }
+}
+
+/// A logged value the run expects: a number (f64 of the run), a bool or a string.
+#[derive(Debug, Clone, PartialEq)]
+enum Want {
+    Num(f64),
+    Opt(Option<f64>),
+    Bool(bool),
+    Str(String),
+}
+
+/// The messages the log must hold for `steps`, topic → (log time, fields) in order.
+type Expected = BTreeMap<&'static str, Vec<Vec<(&'static str, Want)>>>;
+
+fn fin(v: f64) -> f64 {
+    if v.is_finite() { v } else { 0.0 }
+}
+
+fn expected(steps: &[Step]) -> Expected {
+    use Want::{Bool, Num, Opt, Str};
+    let mut out = Expected::new();
+    for s in steps {
+        let (e, r, t) = (&s.rec.estimate, &s.rec.reference, s.t);
+        if let Some(c) = &s.rec.change {
+            out.entry("/mode").or_default().push(vec![
+                ("t", Num(t)),
+                ("mode", Str(c.to.as_str().into())),
+                ("reason", Str(c.reason.clone())),
+            ]);
+        }
+        let (x, p) = e.state.unwrap_or(([f64::NAN; 5], [f64::NAN; 5]));
+        let mut est = vec![("t", Num(t))];
+        const X: [&str; 5] = ["x[0]", "x[1]", "x[2]", "x[3]", "x[4]"];
+        const P: [&str; 5] = [
+            "p_diag[0]",
+            "p_diag[1]",
+            "p_diag[2]",
+            "p_diag[3]",
+            "p_diag[4]",
+        ];
+        est.extend(X.iter().zip(x).map(|(n, v)| (*n, Num(fin(v)))));
+        est.extend(P.iter().zip(p).map(|(n, v)| (*n, Num(fin(v)))));
+        est.extend([
+            ("nis", Opt(s.rec.nis)),
+            ("z", Num(e.z)),
+            ("z_dot", Num(e.z_dot)),
+            ("zd", Num(e.zd)),
+            ("zd_dot", Num(e.zd_dot)),
+            ("zd_ddot", Num(e.zd_ddot)),
+        ]);
+        out.entry("/estimate").or_default().push(est);
+        out.entry("/reference").or_default().push(vec![
+            ("t", Num(t)),
+            ("z", Num(r.z)),
+            ("z_dot", Num(r.z_dot)),
+            ("z_ddot", Num(r.z_ddot)),
+            ("phase", Str(r.phase.as_str().into())),
+        ]);
+        let c = s.rec.control;
+        out.entry("/control").or_default().push(vec![
+            ("t", Num(t)),
+            ("u", Num(s.rec.thrust)),
+            ("theta_hat", Num(c.map_or(0.0, |c| c.theta_hat))),
+            ("w1", Num(c.map_or(0.0, |c| c.w1))),
+            ("w2", Num(c.map_or(0.0, |c| c.w2))),
+            ("saturated", Bool(c.is_some_and(|c| c.saturated))),
+        ]);
+        out.entry("/truth").or_default().push(vec![
+            ("t", Num(t)),
+            ("z", Num(s.truth.z)),
+            ("z_dot", Num(s.truth.z_dot)),
+            ("zd", Num(s.motion.zd)),
+            ("zd_dot", Num(s.motion.zd_dot)),
+            ("contact", Bool(s.truth.landed)),
+        ]);
+        out.entry("/sensors").or_default().push(vec![
+            ("t", Num(t)),
+            ("rel_distance", Opt(s.reading.rel_distance)),
+            ("accel", Num(s.reading.accel)),
+        ]);
+    }
+    out
+}
+
+/// A logged message as the file holds it: log time, publish time, payload.
+#[derive(Debug, Clone, PartialEq)]
+struct Logged {
+    log_time: u64,
+    publish_time: u64,
+    data: Value,
+}
+
+/// Every message of the file through the mcap crate's reader, topic → messages in order.
+fn read_back(path: &PathBuf) -> BTreeMap<String, Vec<Logged>> {
+    let buf = std::fs::read(path).unwrap();
+    let mut out: BTreeMap<String, Vec<Logged>> = BTreeMap::new();
+    for msg in mcap::MessageStream::new(&buf).unwrap() {
+        let msg = msg.unwrap();
+        out.entry(msg.channel.topic.clone())
+            .or_default()
+            .push(Logged {
+                log_time: msg.log_time,
+                publish_time: msg.publish_time,
+                data: serde_json::from_slice(&msg.data).unwrap(),
+            });
+    }
+    // The crate's reader gives the same payloads.
+    let topics = read_log(path).unwrap();
+    assert_eq!(topics.len(), out.len());
+    for (topic, msgs) in &out {
+        let data: Vec<&Value> = msgs.iter().map(|m| &m.data).collect();
+        assert_eq!(topics[topic].iter().collect::<Vec<_>>(), data, "{topic}");
+    }
+    out
+}
+
+/// The logged value at a field path `name` or `name[i]`.
+fn field<'v>(msg: &'v Value, path: &str) -> Option<&'v Value> {
+    match path.split_once('[') {
+        Some((name, rest)) => {
+            let i: usize = rest.trim_end_matches(']').parse().ok()?;
+            msg.get(name)?.as_array()?.get(i)
+        }
+        None => msg.get(path),
+    }
+}
+
+/// Why the logged value differs from the run, if it does.
+fn mismatch(want: &Want, got: Option<&Value>) -> Option<String> {
+    let num = |v: Option<f64>, got: Option<&Value>| -> Option<String> {
+        let ok = match (v.filter(|v| v.is_finite()), got) {
+            // A finite run value reads back bit for bit.
+            (Some(v), Some(g)) => g.as_f64().is_some_and(|g| g.to_bits() == v.to_bits()),
+            // NaN/∞ or None is written as null.
+            (None, Some(g)) => g.is_null(),
+            (_, None) => false,
+        };
+        (!ok).then(|| format!("run {v:?}, log {got:?}"))
+    };
+    match want {
+        Want::Num(v) => num(Some(*v), got),
+        Want::Opt(v) => num(*v, got),
+        Want::Bool(b) => (got != Some(&Value::Bool(*b))).then(|| format!("run {b}, log {got:?}")),
+        Want::Str(s) => {
+            (got.and_then(Value::as_str) != Some(s)).then(|| format!("run {s:?}, log {got:?}"))
+        }
+    }
+}
+
+/// Compares the log with the run: every topic, every message, every field (and no field
+/// more), the time stamps. Returns (topic, field) → samples compared, or the first
+/// difference.
+fn compare(
+    want: &Expected,
+    log: &BTreeMap<String, Vec<Logged>>,
+) -> Result<BTreeMap<(String, String), usize>, String> {
+    let topics: BTreeSet<&str> = TOPICS.iter().map(|(t, _, _)| *t).collect();
+    let logged: BTreeSet<&str> = log.keys().map(String::as_str).collect();
+    let wanted: BTreeSet<&str> = want.keys().copied().collect();
+    if logged != wanted || !logged.is_subset(&topics) {
+        return Err(format!(
+            "topics: log {logged:?}, run {wanted:?}, known {topics:?}"
+        ));
+    }
+    let mut counts = BTreeMap::new();
+    for (topic, msgs) in want {
+        let got = &log[*topic];
+        if got.len() != msgs.len() {
+            return Err(format!("{topic}: {} messages, run {}", got.len(), msgs.len()));
+        }
+        for (k, (w, g)) in msgs.iter().zip(got).enumerate() {
+            let t = match w.first() {
+                Some(("t", Want::Num(t))) => *t,
+                _ => return Err(format!("{topic}[{k}]: no t")),
+            };
+            let ns = to_nanos(t).map_err(|e| e.to_string())?;
+            if g.log_time != ns || g.publish_time != ns {
+                return Err(format!(
+                    "{topic}[{k}]: times {} / {} ns, run t = {t} s",
+                    g.log_time, g.publish_time
+                ));
+            }
+            // No field in the log that the comparison does not know.
+            let keys: BTreeSet<String> = g
+                .data
+                .as_object()
+                .map(|o| o.keys().cloned().collect())
+                .unwrap_or_default();
+            let names: BTreeSet<String> = w
+                .iter()
+                .map(|(n, _)| n.split('[').next().unwrap_or(n).to_string())
+                .collect();
+            if keys != names {
+                return Err(format!("{topic}[{k}]: fields {keys:?}, compared {names:?}"));
+            }
+            for (name, wv) in w {
+                if let Some(why) = mismatch(wv, field(&g.data, name)) {
+                    return Err(format!("{topic}[{k}].{name} (t = {t}): {why}"));
+                }
+                *counts
+                    .entry((topic.to_string(), name.to_string()))
+                    .or_insert(0) += 1;
+            }
+            // Arrays have exactly the compared length.
+            for (arr, n) in [("x", 5), ("p_diag", 5)] {
+                if let Some(a) = g.data.get(arr) {
+                    if a.as_array().map(Vec::len) != Some(n) {
+                        return Err(format!("{topic}[{k}].{arr}: length"));
+                    }
+                }
+            }
+        }
+    }
+    Ok(counts)
+}
+
+/// A run written to a log and its replay; the replay checked against the trace.
+struct LoggedRun {
+    steps: Vec<Step>,
+    log: BTreeMap<String, Vec<Logged>>,
+    want: Expected,
+}
+
+fn logged_run(sc: &Scenario, seed: u64, name: &str) -> LoggedRun {
+    let path = tmp(name);
+    let res = simulate(sc, seed, Some(&path)).unwrap();
+    let steps = replay(sc, seed);
+    assert_replay_is_the_run(&res.trace, &steps);
+    let log = read_back(&path);
+    std::fs::remove_file(&path).unwrap();
+    let want = expected(&steps);
+    LoggedRun { steps, log, want }
+}
+
+/// The modes and phases a run goes through, by name, from the log.
+fn seen(log: &BTreeMap<String, Vec<Logged>>) -> (BTreeSet<String>, BTreeSet<String>) {
+    let names = |topic: &str, f: &str| -> BTreeSet<String> {
+        log.get(topic)
+            .map(|m| {
+                m.iter()
+                    .filter_map(|m| m.data[f].as_str().map(str::to_string))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    (names("/mode", "mode"), names("/reference", "phase"))
+}
+
+/// Every mode change of the trace (the `mode` column changes) has its /mode message at the
+/// same step, and no /mode message is written without a change.
+fn mode_changes_match_the_trace(run: &LoggedRun) {
+    let mut prev = None;
+    let mut at = Vec::new();
+    for s in &run.steps {
+        if prev != Some(s.rec.mode) && prev.is_some() {
+            at.push((s.t, s.rec.mode.as_str()));
+        }
+        prev = Some(s.rec.mode);
+    }
+    let logged: Vec<(f64, &str)> = run.log["/mode"]
+        .iter()
+        .map(|m| (m.data["t"].as_f64().unwrap(), m.data["mode"].as_str().unwrap()))
+        .collect();
+    // The first step's change (from the initial mode) is not a change of the column.
+    let logged_changes: Vec<(f64, &str)> = logged
+        .iter()
+        .copied()
+        .filter(|(t, _)| *t > run.steps[0].t)
+        .collect();
+    assert_eq!(logged_changes, at, "/mode vs the trace's mode column");
+}
+
+fn assert_round_trip(run: &LoggedRun) -> BTreeMap<(String, String), usize> {
+    let counts = compare(&run.want, &run.log).unwrap_or_else(|e| panic!("{e}"));
+    mode_changes_match_the_trace(run);
+    counts
+}
+
+/// Fields per topic, as the structs have them (arrays counted per element).
+fn fields_compared(counts: &BTreeMap<(String, String), usize>) -> BTreeMap<String, usize> {
+    let mut out = BTreeMap::new();
+    for (topic, _) in counts.keys() {
+        *out.entry(topic.clone()).or_insert(0) += 1;
+    }
+    out
+}
+
+/// Every phase name the generator/supervisor can report, from the core (`Phase::as_str`)
+/// through the simulator's list `PHASES`; the match fails to compile if the core gains a
+/// phase that `PHASES` does not list.
+fn all_phase_names() -> BTreeSet<&'static str> {
+    for p in PHASES {
+        match p {
+            Phase::Accelerate
+            | Phase::Coast
+            | Phase::Decelerate
+            | Phase::Landed
+            | Phase::Hold
+            | Phase::Flare => {}
+        }
+    }
+    PHASES.iter().map(|p| p.as_str()).collect()
+}
+
+/// The default run (`quadland run`'s scenario): lands, with the flare.
+#[test]
+fn default_run_round_trips_every_field_of_every_topic() {
+    let sc = Scenario::builtin(DEFAULT_SCENARIO).unwrap();
+    let run = logged_run(&sc, sc.seed, "rt-default");
+    let counts = assert_round_trip(&run);
+    let n = run.steps.len();
+    // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 17
+    // (t, x 5, p_diag 5, nis, z, z_dot, zd, zd_dot, zd_ddot), /reference 5, /control 6 per
+    // step; /mode 3 per change.
+    let per_topic = fields_compared(&counts);
+    let want_fields: BTreeMap<String, usize> = [
+        ("/control", 6),
+        ("/estimate", 17),
+        ("/mode", 3),
+        ("/reference", 5),
+        ("/sensors", 3),
+        ("/truth", 6),
+    ]
+    .into_iter()
+    .map(|(t, k)| (t.to_string(), k))
+    .collect();
+    assert_eq!(per_topic, want_fields);
+    for ((topic, f), c) in &counts {
+        if topic != "/mode" {
+            assert_eq!(*c, n, "{topic}.{f}: one sample per step");
+        }
+    }
+    let (modes, phases) = seen(&run.log);
+    assert!(phases.contains("flare"), "the default landing flares: {phases:?}");
+    assert!(modes.contains("touchdown"), "{modes:?}");
+    for p in &phases {
+        assert!(all_phase_names().contains(p.as_str()), "{p}");
+    }
+    let mode_names: BTreeSet<&str> = MODES.iter().map(|m| m.as_str()).collect();
+    for m in &modes {
+        assert!(mode_names.contains(m.as_str()), "{m}");
+    }
+    // The schema's phase enum is exactly the core's phase names.
+    let schema: Value = serde_json::from_str(ReferenceMsg::SCHEMA).unwrap();
+    let allowed: BTreeSet<&str> = schema["properties"]["phase"]["enum"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(allowed, all_phase_names());
+}
