@@ -15,7 +15,9 @@
 //! file as the attachment `scenario.toml`.
 //!
 //! Floats are written in shortest round-trip form (and read back bit-exact); a NaN or an
-//! infinity is written as JSON `null`, as serde_json does.
+//! infinity is written as JSON `null`, as serde_json does, and so is an `Option`'s `None`.
+//! `tests/log.rs` reads a simulated run's log back and compares every field of every topic
+//! with the run, bit for bit.
 //!
 //! **Interrupted runs.** Messages go into zstd-compressed chunks of at most
 //! [`LogOptions::chunk_size`] bytes (64 KiB by default); every closed chunk is complete on
@@ -104,9 +106,10 @@ pub struct SensorsMsg {
 pub struct EstimateMsg {
     /// Sim time, s.
     pub t: f64,
-    /// State x = (z, ż, s, c, ω) of eq. (18).
+    /// State x = (z, ż, s, c, ω) of eq. (18) (the first five UKF states); the simulator
+    /// writes 0 for an entry that is not finite and all zeros before the UKF runs.
     pub x: [f64; 5],
-    /// Diagonal of the covariance P.
+    /// Diagonal of the covariance P (same five states, same zeros).
     pub p_diag: [f64; 5],
     /// Normalised innovation squared of the last distance update; `null` without one.
     pub nis: Option<f64>,
@@ -133,7 +136,9 @@ pub struct ReferenceMsg {
     pub z_dot: f64,
     /// z̈_r, m/s².
     pub z_ddot: f64,
-    /// Phase name (`accelerate`, `coast`, `decelerate`, `landed`, `hold`, `flare`).
+    /// Phase name, the core's `Phase::as_str` (`accelerate`, `coast`, `decelerate`,
+    /// `landed`, `hold`, `flare`; the schema's enum lists the same names, a test checks it
+    /// against the core's phases).
     pub phase: String,
 }
 
@@ -144,13 +149,13 @@ pub struct ControlMsg {
     pub t: f64,
     /// Thrust command u, N.
     pub u: f64,
-    /// Parameter estimate θ̂, kg.
+    /// Parameter estimate θ̂, kg (0 on a step without ARC output, e.g. a baseline).
     pub theta_hat: f64,
-    /// Filtered tracking error w1.
+    /// Filtered tracking error w1 (0 without ARC output).
     pub w1: f64,
-    /// Filtered tracking error w2.
+    /// Filtered tracking error w2 (0 without ARC output).
     pub w2: f64,
-    /// The command hit a thrust limit.
+    /// The command hit a thrust limit (false without ARC output).
     pub saturated: bool,
 }
 

@@ -263,15 +263,10 @@ fn messages_match_their_schemas() {
     check_against_schema(&reference());
     check_against_schema(&control());
     check_against_schema(&mode());
-    // Every Phase of the core is allowed by the /reference schema.
-    use quadland_core::Phase;
-    for phase in [
-        Phase::Accelerate,
-        Phase::Coast,
-        Phase::Decelerate,
-        Phase::Landed,
-        Phase::Hold,
-    ] {
+    // Every Phase of the core (the simulator's list `PHASES`, checked exhaustive against
+    // the core's enum by `all_phase_names`) is allowed by the /reference schema.
+    assert_eq!(all_phase_names().len(), PHASES.len());
+    for phase in PHASES {
         check_against_schema(&ReferenceMsg {
             phase: phase.as_str().into(),
             ..reference()
@@ -358,8 +353,8 @@ use quadland_core::{Mode, Phase, PlatformMotion};
 use quadland_sim::controller::{self, StepRecord};
 use quadland_sim::scenario::DEFAULT_SCENARIO;
 use quadland_sim::{
-    MODES, PHASES, Plant, PlantState, Platform, Scenario, SensorReading, Sensors, Trace,
-    mode_code, phase_code, simulate,
+    MODES, PHASES, Plant, PlantState, Platform, Scenario, SensorReading, Sensors, Trace, mode_code,
+    phase_code, simulate,
 };
 
 /// One control period of the replayed run.
@@ -385,9 +380,7 @@ fn replay(sc: &Scenario, seed: u64) -> Vec<Step> {
         let t = k as f64 * dt;
         let s = plant.state();
         let m = platform.motion(t);
-        let rd = sensors
-            .update(t, s.z - m.zd, plant.acceleration())
-            .unwrap();
+        let rd = sensors.update(t, s.z - m.zd, plant.acceleration()).unwrap();
         if !requested && t >= sc.land_request_at {
             requested = true;
             ctl.request_landing();
@@ -430,13 +423,19 @@ fn replay_columns(steps: &[Step]) -> Vec<(&'static str, Vec<f64>)> {
         ("z_ref_dot", col(&|s| s.rec.reference.z_dot)),
         ("z_ref_ddot", col(&|s| s.rec.reference.z_ddot)),
         ("u", col(&|s| s.rec.thrust)),
-        ("theta_hat", col(&|s| s.rec.control.map_or(nan, |c| c.theta_hat))),
+        (
+            "theta_hat",
+            col(&|s| s.rec.control.map_or(nan, |c| c.theta_hat)),
+        ),
         ("w1", col(&|s| s.rec.control.map_or(nan, |c| c.w1))),
         ("w2", col(&|s| s.rec.control.map_or(nan, |c| c.w2))),
         ("nis", col(&|s| s.rec.nis.unwrap_or(nan))),
         ("mode", col(&|s| mode_code(s.rec.mode))),
         ("phase", col(&|s| phase_code(s.rec.reference.phase))),
-        ("rel_distance", col(&|s| s.reading.rel_distance.unwrap_or(nan))),
+        (
+            "rel_distance",
+            col(&|s| s.reading.rel_distance.unwrap_or(nan)),
+        ),
         ("accel_meas", col(&|s| s.reading.accel)),
     ]
 }
@@ -628,7 +627,11 @@ fn compare(
     for (topic, msgs) in want {
         let got = &log[*topic];
         if got.len() != msgs.len() {
-            return Err(format!("{topic}: {} messages, run {}", got.len(), msgs.len()));
+            return Err(format!(
+                "{topic}: {} messages, run {}",
+                got.len(),
+                msgs.len()
+            ));
         }
         for (k, (w, g)) in msgs.iter().zip(got).enumerate() {
             let t = match w.first() {
@@ -721,7 +724,12 @@ fn mode_changes_match_the_trace(run: &LoggedRun) {
     }
     let logged: Vec<(f64, &str)> = run.log["/mode"]
         .iter()
-        .map(|m| (m.data["t"].as_f64().unwrap(), m.data["mode"].as_str().unwrap()))
+        .map(|m| {
+            (
+                m.data["t"].as_f64().unwrap(),
+                m.data["mode"].as_str().unwrap(),
+            )
+        })
         .collect();
     // The first step's change (from the initial mode) is not a change of the column.
     let logged_changes: Vec<(f64, &str)> = logged
@@ -793,7 +801,10 @@ fn default_run_round_trips_every_field_of_every_topic() {
         }
     }
     let (modes, phases) = seen(&run.log);
-    assert!(phases.contains("flare"), "the default landing flares: {phases:?}");
+    assert!(
+        phases.contains("flare"),
+        "the default landing flares: {phases:?}"
+    );
     assert!(modes.contains("touchdown"), "{modes:?}");
     for p in &phases {
         assert!(all_phase_names().contains(p.as_str()), "{p}");
@@ -811,4 +822,127 @@ fn default_run_round_trips_every_field_of_every_topic() {
         .map(|v| v.as_str().unwrap())
         .collect();
     assert_eq!(allowed, all_phase_names());
+}
+
+/// The default scenario with bursts of 100 lost range samples (1 s at 100 Hz, longer than
+/// the supervisor's measurement timeout) starting with probability 0.01 per sample. With
+/// seed 2 the first landing is aborted when the range is lost, the vehicle climbs back,
+/// and the second attempt lands: hover, landing, abort, touchdown, off on /mode and every
+/// phase the supervisor uses (hold, the generator's phases, flare, landed). The seed only
+/// picks a run that goes through these modes; the test asserts that it does, so a change
+/// of the run that skips one fails here rather than testing less.
+fn go_around_scenario() -> Scenario {
+    Scenario::builtin(DEFAULT_SCENARIO)
+        .unwrap()
+        .with_overrides(&[
+            (
+                "sensors.distance.burst_prob".to_string(),
+                toml::Value::Float(0.01),
+            ),
+            (
+                "sensors.distance.burst_len".to_string(),
+                toml::Value::Integer(100),
+            ),
+        ])
+        .unwrap()
+}
+
+#[test]
+fn go_around_run_round_trips_every_field_and_every_mode() {
+    let sc = go_around_scenario();
+    let run = logged_run(&sc, 2, "rt-go-around");
+    let counts = assert_round_trip(&run);
+    assert_eq!(fields_compared(&counts).values().sum::<usize>(), 40);
+    let (modes, phases) = seen(&run.log);
+    let aborts = run.log["/mode"]
+        .iter()
+        .filter(|m| m.data["mode"] == "abort")
+        .count();
+    assert!(aborts >= 1, "a go-around: {modes:?}");
+    let mode_names: BTreeSet<String> = MODES.iter().map(|m| m.as_str().to_string()).collect();
+    // Every mode the simulator knows occurs (the initial hover as the first step's mode).
+    let mut all_modes = modes.clone();
+    all_modes.insert(run.steps[0].rec.mode.as_str().to_string());
+    assert_eq!(all_modes, mode_names, "modes seen");
+    // With the flare (the default) the generator's `landed` is replaced by `flare`; a run
+    // without it (`flare_height = 0`, the paper's generator straight to the deck) goes
+    // through `landed`. The two runs together see every phase name the core has.
+    let plain = Scenario::builtin(DEFAULT_SCENARIO)
+        .unwrap()
+        .with_overrides(&[("lander.flare_height".to_string(), toml::Value::Float(0.0))])
+        .unwrap();
+    let no_flare = logged_run(&plain, plain.seed, "rt-no-flare");
+    assert_round_trip(&no_flare);
+    let (_, phases_no_flare) = seen(&no_flare.log);
+    assert!(
+        phases.contains("flare") && !phases.contains("landed"),
+        "{phases:?}"
+    );
+    assert!(phases_no_flare.contains("landed"), "{phases_no_flare:?}");
+    let union: BTreeSet<&str> = phases
+        .iter()
+        .chain(&phases_no_flare)
+        .map(String::as_str)
+        .collect();
+    assert_eq!(union, all_phase_names(), "phases seen");
+}
+
+/// The comparison can fail: one field of one message changed in memory (by the smallest
+/// step an f64 can take, or a flipped bool, or another name) is reported, for a sample of
+/// every topic and field.
+#[test]
+fn a_corrupted_field_fails_the_comparison() {
+    let sc = go_around_scenario();
+    let run = logged_run(&sc, 2, "rt-corrupt");
+    assert!(compare(&run.want, &run.log).is_ok());
+    let mut tried = 0;
+    for (topic, msgs) in &run.log {
+        let keys: Vec<String> = msgs[0].data.as_object().unwrap().keys().cloned().collect();
+        for key in keys {
+            // The last message of the topic (another index than the first).
+            let k = msgs.len() - 1;
+            let mut log = run.log.clone();
+            let v = &mut log.get_mut(topic).unwrap()[k].data[&key];
+            *v = match v.take() {
+                Value::Number(n) => {
+                    let f = n.as_f64().unwrap();
+                    Value::from(f64::from_bits(f.to_bits() + 1))
+                }
+                Value::Null => Value::from(0.0),
+                Value::Bool(b) => Value::Bool(!b),
+                Value::String(s) => Value::String(format!("{s}x")),
+                Value::Array(mut a) => {
+                    let f = a[2].as_f64().unwrap();
+                    a[2] = Value::from(f64::from_bits(f.to_bits() ^ 1));
+                    Value::Array(a)
+                }
+                Value::Object(_) => unreachable!("flat messages"),
+            };
+            let err = compare(&run.want, &log).expect_err(&format!("{topic}.{key} corrupted"));
+            assert!(err.contains(topic.as_str()), "{err}");
+            tried += 1;
+        }
+        // A missing message and a shifted time stamp are caught as well.
+        let mut log = run.log.clone();
+        log.get_mut(topic).unwrap().pop();
+        assert!(
+            compare(&run.want, &log).is_err(),
+            "{topic}: message dropped"
+        );
+        let mut log = run.log.clone();
+        log.get_mut(topic).unwrap()[0].log_time += 1;
+        assert!(compare(&run.want, &log).is_err(), "{topic}: time stamp");
+    }
+    assert_eq!(
+        tried,
+        3 + 9 + 6 + 5 + 3 + 6,
+        "every field of every topic corrupted once"
+    );
+    // A NaN of the run must read back as null, not as a number: an expected NaN against a
+    // logged 0 fails.
+    assert!(mismatch(&Want::Num(f64::NAN), Some(&Value::from(0.0))).is_some());
+    assert!(mismatch(&Want::Num(f64::NAN), Some(&Value::Null)).is_none());
+    assert!(mismatch(&Want::Opt(None), Some(&Value::from(0.0))).is_some());
+    assert!(mismatch(&Want::Num(0.0), Some(&Value::Null)).is_some());
+    assert!(mismatch(&Want::Num(0.0), Some(&Value::from(-0.0))).is_some());
 }
