@@ -339,8 +339,11 @@ fn bad_time_stamps_are_refused() {
 // field.
 //
 // Exactness. The messages are f64 written through serde_json, which prints the shortest
-// decimal that parses back to the same f64 (ryu) and parses decimals correctly rounded, so
-// a finite f64 round-trips bit for bit: the comparison is `to_bits` equality, no
+// decimal that parses back to the same f64 (ryu), and parses decimals correctly rounded
+// with its `float_roundtrip` feature, which quadland-sim's Cargo.toml enables (without it
+// the parser is best-effort and can be one ULP off). So a finite f64 round-trips bit for
+// bit (17 significant digits at most; -0.0 stays -0.0; subnormals too, see
+// `any_finite_f64_round_trips_bit_for_bit`): the comparison is `to_bits` equality, no
 // tolerance. Non-finite values: JSON has none, serde_json writes NaN/±∞ as `null`; so a
 // non-finite run value must read back as `null`, and an `Option` field's `None` (no range
 // sample, no innovation) as `null` too. The documented encodings of the recorder are
@@ -945,4 +948,58 @@ fn a_corrupted_field_fails_the_comparison() {
     assert!(mismatch(&Want::Opt(None), Some(&Value::from(0.0))).is_some());
     assert!(mismatch(&Want::Num(0.0), Some(&Value::Null)).is_some());
     assert!(mismatch(&Want::Num(0.0), Some(&Value::from(-0.0))).is_some());
+}
+
+/// The precision claim behind the bit-for-bit comparisons: any finite f64 written in a
+/// message reads back with the same bits, through the file and `read_log`. Hard cases
+/// (signed zero, subnormals, extremes, 17-digit values) and 20 000 bit patterns from a
+/// fixed-seed generator (splitmix64), non-finite ones skipped.
+#[test]
+fn any_finite_f64_round_trips_bit_for_bit() {
+    let mut values = vec![
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+        f64::from_bits(1),
+        -f64::from_bits(0x000f_ffff_ffff_ffff),
+        f64::MAX,
+        f64::MIN,
+        f64::EPSILON,
+        0.1 + 0.2,
+        1.0 / 3.0,
+        9_007_199_254_740_993.0,
+        2.225_073_858_507_201e-308,
+    ];
+    let mut state = 0x5eed_u64;
+    while values.len() < 20_000 {
+        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        let v = f64::from_bits(z ^ (z >> 31));
+        if v.is_finite() {
+            values.push(v);
+        }
+    }
+    let path = tmp("f64-bits");
+    let mut log = Logger::create(&path, &LogMeta::new("bits", 0)).unwrap();
+    for (k, v) in values.iter().enumerate() {
+        log.write(&SensorsMsg {
+            t: k as f64 * 1e-3,
+            rel_distance: Some(*v),
+            accel: -*v,
+        })
+        .unwrap();
+    }
+    log.finish().unwrap();
+    let topics = read_log(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let back = &topics["/sensors"];
+    assert_eq!(back.len(), values.len());
+    for (v, m) in values.iter().zip(back) {
+        let r = m["rel_distance"].as_f64().unwrap();
+        let a = m["accel"].as_f64().unwrap();
+        assert_eq!(r.to_bits(), v.to_bits(), "{v:e} read back as {r:e}");
+        assert_eq!(a.to_bits(), (-*v).to_bits(), "{:e} read back as {a:e}", -*v);
+    }
 }
