@@ -782,6 +782,10 @@ fn default_run_round_trips_every_field_of_every_topic() {
     let run = logged_run(&sc, sc.seed, "rt-default");
     let counts = assert_round_trip(&run);
     let n = run.steps.len();
+    eprintln!(
+        "default run: {n} steps, {} values compared",
+        counts.values().sum::<usize>()
+    );
     // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 17
     // (t, x 5, p_diag 5, nis, z, z_dot, zd, zd_dot, zd_ddot), /reference 5, /control 6 per
     // step; /mode 3 per change.
@@ -856,6 +860,12 @@ fn go_around_run_round_trips_every_field_and_every_mode() {
     let run = logged_run(&sc, 2, "rt-go-around");
     let counts = assert_round_trip(&run);
     assert_eq!(fields_compared(&counts).values().sum::<usize>(), 40);
+    eprintln!(
+        "go-around run: {} steps, {} mode changes, {} values compared",
+        run.steps.len(),
+        run.log["/mode"].len(),
+        counts.values().sum::<usize>()
+    );
     let (modes, phases) = seen(&run.log);
     let aborts = run.log["/mode"]
         .iter()
@@ -875,7 +885,11 @@ fn go_around_run_round_trips_every_field_and_every_mode() {
         .with_overrides(&[("lander.flare_height".to_string(), toml::Value::Float(0.0))])
         .unwrap();
     let no_flare = logged_run(&plain, plain.seed, "rt-no-flare");
-    assert_round_trip(&no_flare);
+    let n = assert_round_trip(&no_flare).values().sum::<usize>();
+    eprintln!(
+        "no-flare run: {} steps, {n} values compared",
+        no_flare.steps.len()
+    );
     let (_, phases_no_flare) = seen(&no_flare.log);
     assert!(
         phases.contains("flare") && !phases.contains("landed"),
