@@ -12,11 +12,11 @@
 mod supervisor_common;
 
 use quadland::core::{LanderConfig, Mode, Reason};
-use quadland_sim::SensorParams;
+use quadland_sim::SensorConfig;
 use supervisor_common::{Sim, sine};
 
-fn faulty_sensors(bias: f64, dt: f64) -> SensorParams {
-    let mut s = SensorParams::default();
+fn faulty_sensors(bias: f64, dt: f64) -> SensorConfig {
+    let mut s = SensorConfig::default();
     s.accel.bias = bias;
     // The accelerometer at least at the control rate.
     s.accel.rate_hz = (1.0 / dt).max(s.accel.rate_hz);
@@ -99,7 +99,7 @@ fn watchdog_climbs_away_below_the_floor() {
         clearance_floor: 1.5,
         ..LanderConfig::default()
     };
-    let mut sensors = SensorParams::default();
+    let mut sensors = SensorConfig::default();
     sensors.accel.bias = 0.0;
     let mut sim = Sim::new(cfg, sensors, sine(0.1, 0.3, 0.0), 0.01, 3);
     // Start below the floor: the plant starts at 3 m; fake the range as 2 m lower for 1 s.

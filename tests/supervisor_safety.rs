@@ -9,13 +9,13 @@
 mod supervisor_common;
 
 use quadland::core::{LanderConfig, Mode, Reason};
-use quadland_sim::SensorParams;
+use quadland_sim::SensorConfig;
 use supervisor_common::{Sim, sine};
 
 const DT: f64 = 0.01;
 
 fn sim(cfg: LanderConfig<f64>, seed: u64) -> Sim {
-    let mut s = Sim::new(cfg, SensorParams::default(), sine(0.1, 0.3, 0.0), DT, seed);
+    let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, seed);
     s.lander.request_landing();
     s
 }
@@ -160,7 +160,7 @@ fn feasibility_flicker_does_not_abort() {
             infeasible_persist: persist,
             ..LanderConfig::default()
         };
-        let mut s = Sim::new(cfg, SensorParams::default(), sine(0.09, 1.0, phase), DT, 1);
+        let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.09, 1.0, phase), DT, 1);
         s.lander.request_landing();
         s.run_until(60.0, |s| s.mode() == Mode::Off);
         (aborts(&s), s.mode())

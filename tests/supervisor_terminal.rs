@@ -18,7 +18,7 @@
 mod supervisor_common;
 
 use quadland::core::{LanderConfig, Mode};
-use quadland_sim::{Platform, SensorParams, Sinusoid};
+use quadland_sim::{Platform, SensorConfig, Sinusoid};
 use supervisor_common::{Sim, sine};
 
 const DT: f64 = 0.01;
@@ -41,7 +41,7 @@ fn land_with(
 ) -> Landed {
     let mut s = Sim::new(
         cfg,
-        SensorParams::default(),
+        SensorConfig::default(),
         sine(deck.0, deck.1, deck.2),
         DT,
         seed,

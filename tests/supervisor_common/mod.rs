@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use quadland::core::{Command, Lander, LanderConfig, Mode, ModeChange};
-use quadland_sim::{Plant, PlantParams, Platform, PlatformSpec, SensorParams, Sensors, Sinusoid};
+use quadland_sim::{Plant, PlantConfig, Platform, PlatformSpec, SensorConfig, Sensors, Sinusoid};
 
 pub struct Sim {
     pub plant: Plant,
@@ -37,16 +37,16 @@ pub fn sine(amplitude: f64, freq_hz: f64, phase: f64) -> PlatformSpec {
 impl Sim {
     pub fn new(
         cfg: LanderConfig<f64>,
-        sensors: SensorParams,
+        sensors: SensorConfig,
         platform: PlatformSpec,
         dt: f64,
         seed: u64,
     ) -> Self {
-        let plant = Plant::new(PlantParams {
+        let plant = Plant::new(PlantConfig {
             mass: cfg.arc.mass,
             u_min: cfg.arc.u_min,
             u_max: cfg.arc.u_max,
-            ..PlantParams::default()
+            ..PlantConfig::default()
         })
         .unwrap();
         Self {
