@@ -10,7 +10,7 @@ use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethod
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
-use quadland_core::{PlatformMatrix, PlatformVector};
+use quadland_core::{PLATFORM_STATES, PlatformMatrix, PlatformVector};
 
 /// Converts `obj` with `numpy.asarray(obj, dtype=float64)` and checks its shape. Returns the
 /// elements in row-major (C) order.
@@ -35,22 +35,32 @@ pub(crate) fn array_f64(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> 
     Ok(arr.readonly().as_array().iter().copied().collect())
 }
 
-/// A (5,) array as the UKF's state vector.
-pub(crate) fn vec5(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlatformVector<f64>> {
-    Ok(PlatformVector::<f64>::from_row_slice(&array_f64(
-        obj,
-        name,
-        &[5],
-    )?))
+/// A (6,) array as the UKF's state vector x = [z, ż, s, c, ω, b]. A (5,) array (the
+/// paper's state without the bias) is refused with a message that says so: the filter is
+/// 6-state and its sigma points depend on n, so a padded 5-state input would not be the
+/// paper's 5-state filter.
+pub(crate) fn state_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlatformVector<f64>> {
+    let v = array_f64(obj, name, &[PLATFORM_STATES]).map_err(|e| state_hint(obj.py(), e))?;
+    Ok(PlatformVector::<f64>::from_row_slice(&v))
 }
 
-/// A (5, 5) array as the UKF's covariance.
-pub(crate) fn mat5(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlatformMatrix<f64>> {
-    Ok(PlatformMatrix::<f64>::from_row_slice(&array_f64(
-        obj,
-        name,
-        &[5, 5],
-    )?))
+/// A (6, 6) array as the UKF's covariance (row-major, indices as in [`state_vector`]).
+pub(crate) fn state_matrix(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PlatformMatrix<f64>> {
+    let v = array_f64(obj, name, &[PLATFORM_STATES, PLATFORM_STATES])
+        .map_err(|e| state_hint(obj.py(), e))?;
+    Ok(PlatformMatrix::<f64>::from_row_slice(&v))
+}
+
+/// A shape error of a state argument, with the state's layout appended.
+fn state_hint(py: Python<'_>, e: PyErr) -> PyErr {
+    if e.is_instance_of::<PyValueError>(py) {
+        PyValueError::new_err(format!(
+            "{} (the state is x = [z, z_dot, s, c, omega, b], b the accelerometer bias in m/s^2)",
+            e.value(py)
+        ))
+    } else {
+        e
+    }
 }
 
 /// A float (not a bool), a 0-d or a (1, 1) array.
@@ -66,14 +76,16 @@ pub(crate) fn scalar_or_1x1(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64>
     v.first().copied().ok_or_else(wrong)
 }
 
-/// The UKF's state vector as a (5,) float64 array (a copy).
+/// The UKF's state vector as a (6,) float64 array (a copy).
 pub(crate) fn vec_out<'py>(py: Python<'py>, x: &PlatformVector<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, x.as_slice())
 }
 
-/// A 5×5 matrix as a (5, 5) float64 array (a copy).
+/// A 6×6 covariance as a (6, 6) float64 array (a copy).
 pub(crate) fn mat_out<'py>(py: Python<'py>, p: &PlatformMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
-    let a = Array2::from_shape_fn((5, 5), |(i, j)| p.get((i, j)).copied().unwrap_or(f64::NAN));
+    let a = Array2::from_shape_fn((PLATFORM_STATES, PLATFORM_STATES), |(i, j)| {
+        p.get((i, j)).copied().unwrap_or(f64::NAN)
+    });
     PyArray2::from_owned_array(py, a)
 }
 

@@ -1,106 +1,21 @@
 //! The core's modes, phases, reasons and waiting reasons as Python enums.
 //!
-//! Each is a `(str, enum.Enum)` class built at import from the core's variants: the member
-//! values are the core's `as_str()` texts (so `cmd.mode == "landing"` holds), the member
-//! names are the variants' names in UPPER_SNAKE (`Reason.INFEASIBLE_PLATFORM_TOO_FAST`).
-//! `str()` and f-strings give the value.
+//! Each is a `(str, enum.Enum)` class built at import from every value of the core enum,
+//! enumerated through its serde `Deserialize` ([`crate::variants`]), so a variant added in
+//! the core (`Reason`, `Waiting`, `InfeasibleReason` are `#[non_exhaustive]`) is a member
+//! with no edit here: the member values are the core's `as_str()` texts (so
+//! `cmd.mode == "landing"` holds), the member names are the variants' names in UPPER_SNAKE
+//! (`Reason.INFEASIBLE_PLATFORM_TOO_FAST`). `str()` and f-strings give the value.
 
 use crate::conversions::FromCore;
+use crate::variants::all_values;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyList, PyType};
-use quadland_core::{
-    HoverInitFailure, InfeasibleReason, Mode, ModeChange, NotConsistent, Phase, Reason, Waiting,
-};
+use pyo3::types::{PyDict, PyList, PyTuple, PyType};
+use quadland_core::{Mode, ModeChange, Phase, Reason, Waiting};
+use serde::de::DeserializeOwned;
 
-const MODES: [Mode; 5] = [
-    Mode::Hover,
-    Mode::Landing,
-    Mode::Touchdown,
-    Mode::Off,
-    Mode::Abort,
-];
-const PHASES: [Phase; 6] = [
-    Phase::Accelerate,
-    Phase::Coast,
-    Phase::Decelerate,
-    Phase::Landed,
-    Phase::Hold,
-    Phase::Flare,
-];
-const INFEASIBLE: [InfeasibleReason; 6] = [
-    InfeasibleReason::DecelerationTooLow,
-    InfeasibleReason::PlatformTooFast,
-    InfeasibleReason::BelowPlatform,
-    InfeasibleReason::CannotStopAbovePlatform,
-    InfeasibleReason::VelocityOutOfBounds,
-    InfeasibleReason::NumericalFailure,
-];
-const NOT_CONSISTENT: [NotConsistent; 3] = [
-    NotConsistent::HeightVarying,
-    NotConsistent::PlatformUncertain,
-    NotConsistent::FrequencyUncertain,
-];
-
-/// Fails to compile when the core adds a variant that the lists above do not hold.
-#[allow(dead_code)]
-fn every_variant_listed(
-    m: Mode,
-    p: Phase,
-    r: Reason,
-    w: Waiting,
-    n: NotConsistent,
-    i: InfeasibleReason,
-) {
-    match m {
-        Mode::Hover | Mode::Landing | Mode::Touchdown | Mode::Off | Mode::Abort => {}
-    }
-    match p {
-        Phase::Accelerate
-        | Phase::Coast
-        | Phase::Decelerate
-        | Phase::Landed
-        | Phase::Hold
-        | Phase::Flare => {}
-    }
-    match r {
-        Reason::LandingStarted
-        | Reason::Contact
-        | Reason::MotorsOff
-        | Reason::NisInconsistent
-        | Reason::MeasurementTimeout
-        | Reason::Infeasible(_)
-        | Reason::EstimatorFault
-        | Reason::ClimbComplete => {}
-        // `#[non_exhaustive]` in the core: a new variant reaches Python through `as_str`
-        // (the enum's value) even before it is listed here.
-        _ => {}
-    }
-    match w {
-        Waiting::CollectingHoverData
-        | Waiting::HoverFitFailed(_)
-        | Waiting::NoMeasurements
-        | Waiting::NotConsistent(_)
-        | Waiting::Infeasible(_) => {}
-        _ => {}
-    }
-    match n {
-        NotConsistent::HeightVarying
-        | NotConsistent::PlatformUncertain
-        | NotConsistent::FrequencyUncertain => {}
-    }
-    match i {
-        InfeasibleReason::DecelerationTooLow
-        | InfeasibleReason::PlatformTooFast
-        | InfeasibleReason::BelowPlatform
-        | InfeasibleReason::CannotStopAbovePlatform
-        | InfeasibleReason::VelocityOutOfBounds
-        | InfeasibleReason::NumericalFailure => {}
-        _ => {}
-    }
-}
-
-/// `Infeasible(PlatformTooFast)` → `INFEASIBLE_PLATFORM_TOO_FAST`.
+/// `PlatformTooFast` → `PLATFORM_TOO_FAST`.
 fn upper_snake(debug: &str) -> String {
     let mut out = String::new();
     let mut prev_lower = false;
@@ -127,58 +42,58 @@ fn upper_snake(debug: &str) -> String {
     out
 }
 
-fn member<V: core::fmt::Debug>(v: V, value: &'static str) -> (String, &'static str) {
-    (upper_snake(&format!("{v:?}")), value)
-}
-
-fn mode_members() -> Vec<(String, &'static str)> {
-    MODES.iter().map(|m| member(m, m.as_str())).collect()
-}
-
-fn phase_members() -> Vec<(String, &'static str)> {
-    PHASES.iter().map(|p| member(p, p.as_str())).collect()
-}
-
-fn reason_members() -> Vec<(String, &'static str)> {
-    let mut v: Vec<_> = [
-        Reason::LandingStarted,
-        Reason::Contact,
-        Reason::MotorsOff,
-        Reason::NisInconsistent,
-        Reason::MeasurementTimeout,
-        Reason::EstimatorFault,
-        Reason::ClimbComplete,
-    ]
-    .iter()
-    .map(|r| member(r, r.as_str()))
-    .collect();
-    v.extend(
-        INFEASIBLE
-            .map(Reason::Infeasible)
-            .map(|r| member(r, r.as_str())),
-    );
-    v
-}
-
-fn waiting_members() -> Vec<(String, &'static str)> {
-    let mut v: Vec<_> = [Waiting::CollectingHoverData, Waiting::NoMeasurements]
-        .iter()
-        .map(|w| member(w, w.as_str()))
+/// The members of the Python enum for the core enum `T`, from every value of `T`
+/// ([`all_values`]): one member per distinct `as_str()` text, in declaration order, named
+/// by the variant path in UPPER_SNAKE (`Reason::Infeasible(PlatformTooFast)` →
+/// `INFEASIBLE_PLATFORM_TOO_FAST`). Values whose text does not depend on the payload
+/// (every `Waiting::HoverFitFailed(_)`) make one member named by their common prefix
+/// (`HOVER_FIT_FAILED`). Also returns the variants that could not be enumerated.
+fn members<T: DeserializeOwned>(
+    text: fn(&T) -> &'static str,
+) -> (Vec<(String, &'static str)>, Vec<String>) {
+    let (values, unlisted) = all_values::<T>();
+    let mut groups: Vec<(&'static str, Vec<Vec<&'static str>>)> = Vec::new();
+    for (path, v) in values {
+        let t = text(&v);
+        match groups.iter_mut().find(|(g, _)| *g == t) {
+            Some((_, paths)) => paths.push(path),
+            None => groups.push((t, vec![path])),
+        }
+    }
+    let named = groups
+        .into_iter()
+        .map(|(t, paths)| {
+            let first = paths.first().cloned().unwrap_or_default();
+            let common = first
+                .iter()
+                .enumerate()
+                .take_while(|(i, n)| paths.iter().all(|p| p.get(*i) == Some(*n)))
+                .count();
+            let path = match common {
+                0 => first.as_slice(),
+                n => first.get(..n).unwrap_or(first.as_slice()),
+            };
+            let name: Vec<String> = path.iter().map(|n| upper_snake(n)).collect();
+            (name.join("_"), t)
+        })
         .collect();
-    // Every HoverFitFailed(_) has the same text: one member, named without the payload.
-    let fit = Waiting::HoverFitFailed(HoverInitFailure::Singular);
-    v.push(("HOVER_FIT_FAILED".to_string(), fit.as_str()));
-    v.extend(
-        NOT_CONSISTENT
-            .map(Waiting::NotConsistent)
-            .map(|w| member(w, w.as_str())),
-    );
-    v.extend(
-        INFEASIBLE
-            .map(Waiting::Infeasible)
-            .map(|w| member(w, w.as_str())),
-    );
-    v
+    (named, unlisted)
+}
+
+fn mode_members() -> (Vec<(String, &'static str)>, Vec<String>) {
+    members::<Mode>(|m| m.as_str())
+}
+
+fn phase_members() -> (Vec<(String, &'static str)>, Vec<String>) {
+    members::<Phase>(|p| p.as_str())
+}
+
+fn reason_members() -> (Vec<(String, &'static str)>, Vec<String>) {
+    members::<Reason>(|r| r.as_str())
+}
+
+fn waiting_members() -> (Vec<(String, &'static str)>, Vec<String>) {
+    members::<Waiting>(|w| w.as_str())
 }
 
 static MODE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
@@ -190,7 +105,7 @@ static WAITING: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 type EnumSpec = (
     &'static str,
     &'static str,
-    fn() -> Vec<(String, &'static str)>,
+    fn() -> (Vec<(String, &'static str)>, Vec<String>),
     &'static PyOnceLock<Py<PyType>>,
 );
 
@@ -227,16 +142,21 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let enum_cls = py.import("enum")?.getattr("Enum")?;
     let str_type = py.get_type::<pyo3::types::PyString>();
     for (name, doc, members, cell) in ENUMS {
+        let (members, unlisted) = members();
         let kwargs = PyDict::new(py);
         kwargs.set_item("type", &str_type)?;
         kwargs.set_item("module", "quadland._quadland")?;
         let cls = enum_cls
-            .call((name, PyList::new(py, members())?), Some(&kwargs))?
+            .call((name, PyList::new(py, members)?), Some(&kwargs))?
             .cast_into::<PyType>()?;
         cls.setattr("__doc__", doc)?;
         // str(member) and f"{member}" give the value, as for the plain strings before.
         cls.setattr("__str__", str_type.getattr("__str__")?)?;
         cls.setattr("__format__", str_type.getattr("__format__")?)?;
+        // Core variants whose values cannot be enumerated (data that is not an enum); empty
+        // for every enum today, and the tests check it stays so. Such a value still reaches
+        // Python, as its plain `as_str()` text (see `lookup`).
+        cls.setattr("_unlisted", PyTuple::new(py, unlisted)?)?;
         m.add(name, &cls)?;
         let _ = cell.set(py, cls.unbind());
     }
@@ -248,7 +168,11 @@ fn lookup(py: Python<'_>, cell: &PyOnceLock<Py<PyType>>, value: &str) -> PyResul
     let cls = cell.get(py).ok_or_else(|| {
         pyo3::exceptions::PyRuntimeError::new_err("quadland enums are not initialised")
     })?;
-    Ok(cls.bind(py).call1((value,))?.unbind())
+    match cls.bind(py).call1((value,)) {
+        Ok(m) => Ok(m.unbind()),
+        // Only a variant in `_unlisted` can miss; it is handed over as its text.
+        Err(_) => Ok(pyo3::types::PyString::new(py, value).into_any().unbind()),
+    }
 }
 
 /// A Python enum member standing for a core enum value.
@@ -290,11 +214,20 @@ impl FromCore<ModeChange> for (Member, Member, Member) {
 /// A phase given from Python (a `Phase` member or its value) as the core's phase.
 pub(crate) fn phase_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Phase> {
     let s: String = obj.str()?.extract()?;
-    PHASES.into_iter().find(|p| p.as_str() == s).ok_or_else(|| {
-        let names: Vec<&str> = PHASES.iter().map(|p| p.as_str()).collect();
-        pyo3::exceptions::PyValueError::new_err(format!(
-            "`phase` must be one of {} (got {s:?})",
-            names.join(", ")
-        ))
-    })
+    let phases: Vec<Phase> = all_values::<Phase>()
+        .0
+        .into_iter()
+        .map(|(_, p)| p)
+        .collect();
+    phases
+        .iter()
+        .copied()
+        .find(|p| p.as_str() == s)
+        .ok_or_else(|| {
+            let names: Vec<&str> = phases.iter().map(|p| p.as_str()).collect();
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "`phase` must be one of {} (got {s:?})",
+                names.join(", ")
+            ))
+        })
 }

@@ -18,6 +18,7 @@ mod lander;
 mod overrides;
 mod sim;
 mod ukf;
+mod variants;
 
 /// The native module `quadland._quadland`.
 #[pyo3::pymodule]

@@ -341,10 +341,16 @@ pub fn simulate(
 /// randomized as the CLI's `quadland sweep` does (`quadland_sim::sweep`); per-run seeds
 /// derive from `seed` (None: 0), so the result does not depend on `threads`. Runs in
 /// parallel in Rust (rayon; `threads` sets the size of a local pool, None: one per core)
-/// with the GIL released. Returns one array per field of the simulator's sweep row, in run
-/// order, nested structs flattened in: the run's index, seed and random inputs, then the
-/// summary's fields (landed, landing_time, ..., final_mode, sim_time, interrupted). Floats
-/// are float64, counters int64, `seed` uint64, flags bool, strings and lists object arrays.
+/// with the GIL released. Returns one array per field of the simulator's sweep row
+/// (`quadland_sim::SweepRow`), in run order, nested structs flattened in: `index`, `seed`,
+/// the drawn inputs (`hs`, `tp`, `gamma` — NaN for a deck that is not a sea —,
+/// `amplitude_scale`, `freq_scale`, `accel_bias`, `latency`, `dropout_prob`, `burst_prob`,
+/// `burst_len`, `mass`, `rotor_radius`, `control_rate_hz`), the deck's significant motion
+/// `sig_deck_speed` (m/s) and `sig_deck_accel` (m/s²), `envelope` ("inside",
+/// "up_to_twice", "outside"), `outcome` ("soft", "firm", "hard", "declined", "aborted",
+/// "unfinished", "non_finite"), `reason` ("" for a landing), then the summary's fields
+/// (landed, landing_time, ..., final_mode, sim_time, ...). Floats are float64, counters
+/// int64, `seed` uint64, flags bool, strings and lists object arrays.
 #[pyfunction]
 #[pyo3(
     signature = (scenario, n, *, seed = None, threads = None, overrides = None)

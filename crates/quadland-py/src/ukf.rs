@@ -1,7 +1,9 @@
 //! The estimation stage: `PlatformUkf`, its `Innovation`, the `MotionEstimate` of eq. (19)
 //! and the platform part `PlatformState`.
 
-use crate::conversions::{mat_out, mat5, scalar_or_1x1, value_class, vec_out, vec5};
+use crate::conversions::{
+    mat_out, scalar_or_1x1, state_matrix, state_vector, value_class, vec_out,
+};
 use crate::errors::{config_err, ukf_err};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -41,8 +43,9 @@ value_class! {
 value_class! {
     /// The motion estimate of eq. (19), the fields of `quadland_core::MotionEstimate` (SI
     /// units): UAV height z and velocity z_dot, platform height zd, velocity zd_dot and
-    /// acceleration zd_ddot, amplitude, phase and omega, each with its standard deviation
-    /// `sigma_*`, and the platform state (s, c, omega).
+    /// acceleration zd_ddot, amplitude, phase and omega, the accelerometer bias accel_bias
+    /// (m/s², the state's b), each with its standard deviation `sigma_*`, and the platform
+    /// state (s, c, omega).
     MotionEstimate(MotionEstimate) {
         z: f64,
         z_dot: f64,
@@ -77,16 +80,23 @@ value_class! {
     }
 }
 
-/// The motion-estimation UKF of §V on the 5-state model x = [z, ż, s, c, ω] (eq. 18).
+/// The motion-estimation UKF of §V on the model of eq. (18) extended by the accelerometer
+/// bias: the 6-state x = [z, ż, s, c, ω, b], b in m/s² (the measured acceleration is
+/// z̈ + b).
 ///
-/// PlatformUkf(x0, P0, Q, R, *, alpha, beta, kappa, gate)
+/// PlatformUkf(x0, P0, Q, R, *, alpha, beta, kappa, gate, latency)
 ///
-/// x0: shape (5,); P0: (5, 5) symmetric positive definite; Q: (5, 5) process noise added
+/// x0: shape (6,); P0: (6, 6) symmetric positive definite; Q: (6, 6) process noise added
 /// once per predict (whatever dt); R: relative-distance variance (m²) as a float or a
 /// (1, 1) array. alpha, beta, kappa: Merwe sigma-point parameters (default: the core's
 /// `SigmaConfig::default()`). gate: NIS gate for outlier rejection (default: the core's
-/// `PlatformUkf::default_gate()`; None disables it). The model is discretised exactly over dt with the measured
-/// acceleration held constant; the measurement is y = z − z_d.
+/// `PlatformUkf::default_gate()`; None disables it). latency: the age of a range
+/// measurement when it is fused, s (in [0, 0.05]; default 0). The model is discretised
+/// exactly over dt with the measured acceleration held constant: z and ż integrate
+/// (accel − b), (s, c) rotate by ω·dt, ω and b are constant; the measurement is y = z − z_d.
+///
+/// There is no 5-state mode: P0 must be positive definite, so b always has a variance and
+/// is estimated, and the sigma-point weights depend on n; a (5,) x0 is refused.
 #[pyclass(module = "quadland._quadland")]
 pub struct PlatformUkf {
     inner: core_::PlatformUkf<f64>,
@@ -101,7 +111,8 @@ impl PlatformUkf {
         alpha = Sigma::default().alpha,
         beta = Sigma::default().beta,
         kappa = Sigma::default().kappa,
-        gate = core_::PlatformUkf::<f64>::default_gate()
+        gate = core_::PlatformUkf::<f64>::default_gate(),
+        latency = 0.0
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -113,29 +124,35 @@ impl PlatformUkf {
         beta: f64,
         kappa: f64,
         gate: Option<f64>,
+        latency: f64,
     ) -> PyResult<Self> {
         let inner = core_::PlatformUkf::new(
-            vec5(x0, "x0")?,
-            mat5(P0, "P0")?,
-            mat5(Q, "Q")?,
+            state_vector(x0, "x0")?,
+            state_matrix(P0, "P0")?,
+            state_matrix(Q, "Q")?,
             scalar_or_1x1(R, "R")?,
             Sigma { alpha, beta, kappa },
             gate,
         )
+        .and_then(|f| f.with_latency(latency))
         .map_err(config_err)?;
         Ok(Self { inner })
     }
 
     /// A filter whose Q(dt) is rebuilt at every predict from noise densities: `accel`
-    /// (accelerometer, m/s²/√Hz), `platform` (random walk of s and c, m/√s) and `omega`
-    /// (random walk of ω, rad/s/√s). R is the relative-distance variance, m².
+    /// (accelerometer, m/s²/√Hz), `platform` (random walk of s and c, m/√s), `omega`
+    /// (random walk of ω, rad/s/√s) and `accel_bias` (random walk of b, m/s²/√s; default:
+    /// the core's `EstimatorConfig::default()` value). R is the relative-distance
+    /// variance, m². The other keywords as for the constructor.
     #[classmethod]
     #[pyo3(signature = (
         x0, P0, *, accel, platform, omega, R,
+        accel_bias = core_::EstimatorConfig::<f64>::default().noise.accel_bias,
         alpha = Sigma::default().alpha,
         beta = Sigma::default().beta,
         kappa = Sigma::default().kappa,
-        gate = core_::PlatformUkf::<f64>::default_gate()
+        gate = core_::PlatformUkf::<f64>::default_gate(),
+        latency = 0.0
     ))]
     #[allow(clippy::too_many_arguments)]
     fn from_noise_densities(
@@ -146,24 +163,27 @@ impl PlatformUkf {
         platform: f64,
         omega: f64,
         R: &Bound<'_, PyAny>,
+        accel_bias: f64,
         alpha: f64,
         beta: f64,
         kappa: f64,
         gate: Option<f64>,
+        latency: f64,
     ) -> PyResult<Self> {
         let inner = core_::PlatformUkf::from_noise_densities(
-            vec5(x0, "x0")?,
-            mat5(P0, "P0")?,
+            state_vector(x0, "x0")?,
+            state_matrix(P0, "P0")?,
             core_::NoiseDensities {
                 accel,
                 platform,
                 omega,
-                ..core_::EstimatorConfig::<f64>::default().noise
+                accel_bias,
             },
             scalar_or_1x1(R, "R")?,
             Sigma { alpha, beta, kappa },
             gate,
         )
+        .and_then(|f| f.with_latency(latency))
         .map_err(config_err)?;
         Ok(Self { inner })
     }
@@ -200,13 +220,13 @@ impl PlatformUkf {
         }
     }
 
-    /// The state x = [z, ż, s, c, ω] as a float64 array of shape (5,) (a copy).
+    /// The state x = [z, ż, s, c, ω, b] as a float64 array of shape (6,) (a copy).
     #[getter]
     fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_out(py, self.inner.x())
     }
 
-    /// The covariance P as a float64 array of shape (5, 5) (a copy).
+    /// The covariance P as a float64 array of shape (6, 6) (a copy).
     #[getter]
     fn P<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         mat_out(py, self.inner.P())
@@ -216,6 +236,22 @@ impl PlatformUkf {
     #[getter]
     fn R(&self) -> f64 {
         self.inner.R()
+    }
+
+    /// The range latency compensated, s (0: none).
+    #[getter]
+    fn latency(&self) -> f64 {
+        self.inner.latency()
+    }
+
+    /// The platform predicted `horizon` seconds ahead (finite, ≥ 0) with the standard
+    /// deviations of its height and velocity there: (PlatformState, sigma_zd m,
+    /// sigma_zd_dot m/s) (the core's `PlatformUkf::predict_platform`).
+    fn predict_platform(&self, horizon: f64) -> PyResult<(PlatformState, f64, f64)> {
+        self.inner
+            .predict_platform(horizon)
+            .map(|(inner, sz, sv)| (PlatformState { inner }, sz, sv))
+            .map_err(|e| ukf_err("predict_platform (horizon)", e))
     }
 
     /// The NIS gate (None: disabled).
@@ -230,11 +266,11 @@ impl PlatformUkf {
         Ok(mat_out(py, &self.inner.process_noise(dt)))
     }
 
-    /// Replaces (x, P): x shape (5,), P (5, 5) symmetric positive definite. On error the
+    /// Replaces (x, P): x shape (6,), P (6, 6) symmetric positive definite. On error the
     /// state is unchanged.
     fn set_state(&mut self, x: &Bound<'_, PyAny>, P: &Bound<'_, PyAny>) -> PyResult<()> {
-        let x = vec5(x, "x")?;
-        let P = mat5(P, "P")?;
+        let x = state_vector(x, "x")?;
+        let P = state_matrix(P, "P")?;
         self.inner
             .set_state(x, P)
             .map_err(|e| ukf_err("set_state (x, P)", e))

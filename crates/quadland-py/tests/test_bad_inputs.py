@@ -7,9 +7,9 @@ import pytest
 
 import quadland
 
-X0 = np.array([1.0, 0.0, 0.1, 0.2, 1.5])
-P0 = np.eye(5) * 0.01
-Q = np.eye(5) * 1e-6
+X0 = np.array([1.0, 0.0, 0.1, 0.2, 1.5, 0.0])  # [z, z_dot, s, c, omega, b]
+P0 = np.eye(6) * 0.01
+Q = np.eye(6) * 1e-6
 
 
 def ukf():
@@ -20,13 +20,15 @@ def ukf():
     "kwargs,exc,name",
     [
         (dict(x0=np.zeros(4)), ValueError, "x0"),
-        (dict(x0=np.full(5, np.nan)), ValueError, "x0"),
+        (dict(x0=np.zeros(5)), ValueError, "x0"),  # the paper's 5-state: no silent padding
+        (dict(x0=np.full(6, np.nan)), ValueError, "x0"),
         (dict(x0="abc"), TypeError, "x0"),
-        (dict(P0=np.eye(4)), ValueError, "P0"),
-        (dict(P0=-np.eye(5)), ValueError, "P0"),  # not positive definite
-        (dict(P0=np.ones((5, 5))), ValueError, "P0"),  # singular
-        (dict(P0=np.triu(np.ones((5, 5)))), ValueError, "P0"),  # not symmetric
-        (dict(Q=np.diag([np.inf, 0, 0, 0, 0])), ValueError, "Q"),
+        (dict(P0=np.eye(5)), ValueError, "P0"),
+        (dict(P0=-np.eye(6)), ValueError, "P0"),  # not positive definite
+        (dict(P0=np.ones((6, 6))), ValueError, "P0"),  # singular
+        (dict(P0=np.diag([1.0, 1, 1, 1, 1, 0])), ValueError, "P0"),  # b held fixed: singular
+        (dict(P0=np.triu(np.ones((6, 6)))), ValueError, "P0"),  # not symmetric
+        (dict(Q=np.diag([np.inf, 0, 0, 0, 0, 0])), ValueError, "Q"),
         (dict(R=np.zeros((2, 2))), ValueError, "R"),
         (dict(R=-1.0), ValueError, "R"),
         (dict(R=float("nan")), ValueError, "R"),
@@ -56,8 +58,9 @@ def test_ukf_accepts_lists_and_1x1_R():
         (lambda u: u.predict(0.01, math.nan), "accel"),
         (lambda u: u.predict(0.01, math.inf), "accel"),
         (lambda u: u.update(math.nan), "rel_distance"),
-        (lambda u: u.set_state(np.zeros(5), -np.eye(5)), "P"),
-        (lambda u: u.set_state(np.zeros(3), np.eye(5)), "x"),
+        (lambda u: u.set_state(np.zeros(6), -np.eye(6)), "P"),
+        (lambda u: u.set_state(np.zeros(3), np.eye(6)), "x"),
+        (lambda u: u.set_state(np.zeros(5), np.eye(5)), "x"),
     ],
 )
 def test_ukf_calls_leave_state_unchanged(call, name):

@@ -161,6 +161,23 @@ def test_enum_values_are_the_core_strings():
     assert len({r.value for r in quadland.Reason}) == len(quadland.Reason)  # no aliases
 
 
+def test_enums_hold_every_core_variant():
+    # The members are enumerated from the core enums themselves (their serde Deserialize);
+    # `_unlisted` names any variant that could not be (one carrying data that is not an
+    # enum): none may be, or its value would reach Python as a bare string.
+    for cls in (quadland.Mode, quadland.Phase, quadland.Reason, quadland.Waiting):
+        assert cls._unlisted == (), (cls.__name__, cls._unlisted)
+    # nested variants: every InfeasibleReason is both a Reason and a Waiting member
+    infeasible = [m for m in quadland.Reason if m.name.startswith("INFEASIBLE_")]
+    assert len(infeasible) == 6
+    for m in infeasible:
+        assert quadland.Waiting[m.name] == m
+    # every HoverFitFailed(_) has one text: one member, named without the payload
+    assert quadland.Waiting.HOVER_FIT_FAILED == "hover fit failed, still collecting"
+    assert not [m for m in quadland.Waiting if m.name.startswith("HOVER_FIT_FAILED_")]
+    assert quadland.Reason.ESTIMATOR_FAULT == "estimator numerical fault"
+
+
 def test_lander_config_roundtrip_and_partial_dict():
     d = quadland.LanderConfig().to_dict()
     assert d["arc"]["mass"] == 0.5 and d["estimator"]["gate"] == 16.0

@@ -370,27 +370,77 @@ def test_log_path_types(tmp_path):
     assert len(quadland.read_log(pathlib.Path(p))["/truth"]["t"]) == 200
 
 
+OUTCOMES = {"soft", "firm", "hard", "declined", "aborted", "unfinished", "non_finite"}
+ENVELOPES = {"inside", "up_to_twice", "outside"}
+SOFT, FIRM = 0.15, 0.3  # quadland_sim::sweep::{SOFT, FIRM}, m/s
+
+
 def test_sweep_small():
     a = quadland.sweep("fig6-oscillating", 4, seed=7, threads=2)
     b = quadland.sweep("fig6-oscillating", 4, seed=7, threads=1)
-    for key in ("amplitude", "freq_hz", "landed", "landing_time", "touchdown_velocity",
-                "infeasible_by_rule", "seed", "final_mode", "attempts"):
-        assert key in a
+    # the row: index, seed, the drawn inputs (flattened in), the deck's significant motion,
+    # envelope, outcome, reason, then the summary
+    for key in ("index", "seed", "hs", "tp", "gamma", "amplitude_scale", "freq_scale",
+                "accel_bias", "latency", "dropout_prob", "burst_prob", "burst_len", "mass",
+                "rotor_radius", "control_rate_hz", "sig_deck_speed", "sig_deck_accel",
+                "envelope", "outcome", "reason", "landed", "landing_time",
+                "touchdown_velocity", "final_mode", "attempts", "contacts",
+                "worst_contact_speed", "contacts_outside_landing"):
+        assert key in a, key
         assert len(a[key]) == 4
-    assert a["landed"].dtype == bool and a["amplitude"].dtype == np.float64
+    assert a["landed"].dtype == bool and a["amplitude_scale"].dtype == np.float64
+    assert a["burst_len"].dtype == np.int64 and a["outcome"].dtype == object
     np.testing.assert_array_equal(a["index"], np.arange(4))
     for key in a:
         if a[key].dtype == object:
             assert list(a[key]) == list(b[key])
         else:
             np.testing.assert_array_equal(a[key], b[key])
-    assert np.all((0 <= a["amplitude"]) & (a["amplitude"] < 0.4))
-    assert np.all((0.1 <= a["freq_hz"]) & (a["freq_hz"] < 0.5))
+    # fig6 is a sinusoid deck: H_s, T_p, gamma are not drawn (NaN); amplitude and frequency
+    # are scaled inside the default ranges of SweepConfig
+    assert np.all(np.isnan(a["hs"])) and np.all(np.isnan(a["tp"]))
+    assert np.all((0 <= a["amplitude_scale"]) & (a["amplitude_scale"] <= 4))
+    assert np.all((1 / 3 <= a["freq_scale"]) & (a["freq_scale"] <= 5 / 3))
+    assert np.all(np.abs(a["accel_bias"]) <= 0.3)
     c = quadland.sweep("fig6-oscillating", 4, seed=8)
-    assert not np.array_equal(a["amplitude"], c["amplitude"])
-    landed = a["landed"]
-    assert np.all(np.isfinite(a["touchdown_velocity"][landed]))
-    assert landed.any()
+    assert not np.array_equal(a["amplitude_scale"], c["amplitude_scale"])
+    assert set(a["outcome"]) <= OUTCOMES and set(a["envelope"]) <= ENVELOPES
+    check_outcomes(a)
+
+
+def check_outcomes(a):
+    """The outcome column agrees with the summary columns it is defined from (the classes
+    of quadland_sim::sweep::Outcome), and so does `reason`: empty for a landing, the
+    contact for a hard one, else what the lander was waiting for or its last reason."""
+    for i in range(len(a["index"])):
+        o, r = a["outcome"][i], a["reason"][i]
+        if o == "non_finite":
+            continue
+        if a["contacts"][i] == 0:
+            assert o == {"hover": "declined", "abort": "aborted"}.get(a["final_mode"][i], "unfinished")
+        elif a["contacts_outside_landing"][i] > 0 or not a["worst_contact_speed"][i] <= FIRM:
+            assert o == "hard"
+        else:
+            assert o == ("soft" if a["worst_contact_speed"][i] <= SOFT else "firm")
+        if o in ("soft", "firm"):
+            assert r == ""
+        elif o == "hard":
+            assert r.startswith("contact"), r
+        else:
+            assert r == (a["final_waiting"][i] or a["last_reason"][i])
+
+
+def test_sweep_sea_campaign_draws_the_sea():
+    # a JONSWAP deck: H_s and T_p drawn in the campaign's ranges, amplitude/freq scales unused
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
+    ranges = tomllib.loads(quadland.scenario_toml("sea-campaign"))["sweep"]
+    a = quadland.sweep("sea-campaign", 3, seed=2, overrides={"duration": 5.0})
+    (h0, h1), (t0, t1) = ranges["hs"], ranges["tp"]
+    assert np.all((h0 <= a["hs"]) & (a["hs"] <= h1)) and np.all((t0 <= a["tp"]) & (a["tp"] <= t1))
+    assert len(set(a["hs"])) == 3  # each run draws its own sea
+    assert np.all(a["sig_deck_speed"] > 0)
+    assert set(a["outcome"]) <= OUTCOMES and set(a["envelope"]) <= ENVELOPES
+    check_outcomes(a)
 
 
 def test_to_pandas_without_pandas(default_run, monkeypatch):

@@ -45,7 +45,8 @@ class InfeasibleError(ValueError):
     """The landing is infeasible for the given state/estimate."""
 
 # The core's enums; each value is the core's `as_str()` text, so members compare equal to
-# the plain strings (`Mode.LANDING == "landing"`).
+# the plain strings (`Mode.LANDING == "landing"`). At run time the members are enumerated
+# from the core enums themselves; stubtest checks that this list matches them.
 
 class Mode(str, Enum):
     HOVER = "hover"
@@ -162,6 +163,10 @@ class MotionEstimate:
     @property
     def sigma_omega(self) -> float: ...
     @property
+    def accel_bias(self) -> float: ...
+    @property
+    def sigma_accel_bias(self) -> float: ...
+    @property
     def platform(self) -> PlatformState: ...
     @property
     def relative_distance(self) -> float: ...
@@ -221,6 +226,9 @@ class ArcOutput:
 
 @final
 class PlatformUkf:
+    """The UKF of §V on the 6-state x = [z, z_dot, s, c, omega, b] (eq. 18 plus the
+    accelerometer bias b, m/s^2): x0 shape (6,), P0/Q (6, 6). A (5,) state is refused."""
+
     def __new__(
         cls,
         x0: _ArrayLike,
@@ -232,6 +240,7 @@ class PlatformUkf:
         beta: float = ...,
         kappa: float = ...,
         gate: Optional[float] = ...,
+        latency: float = ...,
     ) -> PlatformUkf: ...
     @classmethod
     def from_noise_densities(
@@ -243,10 +252,12 @@ class PlatformUkf:
         platform: float,
         omega: float,
         R: Union[float, _ArrayLike],
+        accel_bias: float = ...,
         alpha: float = ...,
         beta: float = ...,
         kappa: float = ...,
         gate: Optional[float] = ...,
+        latency: float = ...,
     ) -> PlatformUkf: ...
     def predict(self, dt: float, accel: float) -> None: ...
     def update(self, rel_distance: float) -> Innovation: ...
@@ -260,6 +271,9 @@ class PlatformUkf:
     def R(self) -> float: ...
     @property
     def gate(self) -> Optional[float]: ...
+    @property
+    def latency(self) -> float: ...
+    def predict_platform(self, horizon: float) -> Tuple[PlatformState, float, float]: ...
     def process_noise(self, dt: float) -> _F64: ...
     def set_state(self, x: _ArrayLike, P: _ArrayLike) -> None: ...
 
@@ -434,6 +448,12 @@ def simulate(
     log: Optional[_Scenario] = None,
     overrides: Optional[Mapping[str, _OverrideValue]] = None,
 ) -> SimResult: ...
+# sweep(): one array per column of quadland_sim::SweepRow, nested structs flattened in:
+# index, seed, the drawn inputs (hs, tp, gamma — NaN for a deck that is not a sea —,
+# amplitude_scale, freq_scale, accel_bias, latency, dropout_prob, burst_prob, burst_len,
+# mass, rotor_radius, control_rate_hz), sig_deck_speed, sig_deck_accel, envelope
+# ("inside" | "up_to_twice" | "outside"), outcome ("soft" | "firm" | "hard" | "declined" |
+# "aborted" | "unfinished" | "non_finite"), reason, then the summary's fields.
 def sweep(
     scenario: _Scenario,
     n: int,
