@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
-"""Time quadland's UKF predict+update against filterpy 2.0's on the same 5-state model.
+"""Time quadland's UKF predict+update against filterpy 2.0's on the same 6-state model.
 
 Model: crates/quadland-py/tests/filterpy_model.py (shared with the agreement test
-test_ukf_filterpy.py): x = [z, z_dot, s, c, omega] (eq. 18), exact discretisation with the
-measured acceleration held over dt; y = z - s. Merwe sigma points alpha = 1, beta = 2,
-kappa = 0; R = 0.01^2; Q(dt) from this bench's noise densities q_a = 0.05 m/s^2/sqrt(Hz),
-q_p = 0.01 m/sqrt(s), q_omega = 0.005 rad/s/sqrt(s) (the Rust probe uses the same). Data: a
-hover at 3 m over the paper's platform, y_k = 3 - 0.1 sin(2 pi 0.3 k dt) + N(0, 0.01^2),
-accel = 0, dt = 0.01 s.
+test_ukf_filterpy.py): x = [z, z_dot, s, c, omega, b] (eq. 18 plus the accelerometer bias
+b), exact discretisation with the measured acceleration held over dt; y = z - s. The filter
+is configured like the Lander's, i.e. `EstimatorConfig::default()` (the Rust probe's
+`common::platform_ukf` uses the same): Merwe sigma points alpha = 1, beta = 2, kappa = 0;
+R = range_sigma^2 = 0.01^2; Q(dt) from the noise densities q_a = 0.01 m/s^2/sqrt(Hz),
+q_p = 0.01 m/sqrt(s), q_omega = 0.005 rad/s/sqrt(s), q_b = 1e-4 m/s^2/sqrt(s). With
+`quadland` installed these values are read from the core (`LanderConfig().to_dict()`), so
+they cannot drift from it; the literals below are the fallback without it. x0 = the truth
+below (b = 0), P0 = 1e-3 I. Data: a hover at 3 m over the paper's platform,
+y_k = 3 - 0.1 sin(2 pi 0.3 k dt) + N(0, 0.01^2), accel = 0, dt = 0.01 s.
 
 In the same run it times:
   1. filterpy 2.0 UnscentedKalmanFilter (pure Python + NumPy);
@@ -30,10 +34,24 @@ import numpy as np
 
 DT = 0.01
 W = 2 * np.pi * 0.3
-X0 = np.array([3.0, 0.0, 0.0, 0.1, W])
-P0 = np.eye(5) * 1e-3
-R = 0.01**2
-QA, QP, QW = 0.05, 0.01, 0.005
+X0 = np.array([3.0, 0.0, 0.0, 0.1, W, 0.0])
+P0 = np.eye(6) * 1e-3
+
+
+def estimator_defaults():
+    """(q_a, q_p, q_omega, q_b, R, (alpha, beta, kappa)) of EstimatorConfig::default()."""
+    try:
+        import quadland
+    except ImportError:
+        # EstimatorConfig::default() (crates/quadland-core/src/supervisor/config.rs)
+        return 0.01, 0.01, 0.005, 1e-4, 0.01**2, (1.0, 2.0, 0.0)
+    e = quadland.LanderConfig().to_dict()["estimator"]
+    n, s = e["noise"], e["sigma"]
+    return (n["accel"], n["platform"], n["omega"], n["accel_bias"], e["range_sigma"] ** 2,
+            (s["alpha"], s["beta"], s["kappa"]))
+
+
+QA, QP, QW, QB, R, (ALPHA, BETA, KAPPA) = estimator_defaults()
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "crates", "quadland-py", "tests"))
 from filterpy_model import filterpy_ukf, process_noise  # noqa: E402
@@ -57,7 +75,8 @@ def best_of(fn, repeats):
 
 def time_filterpy(ys, repeats):
     def run():
-        f = filterpy_ukf(X0, P0, process_noise(DT, QA, QP, QW), R, DT)
+        f = filterpy_ukf(X0, P0, process_noise(DT, QA, QP, QW, QB), R, DT,
+                         alpha=ALPHA, beta=BETA, kappa=KAPPA)
         for y in ys:
             f.predict(accel=0.0)
             f.update(np.array([y]))
@@ -83,7 +102,8 @@ def make_binding_ukf():
     except ImportError as e:
         return None, f"import quadland failed: {e}"
     f = quadland.PlatformUkf.from_noise_densities(
-        X0, P0, accel=QA, platform=QP, omega=QW, R=R, alpha=1.0, beta=2.0, kappa=0.0
+        X0, P0, accel=QA, platform=QP, omega=QW, accel_bias=QB, R=R,
+        alpha=ALPHA, beta=BETA, kappa=KAPPA,
     )
     return f, None
 
@@ -112,6 +132,7 @@ def main():
     ap.add_argument("--json", action="store_true", help="also print a JSON summary line")
     a = ap.parse_args()
 
+    print(f"noise densities (EstimatorConfig::default()): q_a={QA} q_p={QP} q_omega={QW} q_b={QB}, R={R:g}")
     ys = measurements(a.steps)
     fp_ns, fp_x = time_filterpy(ys, a.repeats)
     print(f"filterpy 2.0 UKF predict+update: {fp_ns / 1e3:10.2f} us/step ({a.steps} steps, best of {a.repeats})")
