@@ -68,6 +68,10 @@ pub struct SweepConfig {
     pub accel_bias: f64,
     /// Range latency range, s (default [0, 0.05]).
     pub latency: [f64; 2],
+    /// The Lander is told each run's range latency (`lander.estimator.range_latency`), as a
+    /// user configures it from the sensor's data sheet (default true); `false` flies every
+    /// run uncompensated.
+    pub latency_known: bool,
     /// Independent dropout probability range (default [0, 0.05]).
     pub dropout_prob: [f64; 2],
     /// Burst start probability range, per sample (default [0, 0.005]).
@@ -95,6 +99,7 @@ impl Default for SweepConfig {
             sensor_faults: true,
             accel_bias: 0.3,
             latency: [0.0, 0.05],
+            latency_known: true,
             dropout_prob: [0.0, 0.05],
             burst_prob: [0.0, 0.005],
             burst_len: [1, 50],
@@ -503,6 +508,9 @@ pub fn sweep_case(base: &Scenario, index: usize, seed: u64) -> (Scenario, u64, S
         d.burst_len = burst_len;
         d.max_buffer = d.max_buffer.max((latency * d.rate_hz).ceil() as usize + 2);
         sc.sensors.accel.bias = bias;
+        if cfg.latency_known {
+            sc.lander.estimator.range_latency = latency;
+        }
         (inp.accel_bias, inp.latency, inp.dropout_prob) = (bias, latency, dropout);
         (inp.burst_prob, inp.burst_len) = (burst_p, burst_len);
     }
