@@ -1,6 +1,6 @@
 //! The hover observer (third-order complementary filter, exactly discretised): zero
 //! steady-state height error under an accelerometer bias, at any control rate.
-use quadland_core::HoverObserver;
+use quadland_core::{HOVER_OBSERVER_HOLD, HoverObserver};
 
 /// A still vehicle (true acceleration 0) over a still deck: y = 2 m, accel = b. The error
 /// poles are −ω_c and −ω_c(1 ± i√3)/2 (Butterworth), so the slowest decays as e^(−0.15 t)
@@ -82,16 +82,55 @@ fn dropouts_and_bad_input() {
     for _ in 0..20_000 {
         o.step(0.01, 0.2, Some(1.0)).unwrap();
     }
+    // Between samples the last y is held: a period without one is the period with it.
+    let mut with = o;
+    with.step(0.01, 1.2, Some(1.0)).unwrap();
+    o.step(0.01, 1.2, None).unwrap();
+    assert_eq!(
+        (o.z(), o.z_dot(), o.accel_bias()),
+        (with.z(), with.z_dot(), with.accel_bias())
+    );
+    // Past the hold, the kinematics run uncorrected.
+    let hold = (HOVER_OBSERVER_HOLD / 0.01).ceil() as usize;
+    for _ in 0..hold {
+        o.step(0.01, 0.2, None).unwrap();
+    }
     let (z, v, b) = (o.z(), o.z_dot(), o.accel_bias());
-    o.step(0.01, 0.2 + 1.0, None).unwrap();
-    assert!((o.z_dot() - (v + 1.0 * 0.01)).abs() < 1e-12);
-    assert!((o.z() - (z + v * 0.01 + 0.5 * 1.0 * 1e-4)).abs() < 1e-12);
+    o.step(0.01, 1.2, None).unwrap();
+    let a = 1.2 - b;
+    assert!((o.z_dot() - (v + a * 0.01)).abs() < 1e-12);
+    assert!((o.z() - (z + v * 0.01 + 0.5 * a * 1e-4)).abs() < 1e-12);
     assert_eq!(o.accel_bias(), b);
     let before = o;
     assert!(o.step(0.0, 0.0, Some(1.0)).is_err());
     assert!(o.step(0.01, f64::NAN, Some(1.0)).is_err());
     assert!(o.step(0.01, 0.0, Some(f64::INFINITY)).is_err());
     assert_eq!(o, before);
+}
+
+/// A range sensor slower than the loop (50 Hz range, 500 Hz control; 20 Hz at 100 Hz):
+/// the held y keeps the continuous design, so the observer converges as at full rate. Fed
+/// only in the periods with a sample, its gains would shrink by the sample ratio, and the
+/// third-order loop s³ + 2ω_c s²/r + 2ω_c² s/r + ω_c³/r is unstable for r > 3 (Routh:
+/// 4ω_c³/r² < ω_c³/r): this test then diverges.
+#[test]
+fn slower_range_sensor_converges_with_a_bias() {
+    for (dt, every) in [(0.002, 10usize), (0.01, 5)] {
+        for b in [-0.3, 0.3] {
+            let mut o = HoverObserver::<f64>::new(0.3);
+            let n = (300.0 / dt) as usize;
+            for k in 0..n {
+                o.step(dt, b, (k % every == 0).then_some(2.0)).unwrap();
+            }
+            // Settled: 300 s is 90/ω_c; the residual is rounding.
+            assert!(
+                (o.z() - 2.0).abs() < 1e-6 && (o.accel_bias() - b).abs() < 1e-6,
+                "dt {dt}, range every {every}: ẑ − y {:+.2e}, b̂ − b {:+.2e}",
+                o.z() - 2.0,
+                o.accel_bias() - b
+            );
+        }
+    }
 }
 
 /// f32: the same steady state to f32 rounding.

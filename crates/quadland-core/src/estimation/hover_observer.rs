@@ -49,7 +49,14 @@ pub struct HoverObserver<T: Real> {
     omega_c: T,
     initialized: bool,
     cache: Option<Discrete<T>>,
+    /// The last relative distance and its age, s: held between samples (see `step`).
+    held: Option<(T, T)>,
 }
+
+/// How long a relative distance is held between samples, s: longer than any sample
+/// interval of a working sensor (a 20 Hz sensor, plus bursts of dropouts), shorter than
+/// the Lander's default `measurement_timeout` (0.5 s).
+pub const HOVER_OBSERVER_HOLD: f64 = 0.4;
 
 /// exp(m) by scaling and squaring with a 12-term Taylor series (‖m/2^s‖ ≤ ½: the series
 /// is exact to far below f64 rounding there).
@@ -85,6 +92,7 @@ impl<T: Real> HoverObserver<T> {
             omega_c,
             initialized: false,
             cache: None,
+            held: None,
         }
     }
 
@@ -168,8 +176,20 @@ impl<T: Real> HoverObserver<T> {
                 None => return Ok(()),
             }
         }
-        match y {
-            Some(y) => {
+        // The filter is designed in continuous time, with y a continuous signal. A range
+        // sensor slower than the control loop delivers y in some periods only; applying
+        // the correction in those periods alone scales the gains by the sample ratio, and
+        // for a third-order loop that is unstable once the ratio passes 3 (at 500 Hz
+        // control and 50 Hz range, the gains fell to 1/10: the observer diverged). So the
+        // last y is held (zero-order hold) between samples, for up to
+        // `HOVER_OBSERVER_HOLD`; beyond that the kinematics run uncorrected.
+        self.held = match (y, self.held) {
+            (Some(y), _) => Some((y, T::zero())),
+            (None, Some((y, age))) if age + dt <= lit(HOVER_OBSERVER_HOLD) => Some((y, age + dt)),
+            (None, _) => None,
+        };
+        match self.held {
+            Some((y, _)) => {
                 let d = self.discrete(dt);
                 let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
                 let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);

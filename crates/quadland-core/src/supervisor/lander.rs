@@ -494,10 +494,12 @@ impl<T: Real> Lander<T> {
         };
         let wanted = self.mission.request || self.state.mode() == Mode::Landing;
         self.mission.request = wanted && self.mission.attempts < self.config.max_attempts;
-        if !matches!(
-            reason,
-            Reason::Infeasible(_) | Reason::MeasurementTimeout | Reason::ClearanceLow
-        ) && self.estimator.running().is_some()
+        // A suspect estimate is re-estimated from a fresh hover window, the climb then runs
+        // on the hover observer (corrected by the measured y at its own bandwidth). Lost
+        // clearance makes the estimate suspect too: the hold on it let the measured
+        // distance fall (e.g. an unmodelled range latency drove the bias state off).
+        if !matches!(reason, Reason::Infeasible(_) | Reason::MeasurementTimeout)
+            && self.estimator.running().is_some()
         {
             self.estimator.restart();
         }
