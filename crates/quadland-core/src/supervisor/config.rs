@@ -8,7 +8,7 @@ use crate::estimation::SigmaConfig;
 use crate::reference::GeneratorConfig;
 use crate::scalar::{GRAVITY, Real, lit};
 use crate::supervisor::NIS_MEAN_THRESHOLD_999;
-use crate::supervisor::TriggerConfig;
+use crate::supervisor::{LandingWindowConfig, TriggerConfig};
 
 /// Default accelerometer-bias random-walk density, m/s²/√s (see [`EstimatorConfig`]).
 pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
@@ -73,6 +73,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.sigma_sc_max` | 0.02 | m | platform height known to 2 cm (1σ) |
 /// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s… |
 /// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
+/// | `window` | [`LandingWindowConfig::default`] | – | the trigger's look-ahead: the deck prediction `window.horizon` ahead validated against later measurements, the predicted deck motion over the planned landing inside the envelope (see [`crate::supervisor::LandingWindow`]) |
 /// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
 /// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter before the UKF runs; the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c (a 0.1 m, 0.3 Hz heave moves ẑ by ≈ 3 cm): the hover hold only needs a rough height |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
@@ -105,6 +106,10 @@ pub struct LanderConfig<T> {
     pub estimator: EstimatorConfig<T>,
     /// The landing trigger (§VI-D).
     pub trigger: TriggerConfig<T>,
+    /// The trigger's look-ahead check ([`crate::supervisor::LandingWindow`]): a landing
+    /// starts only when the deck prediction it is planned on has been validated
+    /// `horizon` ahead and the predicted deck motion over it is inside the envelope.
+    pub window: LandingWindowConfig<T>,
     /// Hover data collected before the UKF is started, s.
     pub init_window: T,
     /// Bandwidth of the hover observer used before the UKF runs, rad/s.
@@ -173,6 +178,7 @@ impl<T: Real> Default for LanderConfig<T> {
                 sigma_omega_max: lit(0.05),
                 horizon: lit(3.0),
             },
+            window: LandingWindowConfig::default(),
             init_window: lit(12.5),
             hover_bandwidth: lit(0.3),
             nis_abort_threshold: lit(NIS_MEAN_THRESHOLD_999),
@@ -217,6 +223,7 @@ impl<T: Real> LanderConfig<T> {
         check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
         check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;
         check_positive("trigger.horizon", self.trigger.horizon)?;
+        self.window.validate()?;
         let cap: T = lit(crate::estimation::HOVER_INIT_MAX_WINDOW);
         if !(self.init_window.is_finite()
             && self.init_window >= lit(1.0)

@@ -57,7 +57,7 @@ use crate::supervisor::LanderConfig;
 use crate::supervisor::estimator::{EstimateOutcome, EstimatorStage};
 use crate::supervisor::modes::{Approach, Landing, State};
 use crate::supervisor::{Command, Diagnostics, LanderError, LandingRecord, Mode, ModeChange};
-use crate::supervisor::{Reason, Waiting};
+use crate::supervisor::{DeckObservation, DeckPrediction, LandingWindow, Reason, Waiting};
 
 /// The landing request and its history (independent of the mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,6 +88,11 @@ pub struct Lander<T: Real> {
     controller: Controller<T>,
     state: State<T>,
     mission: Mission<T>,
+    /// The trigger's look-ahead check, fed while the UKF runs.
+    window: LandingWindow<T>,
+    /// `window` holds the predictions of the UKF running now (false after a restart: the
+    /// next running step resets it).
+    window_live: bool,
     diagnostics: Option<Diagnostics<T>>,
 }
 
@@ -100,6 +105,7 @@ impl<T: Real> Lander<T> {
         // landing can build its generator from them.
         TrajectoryGenerator::new(config.limits)?;
         let arc = ArcController::new(config.arc)?;
+        let window = LandingWindow::new(config.window)?;
         let g: T = lit(GRAVITY);
         Ok(Self {
             config,
@@ -115,6 +121,8 @@ impl<T: Real> Lander<T> {
                 attempts: 0,
                 landing: None,
             },
+            window,
+            window_live: false,
             diagnostics: None,
         })
     }
@@ -229,6 +237,7 @@ impl<T: Real> Lander<T> {
             innovation,
             fault,
         } = self.estimator.step(dt, accel, rel_distance);
+        self.watch_window(dt, &estimate, rel_distance);
         let mut change = None;
         let waiting = self.decide(dt, &estimate, fault, &mut change);
         let (thrust, reference, control) = self.control(dt, &estimate);
@@ -292,7 +301,7 @@ impl<T: Real> Lander<T> {
                 // the NIS gate locked the filter out by rejecting every sample) is
                 // restarted from a fresh hover window.
                 if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
-                    self.estimator.restart();
+                    self.restart_estimator();
                 }
                 if self.mission.request {
                     match self.try_start(dt, est) {
@@ -499,7 +508,7 @@ impl<T: Real> Lander<T> {
             Reason::Infeasible(_) | Reason::MeasurementTimeout | Reason::ClearanceLow
         ) && self.estimator.running().is_some()
         {
-            self.estimator.restart();
+            self.restart_estimator();
         }
         self.controller.arc.reset();
         self.switch(State::Abort { climb }, reason, change);
@@ -527,6 +536,32 @@ impl<T: Real> Lander<T> {
         (lit::<T>(0.8) * (cfg.arc.u_max / cfg.arc.mass - g))
             .max(cfg.limits.a_max)
             .max(cfg.climb_accel)
+    }
+
+    /// Back to a fresh hover window; the look-ahead's predictions belong to the old filter.
+    fn restart_estimator(&mut self) {
+        self.estimator.restart();
+        self.window_live = false;
+    }
+
+    /// Feeds the look-ahead check ([`LandingWindow`]) while the UKF runs: reset when the
+    /// UKF (re)starts, then every step the deck prediction of this step's estimate and,
+    /// when a relative distance arrived, the deck height it implies, ẑ − y (σ² = σ_z² +
+    /// σ_y²); nothing during a dropout.
+    fn watch_window(&mut self, dt: T, est: &MotionEstimate<T>, y: Option<T>) {
+        if self.estimator.running().is_none() {
+            self.window_live = false;
+            return;
+        }
+        if !self.window_live {
+            self.window.reset();
+            self.window_live = true;
+        }
+        let sigma_y = self.config.estimator.range_sigma;
+        let obs = y.map(|y| DeckObservation::from_measurement(est, y, sigma_y));
+        // Inputs are finite (validated, and the UKF's estimate is checked by it); an error
+        // changes nothing, and the window then stays unfilled: the trigger waits.
+        let _ = self.window.update(dt, &DeckPrediction::from(est), obs.as_ref());
     }
 
     /// Within `deck_guard_height` of the deck, by the last measurement or the estimate.
@@ -561,11 +596,22 @@ impl<T: Real> Lander<T> {
         };
         let time_optimal = plan_landing(&unreserved, est.z, est.z_dot, &est.platform)
             .map_or(plan.touchdown, |p| p.touchdown);
+        let planned_duration = plan.touchdown + h_f / cfg.flare_speed;
+        // The look-ahead: the deck prediction the plan rests on must have been validated
+        // `window.horizon` ahead, and the predicted deck motion until the planned contact
+        // must be inside the envelope.
+        let verdict = self
+            .window
+            .assess(&est.platform, &cfg.limits, planned_duration)
+            .map_err(|_| Waiting::Infeasible(InfeasibleReason::NumericalFailure))?;
+        if let Some(refusal) = verdict.refusal {
+            return Err(Waiting::Window(refusal));
+        }
         self.mission.landing = Some(LandingRecord {
             started_at: self.time,
             plan,
             time_optimal,
-            planned_duration: plan.touchdown + h_f / cfg.flare_speed,
+            planned_duration,
             contact_at: None,
         });
         Ok(Landing {

@@ -8,7 +8,7 @@ use crate::error::{ConfigError, InputError};
 use crate::estimation::{HoverInitError, MotionEstimate, ScalarInnovation};
 use crate::reference::{InfeasibleReason, Plan, Reference, TrajectoryGenerator};
 use crate::scalar::Real;
-use crate::supervisor::NotConsistent;
+use crate::supervisor::{NotConsistent, WindowRefusal};
 use core::fmt;
 
 /// The supervisor's mode.
@@ -121,6 +121,11 @@ pub enum Waiting {
     NotConsistent(NotConsistent),
     /// The generator finds the landing infeasible on the current estimate.
     Infeasible(InfeasibleReason),
+    /// The one-step tests and the plan pass, but the look-ahead check refuses: the deck
+    /// prediction over the planned landing is not yet validated against later
+    /// measurements, or the predicted deck motion over it is outside the envelope
+    /// ([`crate::supervisor::LandingWindow::assess`]).
+    Window(WindowRefusal),
 }
 
 /// The initializer's failure, without its numbers (kept `Eq`-free and small).
@@ -161,6 +166,7 @@ impl Waiting {
             Self::NoMeasurements => "no relative distance",
             Self::NotConsistent(n) => n.as_str(),
             Self::Infeasible(r) => r.as_str(),
+            Self::Window(r) => r.as_str(),
         }
     }
 }
