@@ -561,7 +561,9 @@ impl<T: Real> Lander<T> {
         let obs = y.map(|y| DeckObservation::from_measurement(est, y, sigma_y));
         // Inputs are finite (validated, and the UKF's estimate is checked by it); an error
         // changes nothing, and the window then stays unfilled: the trigger waits.
-        let _ = self.window.update(dt, &DeckPrediction::from(est), obs.as_ref());
+        let _ = self
+            .window
+            .update(dt, &DeckPrediction::from(est), obs.as_ref());
     }
 
     /// Within `deck_guard_height` of the deck, by the last measurement or the estimate.
