@@ -8,7 +8,7 @@
 
 mod supervisor_common;
 
-use quadland::core::{LanderConfig, Mode, Reason};
+use quadland::core::{LanderConfig, LandingWindowConfig, Mode, Reason};
 use quadland_sim::SensorConfig;
 use supervisor_common::{Sim, sine};
 
@@ -156,8 +156,15 @@ fn go_around_resets_theta() {
 #[test]
 fn feasibility_flicker_does_not_abort() {
     let run = |persist: f64, phase: f64| {
+        // This deck sits at the generator's feasibility line, above the landing window's
+        // envelope (A·ω² = 3.55 m/s² > ½·a_max): the window's acceleration share is opened
+        // to a_max so that the generator's rule, not the window, is what is tested.
         let cfg = LanderConfig::<f64> {
             infeasible_persist: persist,
+            window: LandingWindowConfig {
+                max_accel_fraction: 1.0,
+                ..LandingWindowConfig::default()
+            },
             ..LanderConfig::default()
         };
         let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.09, 1.0, phase), DT, 1);

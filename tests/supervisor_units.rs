@@ -43,7 +43,7 @@ fn every_rule<T: Real>() {
         c.trigger.horizon = lit(f64::INFINITY)
     });
     rejects::<T>("init_window", |c| c.init_window = lit(0.5));
-    rejects::<T>("init_window", |c| c.init_window = lit(13.0));
+    rejects::<T>("init_window", |c| c.init_window = lit(61.0)); // > HOVER_INIT_MAX_WINDOW = 60 s
     rejects::<T>("hover_bandwidth", |c| c.hover_bandwidth = T::zero());
     rejects::<T>("nis_abort_threshold", |c| c.nis_abort_threshold = T::one());
     rejects::<T>("measurement_timeout", |c| c.measurement_timeout = T::zero());
@@ -70,6 +70,8 @@ fn every_rule<T: Real>() {
     // Nested configurations are named by their own validate.
     rejects::<T>("v_max", |c| c.limits.v_max = T::zero());
     rejects::<T>("mass", |c| c.arc.mass = T::zero());
+    rejects::<T>("tolerated_error", |c| c.window.tolerated_error = T::zero());
+    rejects::<T>("horizon", |c| c.window.horizon = lit(100.0)); // > ring capacity
 }
 
 #[test]
