@@ -165,6 +165,9 @@ run fig5-estimation "Fig. 5: platform estimation while hovering" \
 run fig6-oscillating "Fig. 6: landing on the oscillating platform" \
   "The Fig. 6 scenario by name (the same run as the default)." \
   run fig6-oscillating
+run ship-heave "JONSWAP heave outside the single-sinusoid model (README, Known limitations)" \
+  "JONSWAP heave H_s = 0.3 m, T_p = 7 s, which the UKF's one-sinusoid model (paper §V) does not describe." \
+  run ship-heave
 
 # --- the paper-style sweeps (fast) ---------------------------------------------------------
 run sweep-fig6-100 "Sweep: 100 runs around Fig. 6 (checked by the test)" \

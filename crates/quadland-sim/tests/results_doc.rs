@@ -2,7 +2,7 @@
 //! numbers README.md and BENCHMARKS.md quote from it cannot drift from the code.
 //!
 //! * **Fast items, re-run here:** the single runs (default run, Figs. 3-6, Fig. 3 with the
-//!   proposed controller, Fig. 4 without adaptation) and the 100-run `fig6-oscillating`
+//!   proposed controller, Fig. 4 without adaptation, `ship-heave`) and the 100-run `fig6-oscillating`
 //!   sweep (≈ 3 s in the test profile on 2 shared cores) go through the real binary
 //!   (`CARGO_BIN_EXE_quadland`), in a temporary working directory so that the relative
 //!   `out/...` paths they print are the ones the script printed. Their standard output,
@@ -91,6 +91,7 @@ const FAST: &[(&str, &[&str])] = &[
     ),
     ("fig5-estimation", &["run", "fig5-estimation"]),
     ("fig6-oscillating", &["run", "fig6-oscillating"]),
+    ("ship-heave", &["run", "ship-heave"]),
     (
         "sweep-fig6-100",
         &["sweep", "fig6-oscillating", "-n", "100"],
