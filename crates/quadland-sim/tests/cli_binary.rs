@@ -195,8 +195,9 @@ fn sweep_csv_has_the_header_and_one_row_per_run_as_the_library_computes() {
         "--csv",
         csv.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{out}{err}");
-    assert!(out.contains(&format!("runs: {N}")), "{out}");
+    // 0: no run was hard or non-finite; 2: some were (the campaign's verdict, not an error).
+    assert!(code == 0 || code == 2, "exit {code}: {out}{err}");
+    assert!(out.contains(&format!("campaign: {N} runs")), "{out}");
     let text = std::fs::read_to_string(Path::new(&csv)).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 1 + N, "header + {N} rows:\n{text}");

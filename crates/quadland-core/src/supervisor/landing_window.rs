@@ -596,7 +596,13 @@ impl<T: Real> LandingWindow<T> {
         if let Some(r) = self.residuals.get_mut(self.res_pos) {
             *r = nu;
         }
-        self.res_pos = (self.res_pos + 1) % n;
+        // A wrap without `%`: no division whose divisor the compiler must prove non-zero
+        // (the firmware's link-time no-panic proof).
+        self.res_pos = if self.res_pos + 1 >= n {
+            0
+        } else {
+            self.res_pos + 1
+        };
         if self.res_count < n {
             self.res_count += 1;
         }
