@@ -205,8 +205,9 @@ fn sweep_csv_has_the_header_and_one_row_per_run_as_the_library_computes() {
     for col in [
         "index",
         "seed",
-        "amplitude",
-        "freq_hz",
+        "hs",
+        "tp",
+        "outcome",
         "landed",
         "landing_time",
         "touchdown_velocity",
@@ -215,12 +216,18 @@ fn sweep_csv_has_the_header_and_one_row_per_run_as_the_library_computes() {
         assert!(header.contains(&col), "no `{col}` column in {header:?}");
     }
     for (i, row) in lines[1..].iter().enumerate() {
-        let cells: Vec<&str> = row.split(',').collect();
-        assert_eq!(cells.len(), header.len(), "row {i}: {row}");
+        // The last cell (the reason) is quoted and may hold commas.
+        let (head, reason) = row.rsplit_once(",\"").unwrap_or((row, ""));
+        assert!(
+            reason.ends_with('"'),
+            "row {i}: the reason is quoted: {row}"
+        );
+        let cells: Vec<&str> = head.split(',').collect();
+        assert_eq!(cells.len() + 1, header.len(), "row {i}: {row}");
         assert_eq!(cells[0], i.to_string(), "rows in index order");
     }
-    // The same sweep through the library, written the same way.
-    let sc = Scenario::builtin(DEFAULT_SCENARIO).unwrap();
+    // The same sweep through the library (the CLI's default campaign), written the same way.
+    let sc = Scenario::builtin(quadland_sim::scenario::DEFAULT_CAMPAIGN).unwrap();
     let rows = sweep(&sc, N, SEED, None, false).unwrap();
     assert_eq!(lines[0], SweepRow::csv_header());
     for (line, r) in lines[1..].iter().zip(&rows) {

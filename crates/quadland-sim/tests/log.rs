@@ -833,7 +833,7 @@ fn default_run_round_trips_every_field_of_every_topic() {
 
 /// The default scenario with bursts of 100 lost range samples (1 s at 100 Hz, longer than
 /// the supervisor's measurement timeout) starting with probability 0.01 per sample. With
-/// seed 2 the first landing is aborted when the range is lost, the vehicle climbs back,
+/// seed 3 the first landing is aborted when the range is lost, the vehicle climbs back,
 /// and the second attempt lands: hover, landing, abort, touchdown, off on /mode and every
 /// phase the supervisor uses (hold, the generator's phases, flare, landed). The seed only
 /// picks a run that goes through these modes; the test asserts that it does, so a change
@@ -857,7 +857,7 @@ fn go_around_scenario() -> Scenario {
 #[test]
 fn go_around_run_round_trips_every_field_and_every_mode() {
     let sc = go_around_scenario();
-    let run = logged_run(&sc, 2, "rt-go-around");
+    let run = logged_run(&sc, 3, "rt-go-around");
     let counts = assert_round_trip(&run);
     assert_eq!(fields_compared(&counts).values().sum::<usize>(), 40);
     eprintln!(
