@@ -16,41 +16,62 @@ fn reduced() -> Scenario {
     s
 }
 
-/// SAFETY invariants, whatever the sea and the sensors do:
-/// - no hard contact (> 0.3 m/s relative), and no contact at all outside a landing;
+/// The reduced campaign's 200 runs (seed 1), shared by the two safety tests.
+fn reduced_rows() -> (Scenario, Vec<quadland_sim::SweepRow>) {
+    let base = reduced();
+    let rows = sweep(&base, 200, 1, None, false).unwrap();
+    print!("{}", quadland_sim::sweep::report(&rows, base.controller));
+    (base, rows)
+}
+
+/// The CLEARANCE invariant, whatever the sea and the sensors do:
+/// - no contact at all outside a landing (hovering, estimating, restarting, climbing);
 /// - no NaN anywhere (and no run the simulator refused);
 /// - every run that did not land ends hovering or climbing (go-around), clear of the deck,
 ///   with the lander's reason.
 #[test]
-#[ignore = "fails on the current core (200 runs, seed 1): 65 hard, every one a contact while hovering (202 such contacts), 0 non-finite, 2 soft, 133 declined; the clearance watchdog, bias state and trigger of issue 12 are the other helpers' work"]
-fn reduced_campaign_safety_invariants() {
-    let base = reduced();
-    let rows = sweep(&base, 200, 1, None, false).unwrap();
-    print!("{}", quadland_sim::sweep::report(&rows, base.controller));
-    let count = |o: Outcome| rows.iter().filter(|r| r.outcome == o).count();
-    let outside: usize = rows
+fn reduced_campaign_clearance_invariant() {
+    let (_, rows) = reduced_rows();
+    let outside: Vec<(usize, u32)> = rows
         .iter()
-        .map(|r| r.summary.contacts_outside_landing as usize)
-        .sum();
+        .filter(|r| r.summary.contacts_outside_landing > 0)
+        .map(|r| (r.index, r.summary.contacts_outside_landing as u32))
+        .collect();
+    let non_finite = rows
+        .iter()
+        .filter(|r| r.outcome == Outcome::NonFinite)
+        .count();
     let mut unsafe_ends = Vec::new();
     for r in &rows {
+        // A run the simulation cut off while it was still landing (`unfinished`) is not
+        // an end state; it must still be clear of the deck.
         if r.summary.contacts == 0 {
             let s = &r.summary;
-            let mode_ok = matches!(s.final_mode.as_str(), "hover" | "abort");
+            let mode_ok = matches!(s.final_mode.as_str(), "hover" | "abort")
+                || r.outcome == Outcome::Unfinished;
             if !(mode_ok && !r.reason.is_empty() && s.final_clearance > 0.0) {
                 unsafe_ends.push((r.index, s.final_mode.clone(), r.reason.clone()));
             }
         }
     }
-    assert_eq!(
-        (count(Outcome::Hard), outside, count(Outcome::NonFinite)),
-        (0, 0, 0),
-        "hard, contacts outside a landing, non-finite"
+    assert!(
+        outside.is_empty(),
+        "runs with contact outside a landing (index, contacts): {outside:?}"
     );
+    assert_eq!(non_finite, 0, "non-finite runs");
     assert!(
         unsafe_ends.is_empty(),
         "runs that did not land and did not end safe: {unsafe_ends:?}"
     );
+}
+
+/// No hard contact (> 0.3 m/s relative) in a landing either.
+#[test]
+#[ignore = "fails on the current core: on the 200-run sea campaign (95 s runs, seed 1) 10 landings meet the deck above 0.3 m/s (the landing plans on a deck predicted 2-3 s ahead); see README, Known limitations"]
+fn reduced_campaign_no_hard_contact() {
+    let (_, rows) = reduced_rows();
+    let hard = rows.iter().filter(|r| r.outcome == Outcome::Hard).count();
+    assert_eq!(hard, 0, "hard contacts");
 }
 
 #[test]
