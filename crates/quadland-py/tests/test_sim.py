@@ -170,7 +170,7 @@ def logged_saturating(tmp_path_factory):
     # Motors with 6.5 N (hover needs 4.9 N, the planned deceleration 7.1 N): the ARC
     # saturates during the landing, so /control's `saturated` flag is exercised both ways.
     path = tmp_path_factory.mktemp("log") / "sat.mcap"
-    over = {"lander.arc.u_max": 6.5, "plant.u_max": 6.5, "duration": 25.0}
+    over = {"lander.arc.u_max": 6.5, "plant.u_max": 6.5, "duration": 35.0}
     return quadland.simulate(seed=5, log=path, overrides=over), path
 
 
@@ -274,11 +274,13 @@ def check_log_against_run(r, path):
 def test_read_log_roundtrip(logged):
     r, path = logged
     log = check_log_against_run(r, path)
-    # The default landing (0.04 m/s) does not bounce: the truth, logged at the start of
-    # each control step, rests from the first step start after the first touch.
+    # The truth, logged at the start of each control step, rests ("contact") once the
+    # thrust no longer holds the vehicle off the deck. At the touch the thrust is still
+    # about the weight; it ramps to idle over `touchdown_ramp` (0.5 s), so resting starts
+    # after the touch and at the latest one control period (0.01 s) after the ramp ends.
     first = r.t[np.argmax(log["/truth"]["contact"])]
     t_touch = r.summary["trigger_time"] + r.summary["landing_time"]
-    assert 0.0 <= first - t_touch <= 0.01 + 1e-9  # control_dt of fig6-oscillating
+    assert 0.0 <= first - t_touch <= 0.5 + 0.01 + 1e-9
     # the default run passes through every phase but "landed" (the flare ends it)
     assert set(log["/reference"]["phase"]) == {"hold", "accelerate", "coast", "decelerate", "flare"}
     assert list(log["/mode"]["mode"]) == ["landing", "touchdown", "off"]

@@ -71,6 +71,7 @@ class Reason(str, Enum):
     MEASUREMENT_TIMEOUT = "relative distance lost (timeout)"
     ESTIMATOR_FAULT = "estimator numerical fault"
     CLIMB_COMPLETE = "go-around complete, re-estimating"
+    CLEARANCE_LOW = "measured clearance below the floor outside a landing"
     INFEASIBLE_DECELERATION_TOO_LOW = "a_max <= accel_margin * A * omega^2"
     INFEASIBLE_PLATFORM_TOO_FAST = "platform peak speed A * omega >= v_max"
     INFEASIBLE_BELOW_PLATFORM = "UAV below the predicted platform"
@@ -91,6 +92,12 @@ class Waiting(str, Enum):
     INFEASIBLE_CANNOT_STOP_ABOVE_PLATFORM = "full deceleration cannot stop above the platform"
     INFEASIBLE_VELOCITY_OUT_OF_BOUNDS = "initial velocity outside |z_dot| <= v_max"
     INFEASIBLE_NUMERICAL_FAILURE = "non-finite intermediate result"
+    WINDOW_OBSERVING_TOO_SHORT = "deck observed for too short a time"
+    WINDOW_PREDICTION_WINDOW_NOT_FULL = "too few horizon-ahead predictions checked yet"
+    WINDOW_PREDICTION_INCONSISTENT = "horizon-ahead deck predictions inconsistent"
+    WINDOW_DECK_TOO_FAST = "predicted deck speed over the landing too high"
+    WINDOW_DECK_ACCELERATION_TOO_HIGH = "predicted deck acceleration over the landing too high"
+    WINDOW_DECK_NOT_QUIESCENT = "deck predicted to move fast at touchdown"
 
 @final
 class PlatformState:
