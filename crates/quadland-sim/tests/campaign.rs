@@ -35,7 +35,7 @@ fn reduced_campaign_clearance_invariant() {
     let outside: Vec<(usize, u32)> = rows
         .iter()
         .filter(|r| r.summary.contacts_outside_landing > 0)
-        .map(|r| (r.index, r.summary.contacts_outside_landing as u32))
+        .map(|r| (r.index, r.summary.contacts_outside_landing))
         .collect();
     let non_finite = rows
         .iter()
