@@ -107,7 +107,8 @@ fn bounds_hold_through_landing_from_theta_min() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed: a failure found once is found again by the same command.
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x51_7cc1_b727_220a), ..ProptestConfig::default() })]
 
     /// Random valid parameters and random (finite) input sequences: θ̂ within bounds, u
     /// within limits, every output finite, u_a = −φ̂·θ̂ and u = clamp(u_a + u_s1 + u_s2).

@@ -42,10 +42,20 @@ fn cases(default: u32) -> u32 {
     default
 }
 
+/// A fixed seed (override with `QUADLAND_PROPTEST_SEED=N` to explore others): a failure
+/// found once is found again by the same command, so no regression file is needed.
+fn seed() -> u64 {
+    std::env::var("QUADLAND_PROPTEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x9e37_79b9_7f4a_7c15)
+}
+
 fn config(default: u32) -> Config {
     Config {
         cases: cases(default),
         failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed()),
         ..Config::default()
     }
 }
