@@ -33,6 +33,7 @@ use crate::controller::{
     ControlRecord, EstimateRecord, Frame, LandingController, ModeChangeRecord, ReferenceRecord,
     StepRecord,
 };
+use quadland_core::error::check_positive;
 use quadland_core::{ConfigError, Mode, Phase};
 use serde::{Deserialize, Serialize};
 
@@ -58,6 +59,20 @@ pub struct DivergenceConfig {
     pub touchdown_ramp: f64,
 }
 
+/// Every named value finite and > 0 (the first that is not names the error).
+fn check_positive_all(fields: &[(&'static str, f64)]) -> std::result::Result<(), ConfigError> {
+    fields.iter().try_for_each(|&(f, v)| check_positive(f, v))
+}
+
+/// The height filter's blend l1 in (0, 1].
+fn check_l1(l1: f64) -> std::result::Result<(), ConfigError> {
+    if l1 > 0.0 && l1 <= 1.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new("l1", l1, "in (0, 1]"))
+    }
+}
+
 impl Default for DivergenceConfig {
     fn default() -> Self {
         Self {
@@ -76,21 +91,15 @@ impl Default for DivergenceConfig {
 impl DivergenceConfig {
     /// Checks every gain.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
-        for (f, v) in [
+        check_positive_all(&[
             ("divergence", self.divergence),
             ("k_v", self.k_v),
             ("k_p", self.k_p),
             ("k_i", self.k_i),
             ("l2", self.l2),
             ("touchdown_ramp", self.touchdown_ramp),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::new(f, v, "finite and > 0"));
-            }
-        }
-        if !(self.l1 > 0.0 && self.l1 <= 1.0) {
-            return Err(ConfigError::new("l1", self.l1, "in (0, 1]"));
-        }
+        ])?;
+        check_l1(self.l1)?;
         if !(self.contact_distance.is_finite() && self.contact_distance >= 0.0) {
             return Err(ConfigError::new(
                 "contact_distance",
@@ -378,7 +387,7 @@ impl Default for ConstantSpeedConfig {
 impl ConstantSpeedConfig {
     /// Checks every setting.
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
-        for (f, v) in [
+        check_positive_all(&[
             ("descent_speed", self.descent_speed),
             ("detect_speed", self.detect_speed),
             ("detect_time", self.detect_time),
@@ -387,14 +396,8 @@ impl ConstantSpeedConfig {
             ("k_p", self.k_p),
             ("l2", self.l2),
             ("touchdown_ramp", self.touchdown_ramp),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::new(f, v, "finite and > 0"));
-            }
-        }
-        if !(self.l1 > 0.0 && self.l1 <= 1.0) {
-            return Err(ConfigError::new("l1", self.l1, "in (0, 1]"));
-        }
+        ])?;
+        check_l1(self.l1)?;
         Ok(())
     }
 }
