@@ -90,6 +90,12 @@ enum Cmd {
         /// Also render the (H_s, T_p) figure to this path prefix (writes .svg and .png).
         #[arg(long)]
         figure: Option<PathBuf>,
+        /// Print run I's drawn scenario as TOML and exit, without running the campaign. Its
+        /// first line is the command that reproduces row I of the CSV, with the run's seed
+        /// (a u64, which TOML integers cannot hold): `quadland sweep --case 17 > case.toml`,
+        /// then `quadland run --file case.toml --seed <the seed it names>`.
+        #[arg(long, value_name = "I")]
+        case: Option<usize>,
     },
     /// Render Figs. 3-6 (SVG + PNG) from fresh runs.
     Figures {
@@ -291,6 +297,7 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             sets,
             csv,
             figure,
+            case,
         } => {
             let mut sets = sets;
             if let Some(c) = &controller {
@@ -306,6 +313,15 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
                     .then(|| quadland_sim::scenario::DEFAULT_CAMPAIGN.to_string())
             });
             let sc = load(name, file, &sets)?;
+            if let Some(i) = case {
+                let (mut one, run_seed, _) = quadland_sim::sweep::sweep_case(&sc, i, seed);
+                one.name = format!("{}-case-{i}", sc.name);
+                println!(
+                    "# run {i} of the sweep with seed {seed}: quadland run --file <this file> --seed {run_seed}"
+                );
+                print!("{}", one.to_toml_string()?);
+                return Ok(ExitCode::SUCCESS);
+            }
             let t0 = std::time::Instant::now();
             let rows = sweep(&sc, n, seed, threads, true)?;
             let el = t0.elapsed().as_secs_f64();
