@@ -14,6 +14,12 @@ use supervisor_common::{Sim, sine};
 
 const DT: f64 = 0.01;
 
+/// A height in the landing from which a go-around can still stop above the deck guard:
+/// descending at v_max = 2 m/s, the stopping distance is v·0.1 s + v²/(2·7.8 m/s²) ≈ 0.46 m
+/// (the Lander's `committed` rule), so an abort commanded at 1.2 m acts; at 0.5 m it would
+/// not (contact wins there).
+const ABORTABLE: f64 = 1.2;
+
 fn sim(cfg: LanderConfig<f64>, seed: u64) -> Sim {
     let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, seed);
     s.lander.request_landing();
@@ -76,7 +82,7 @@ fn nis_jump_near_the_deck_does_not_abort() {
     assert_eq!(s.mode(), Mode::Off);
 
     let mut s = sim(cfg, 1);
-    assert!(run_with_outlier(&mut s, 40.0, 0.5, true));
+    assert!(run_with_outlier(&mut s, 40.0, ABORTABLE, true));
     assert_eq!(aborts(&s).first(), Some(&Reason::NisInconsistent));
 }
 
@@ -120,7 +126,7 @@ fn go_around_resets_theta() {
     let mut at_abort = None;
     let mut armed = true;
     for _ in 0..(40.0 / DT) as usize {
-        let arm = s.mode() == Mode::Landing && est_rel(&s) < 0.5 && armed;
+        let arm = s.mode() == Mode::Landing && est_rel(&s) < ABORTABLE && armed;
         let cmd = s.step_with(|_, _, y| {
             if arm {
                 if let Some(v) = y.as_mut() {
@@ -194,7 +200,7 @@ fn feasibility_flicker_does_not_abort() {
 fn nis_abort_then_second_landing_lands() {
     let cfg = LanderConfig::<f64>::default();
     let mut s = sim(cfg, 3);
-    assert!(run_with_outlier(&mut s, 90.0, 0.5, true));
+    assert!(run_with_outlier(&mut s, 90.0, ABORTABLE, true));
     assert_eq!(aborts(&s), vec![Reason::NisInconsistent]);
     let climbed = s
         .changes
@@ -217,7 +223,7 @@ fn attempts_exhausted_ends_hovering() {
         ..LanderConfig::default()
     };
     let mut s = sim(cfg, 3);
-    assert!(run_with_outlier(&mut s, 60.0, 0.5, true));
+    assert!(run_with_outlier(&mut s, 60.0, ABORTABLE, true));
     assert_eq!(aborts(&s), vec![Reason::NisInconsistent]);
     assert_eq!(s.mode(), Mode::Hover);
     assert!(!s.lander.landing_requested());
@@ -247,7 +253,8 @@ fn attempts_exhausted_ends_hovering() {
 }
 
 /// 16: each abort reason from the landing — measurement timeout (range lost for longer
-/// than `measurement_timeout`) — climbs, and the retry lands.
+/// than `measurement_timeout`, from 2 m, where the go-around can still stop above the
+/// deck) — climbs, and the retry lands.
 #[test]
 fn timeout_abort_then_lands() {
     let cfg = LanderConfig::<f64>::default();
@@ -255,7 +262,7 @@ fn timeout_abort_then_lands() {
     let mut lost_from = None;
     for _ in 0..(90.0 / DT) as usize {
         let t = s.t();
-        if lost_from.is_none() && s.mode() == Mode::Landing && est_rel(&s) < 1.0 {
+        if lost_from.is_none() && s.mode() == Mode::Landing && est_rel(&s) < 2.0 {
             lost_from = Some(t);
         }
         let lost = lost_from.is_some_and(|t0| t - t0 < 1.0);

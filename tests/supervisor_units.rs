@@ -57,7 +57,6 @@ fn every_rule<T: Real>() {
     rejects::<T>("infeasible_persist", |c| c.infeasible_persist = nan);
     rejects::<T>("clearance_floor", |c| c.clearance_floor = T::zero());
     rejects::<T>("clearance_floor", |c| c.clearance_floor = c.safe_height);
-    rejects::<T>("hold_offset_tau", |c| c.hold_offset_tau = T::zero());
     rejects::<T>("watchdog_lead", |c| c.watchdog_lead = -T::one());
     rejects::<T>("touchdown_ramp", |c| c.touchdown_ramp = T::zero());
     rejects::<T>("idle_thrust", |c| c.idle_thrust = -T::one());

@@ -1,4 +1,4 @@
-//! A low-bandwidth height observer for hover-and-estimate, used before the UKF is started.
+//! A low-bandwidth height observer: what the hover and the go-around fly on.
 //!
 //! The UKF (§V) converges only from a close initial state, so the supervisor first hovers
 //! while it collects a window of data for [`crate::estimation::HoverInitializer`]. To hold

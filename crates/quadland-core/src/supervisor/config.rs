@@ -75,7 +75,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
 /// | `window` | [`LandingWindowConfig::default`] | – | the trigger's look-ahead: the deck prediction `window.horizon` ahead validated against later measurements, the predicted deck motion over the planned landing inside the envelope (see [`crate::supervisor::LandingWindow`]) |
 /// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
-/// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter before the UKF runs; the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c (a 0.1 m, 0.3 Hz heave moves ẑ by ≈ 3 cm): the hover hold only needs a rough height |
+/// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter the hover and the go-around fly on: below ω_c they hold the measured relative distance, above it the absolute height; the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c (a 0.1 m, 0.3 Hz heave moves the vehicle by ≈ 3 cm) |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
 /// | `flare_height` | 0.015 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |
@@ -83,10 +83,9 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `contact_distance` | 0.01 | m | estimated relative distance at most this… |
 /// | `contact_speed` | 0.02 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the flare reference keeps descending at 0.03) |
 /// | `contact_time` | 0.1 | s | …for this long in a row, after the flare reached the estimated deck |
-/// | `deck_guard_height` | 0.1 | m | below this relative distance (measured or estimated) a landing is never aborted: contact wins. A go-around from here cannot avoid the deck anyway — the descent may be ≈ √(2·a_max·h) = 1 m/s, which the climb's brake (≈ 8 m/s²) needs ≈ 6 cm plus the ARC's lag to stop — and a touchdown's accelerometer spike or NIS jump must not command a climb from a deck the vehicle is on |
+/// | `deck_guard_height` | 0.1 | m | a landing is never aborted once a go-around could not stop this far above the deck: relative distance (measured or estimated, the lower) minus the stopping distance v·`watchdog_lead` + v²/(2·a_brake) at the closing speed v (a measured distance also projected over its age and the range latency) is at most this; 0 turns the guard off. From there a go-around cannot avoid the deck — it only turns the landing into a contact while climbing — and a touchdown's accelerometer spike or NIS jump must not command a climb from a deck the vehicle is on: contact wins |
 /// | `infeasible_persist` | 0.2 | s | a landing is aborted for infeasibility only when the generator's refusal persists this long (ten 50 Hz range samples); meanwhile the reference coasts on its last acceleration and the generator is advanced over the whole interval when it accepts again: an estimate flickering across a feasibility rule's line is noise, not a change of the deck |
 /// | `clearance_floor` | 0.5 | m | outside Landing/Touchdown/Off, a measured relative distance below this commands a climb (`Reason::ClearanceLow`); well below the hover heights (≥ `safe_height` = 2 m) and above the heave of the decks the envelope admits |
-/// | `hold_offset_tau` | 6.0 | s | 1/bandwidth of the (type-2, critically damped) tracker of the estimate's relative-distance error (ẑ − ẑ_d) − y that ties the hover/climb reference to the measured relative distance: slow against noise and, before the UKF runs (ẑ_d = 0), against the heave; when the measured clearance has lost half its margin to `clearance_floor` the tracker switches to 0.25 s (the estimate drifts faster than it follows) until three quarters are back |
 /// | `watchdog_lead` | 0.1 | s | the watchdog fires when y − v·(lead + sample age) − v²/(2·a_brake) < floor: the range latency (≤ 50 ms) plus the ARC's response, so that the braking ends above the floor |
 /// | `touchdown_ramp` | 0.5 | s | thrust ramps to idle over half a second |
 /// | `idle_thrust` | 0 | N | motors off after the ramp |
@@ -142,9 +141,6 @@ pub struct LanderConfig<T> {
     /// The clearance watchdog's lead time, s: the measured distance is projected this far
     /// ahead (plus the sample's age) at the current descent rate.
     pub watchdog_lead: T,
-    /// 1/bandwidth of the tracked offset (ẑ − ẑ_d) − y that ties the hover and climb
-    /// references to the measured relative distance, s.
-    pub hold_offset_tau: T,
     /// Time over which thrust ramps down to `idle_thrust` after contact, s.
     pub touchdown_ramp: T,
     /// Thrust after the ramp, N (0 = motors off).
@@ -191,7 +187,6 @@ impl<T: Real> Default for LanderConfig<T> {
             deck_guard_height: lit(0.1),
             infeasible_persist: lit(0.2),
             clearance_floor: lit(0.5),
-            hold_offset_tau: lit(6.0),
             watchdog_lead: lit(0.1),
             touchdown_ramp: lit(0.5),
             idle_thrust: T::zero(),
@@ -259,7 +254,6 @@ impl<T: Real> LanderConfig<T> {
         check_non_negative("deck_guard_height", self.deck_guard_height)?;
         check_non_negative("infeasible_persist", self.infeasible_persist)?;
         check_positive("clearance_floor", self.clearance_floor)?;
-        check_positive("hold_offset_tau", self.hold_offset_tau)?;
         check_non_negative("watchdog_lead", self.watchdog_lead)?;
         check_positive("touchdown_ramp", self.touchdown_ramp)?;
         check_non_negative("idle_thrust", self.idle_thrust)?;

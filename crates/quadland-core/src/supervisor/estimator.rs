@@ -5,8 +5,8 @@
 
 use crate::error::ConfigError;
 use crate::estimation::{
-    HOVER_INIT_CAPACITY, HoverInitConfig, HoverInitError, HoverInitializer, HoverObserver,
-    MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, ScalarInnovation,
+    HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverInitConfig, HoverInitError, HoverInitializer,
+    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, ScalarInnovation,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{
@@ -90,27 +90,16 @@ pub(super) struct EstimatorStage<T: Real> {
     since_measurement: T,
     /// The last measured relative distance y, m.
     last_y: Option<T>,
-    /// Low-passed (ẑ − ẑ_d) − y (bandwidth 1/`hold_offset_tau`), m: the error of the
-    /// estimate's relative distance against the measured one. It contains no vehicle motion
-    /// (both terms move with the vehicle), only the estimate's drift (e.g. from an
-    /// accelerometer bias) and, before the UKF runs (ẑ_d = 0), the deck's heave, which the
-    /// low-pass attenuates.
-    offset: Option<T>,
-    /// Rate of `offset`, m/s (the tracker is of type 2: a drift at constant rate — the
-    /// estimate's velocity error — is followed without lag, and handed to the ARC as the
-    /// reference's velocity, so that the velocity error is corrected too).
-    offset_rate: T,
-    /// Time constant of `offset`, s.
-    offset_tau: T,
-    /// Track the offset with [`ESCAPE_OFFSET_TAU`] instead (set while escaping a low
-    /// clearance: the reference then follows the measured distance closely).
-    pub(super) offset_fast: bool,
+    /// The measured relative distance and its rate, filtered ([`RANGE_RATE_BANDWIDTH`]):
+    /// the closing speed the clearance watchdog projects with, m, m/s.
+    y_track: Option<(T, T)>,
 }
 
-/// Time constant of the frame offset while escaping a low clearance, s: long against the
-/// range noise (1 cm) and latency (≤ 50 ms), short against any drift of the estimate; the
-/// deck's heave passes, which is what an escape wants (climb relative to the deck).
-pub(super) const ESCAPE_OFFSET_TAU: f64 = 0.25;
+/// Bandwidth of the relative-distance rate tracker, rad/s: a critically damped α-β on
+/// the measured y alone (no model, so it cannot be wrong about the deck). Its rate noise
+/// for 1 cm range noise at 100 Hz is ≈ σ_y·√(ω³·T_s) ≈ 2 cm/s; a deck accelerating at
+/// 1 m/s² makes it lag by 2a/ω = 0.25 m/s, which the watchdog's lead time covers.
+pub(super) const RANGE_RATE_BANDWIDTH: f64 = 8.0;
 
 impl<T: Real> EstimatorStage<T> {
     pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
@@ -130,10 +119,7 @@ impl<T: Real> EstimatorStage<T> {
             filter: Filter::Collecting(HoverWindow::new()),
             since_measurement: T::zero(),
             last_y: None,
-            offset: None,
-            offset_rate: T::zero(),
-            offset_tau: config.hold_offset_tau,
-            offset_fast: false,
+            y_track: None,
         })
     }
 
@@ -142,7 +128,9 @@ impl<T: Real> EstimatorStage<T> {
     pub(super) fn step(&mut self, dt: T, accel: T, y: Option<T>) -> EstimateOutcome<T> {
         let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
         self.since_measurement += dt;
-        let since_y = self.since_measurement;
+        if let Some(y) = y {
+            self.track_y(y, self.since_measurement);
+        }
         if y.is_some() {
             self.since_measurement = T::zero();
             self.last_y = y;
@@ -172,36 +160,6 @@ impl<T: Real> EstimatorStage<T> {
             }
         };
         let estimate = self.estimate();
-        if let Some(y) = y {
-            // First-order low-pass weighted by the time since the previous sample, so that
-            // it does not depend on the range rate.
-            // The error of the estimate's relative distance: its frame error minus its deck
-            // error; no vehicle motion and, once the UKF runs, no heave either (before,
-            // ẑ_d = 0 and the heave passes through the low-pass).
-            let d = estimate.relative_distance() - y;
-            let tau = if self.offset_fast {
-                lit(ESCAPE_OFFSET_TAU)
-            } else {
-                self.offset_tau
-            };
-            // Critically damped second-order tracker with bandwidth 1/τ, integrated over the
-            // time since the previous sample (semi-implicit, so that it is stable for any
-            // range rate).
-            match self.offset {
-                None => self.offset = Some(d),
-                Some(o) => {
-                    let w = T::one() / tau;
-                    let h = since_y;
-                    // Exact-for-the-gains discretisation kept simple: the gains are scaled
-                    // so that a step h ≥ τ cannot overshoot (at most the full residual).
-                    let r = d - o;
-                    let k1 = (lit::<T>(2.0) * w * h).min(T::one());
-                    let k2 = (w * w * h).min(T::one() / h);
-                    self.offset_rate += k2 * r;
-                    self.offset = Some(o + self.offset_rate * h + k1 * r);
-                }
-            }
-        }
         EstimateOutcome {
             estimate,
             innovation,
@@ -236,8 +194,6 @@ impl<T: Real> EstimatorStage<T> {
         let init_window = self.init_window;
         match (start, &mut self.filter) {
             (Ok(Ok(ukf)), _) => {
-                // The estimate's source changes: carry the frame offset across the jump.
-                self.shift_offset(ukf.estimate().relative_distance() - self.observer.z());
                 self.filter = Filter::Running(Running::new(ukf));
             }
             (Ok(Err(_)), Filter::Collecting(w)) => w.failure = Some(HoverInitFailure::Singular),
@@ -296,10 +252,6 @@ impl<T: Real> EstimatorStage<T> {
     /// Back to collecting a fresh hover window; the hover observer, which has run all
     /// along, takes over the height hold.
     pub(super) fn restart(&mut self) {
-        if let Filter::Running(r) = &self.filter {
-            let jump = self.observer.z() - r.ukf.estimate().relative_distance();
-            self.shift_offset(jump);
-        }
         self.init.reset();
         self.filter = Filter::Collecting(HoverWindow::new());
     }
@@ -324,21 +276,40 @@ impl<T: Real> EstimatorStage<T> {
         }
     }
 
-    fn shift_offset(&mut self, jump: T) {
-        if let Some(o) = self.offset.as_mut() {
-            *o += jump;
-        }
+    /// The state the hover and the go-around fly on: the hover observer's height and
+    /// velocity (ẑ, ẑ̇). The observer is the measured relative distance y complemented by
+    /// the accelerometer at a fixed low bandwidth, with the accelerometer bias estimated:
+    /// it is linear with fixed gains, so it cannot diverge, it does not drift (its height
+    /// follows y, the one quantity that does not drift), and it does not depend on the
+    /// UKF, whose platform model may not match the deck. Holding its height holds the
+    /// measured relative distance below its bandwidth and the absolute height above it.
+    pub(super) fn hold_state(&self) -> (T, T) {
+        (self.observer.z(), self.observer.z_dot())
     }
 
-    /// The frame offset: the estimated height that corresponds to a measured relative
-    /// distance y is y + offset (0 before the first sample).
-    pub(super) fn offset(&self) -> T {
-        self.offset.unwrap_or(T::zero())
+    /// Feeds the rate tracker with a sample `h` seconds after the previous one. After a
+    /// gap longer than the hover observer's hold the rate restarts from the mean rate over
+    /// the gap.
+    fn track_y(&mut self, y: T, h: T) {
+        self.y_track = Some(match self.y_track {
+            None => (y, T::zero()),
+            Some((y0, _)) if h > lit(HOVER_OBSERVER_HOLD) => (y, (y - y0) / h),
+            Some((y0, v0)) => {
+                let w: T = lit(RANGE_RATE_BANDWIDTH);
+                // Semi-implicit, gains clamped so that a long step cannot overshoot.
+                let pred = y0 + v0 * h;
+                let r = y - pred;
+                let k1 = (lit::<T>(2.0) * w * h).min(T::one());
+                let k2 = (w * w * h).min(T::one() / h);
+                (pred + k1 * r, v0 + k2 * r)
+            }
+        });
     }
 
-    /// The rate of the frame offset, m/s.
-    pub(super) fn offset_rate(&self) -> T {
-        self.offset_rate
+    /// The measured relative distance's rate (from the samples alone), m/s; 0 before two
+    /// samples.
+    pub(super) fn measured_rate(&self) -> T {
+        self.y_track.map_or(T::zero(), |(_, v)| v)
     }
 
     /// The last measured relative distance, m (`None` before the first sample).

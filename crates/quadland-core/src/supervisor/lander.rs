@@ -11,9 +11,12 @@
 //!                                                               infeasible / estimator fault
 //! ```
 //!
-//! * **Hover** (hover-and-estimate): hold height. Until the UKF runs, height comes from a
-//!   low-bandwidth complementary filter ([`crate::estimation::HoverObserver`]) while a window of hover
-//!   data is collected for [`crate::estimation::HoverInitializer`]; then the UKF is started from its fit. A
+//! * **Hover** (hover-and-estimate): hold height on the low-bandwidth complementary filter
+//!   ([`crate::estimation::HoverObserver`]: the measured relative distance, complemented by
+//!   the accelerometer, bias estimated), never on the UKF, whose platform model may not
+//!   match the deck — so the hold cannot drift towards the deck or run away with a
+//!   diverging filter. Meanwhile a window of hover data is collected for
+//!   [`crate::estimation::HoverInitializer`]; then the UKF is started from its fit. A
 //!   landing request waits until the estimate passes the consistency test
 //!   ([`crate::supervisor::TriggerConfig`]) and the generator finds the landing feasible;
 //!   [`Diagnostics::waiting`] says why it waits.
@@ -29,7 +32,8 @@
 //! * **Touchdown**: once the flare has reached the estimated deck, contact is declared when
 //!   the filtered relative distance is ≤ `contact_distance` and the relative descent is
 //!   slower than `contact_speed` for `contact_time`; thrust ramps down to idle.
-//! * **Abort** (go-around): climb to `safe_height`, then back to Hover, re-estimating; a
+//! * **Abort** (go-around): climb to `safe_height` (a relative distance, flown on the hover
+//!   observer as the hover is), then back to Hover, re-estimating; a
 //!   pending request is retried up to `max_attempts` times.
 //!
 //! Multi-rate input: the acceleration arrives every period; the relative distance may
@@ -278,23 +282,11 @@ impl<T: Real> Lander<T> {
         match &mut self.state {
             State::Hover { hold } => {
                 if hold.is_none() && self.estimator.observer().is_initialized() {
-                    *hold = Some(est.z - self.estimator.offset());
-                }
-                // Half the margin to the floor lost: the estimate drifts faster than the slow
-                // offset tracker follows; follow the measured distance closely until three
-                // quarters of the margin are back.
-                if let (Some(h), Some(y)) = (*hold, self.estimator.last_y()) {
-                    let margin = h - cfg.clearance_floor;
-                    if y < cfg.clearance_floor + margin * lit(0.5) {
-                        self.estimator.offset_fast = true;
-                    } else if y > cfg.clearance_floor + margin * lit(0.75) {
-                        self.estimator.offset_fast = false;
-                    }
+                    *hold = Some(self.estimator.observer().z());
                 }
                 // The clearance watchdog: the measured relative distance, not the estimate.
                 if self.clearance_low(est) {
-                    self.estimator.offset_fast = true;
-                    self.go_around(Reason::ClearanceLow, est, change);
+                    self.go_around(Reason::ClearanceLow, change);
                     return None;
                 }
                 // An inconsistent filter while hovering (the platform changed its motion, or
@@ -345,8 +337,8 @@ impl<T: Real> Lander<T> {
                     None
                 };
                 if let Some(r) = reason {
-                    if !self.near_deck(est) {
-                        self.go_around(r, est, change);
+                    if !self.committed(est) {
+                        self.go_around(r, change);
                     }
                 }
                 None
@@ -363,27 +355,18 @@ impl<T: Real> Lander<T> {
                 None
             }
             State::Off { .. } => None,
-            State::Abort { climb } => {
-                let climb = *climb;
-                // A clearance below the floor while climbing: the climb is the remedy; it
-                // then tracks the measured distance closely until it is complete.
-                if self.clearance_low(est) {
-                    self.estimator.offset_fast = true;
-                }
+            State::Abort { climb, target } => {
+                let (climb, target) = (*climb, *target);
+                // A clearance below the floor while climbing: the climb is the remedy, and
+                // it completes only once the measured distance is above the floor again.
                 let clear = self
                     .estimator
                     .last_y()
                     .is_some_and(|y| y >= cfg.clearance_floor);
-                if (climb.z - cfg.safe_height).abs() < lit(0.01)
-                    && climb.z_dot.abs() < lit(0.05)
-                    && clear
-                {
-                    self.estimator.offset_fast = false;
+                if (climb.z - target).abs() < lit(0.01) && climb.z_dot.abs() < lit(0.05) && clear {
                     self.estimator.clear_monitors();
                     self.switch(
-                        State::Hover {
-                            hold: Some(cfg.safe_height),
-                        },
+                        State::Hover { hold: Some(target) },
                         Reason::ClimbComplete,
                         change,
                     );
@@ -413,25 +396,18 @@ impl<T: Real> Lander<T> {
                 (u, *reference, None)
             }
             State::Off { reference } => (cfg.idle_thrust, *reference, None),
+            // Hover and go-around fly on the hover observer (the measured relative distance,
+            // complemented by the accelerometer): see `hold_state`.
             State::Hover { hold } => {
-                let r = match hold {
-                    Some(h) => Reference {
-                        z: *h + self.estimator.offset(),
-                        z_dot: self.estimator.offset_rate(),
-                        ..Reference::hold(*h)
-                    },
-                    None => Reference::hold(est.z),
-                };
-                let (u, c) = self.controller.track(dt, &r, est);
+                let (z, z_dot) = self.estimator.hold_state();
+                let r = Reference::hold(hold.unwrap_or(z));
+                let (u, c) = self.controller.track_state(dt, &r, z, z_dot);
                 (u, r, c)
             }
-            State::Abort { climb } => {
-                let r = Reference {
-                    z: climb.z + self.estimator.offset(),
-                    z_dot: climb.z_dot + self.estimator.offset_rate(),
-                    ..*climb
-                };
-                let (u, c) = self.controller.track(dt, &r, est);
+            State::Abort { climb, .. } => {
+                let (z, z_dot) = self.estimator.hold_state();
+                let r = *climb;
+                let (u, c) = self.controller.track_state(dt, &r, z, z_dot);
                 (u, r, c)
             }
             State::Landing(Landing { reference, .. }) => {
@@ -449,10 +425,10 @@ impl<T: Real> Lander<T> {
         match &mut self.state {
             State::Landing(landing) => {
                 if let Err(reason) = Self::landing_step(&self.config, landing, dt, est) {
-                    self.go_around(reason, est, change);
+                    self.go_around(reason, change);
                 }
             }
-            State::Abort { climb } => Self::climb_step(&self.config, climb, dt),
+            State::Abort { climb, target } => Self::climb_step(&self.config, climb, *target, dt),
             State::Hover { .. } | State::Touchdown { .. } | State::Off { .. } => {}
         }
     }
@@ -482,22 +458,19 @@ impl<T: Real> Lander<T> {
         self.switch(to, Reason::Contact, change);
     }
 
-    /// Go-around for `reason`: the climb starts from the current estimate
+    /// Go-around for `reason`: the climb starts from the hover observer's state
     /// (initial-condition matching); a landing's request (or a pending one) is retried
     /// while attempts remain; a suspect estimate (NIS, fault) is re-estimated from a new
     /// hover window. θ̂ returns to its initial value ([`ArcController::reset`]): an
     /// adaptation to the ground effect near the deck (k_G > 1 drives θ̂ towards m/k_G) must
     /// not carry into the climb, where k_G = 1 and that θ̂ would under-thrust.
-    fn go_around(
-        &mut self,
-        reason: Reason,
-        est: &MotionEstimate<T>,
-        change: &mut Option<ModeChange>,
-    ) {
-        // The climb is a relative distance: start it where the ARC's reference is continuous.
+    fn go_around(&mut self, reason: Reason, change: &mut Option<ModeChange>) {
+        // The climb is a relative distance, flown on the hover observer: it starts from the
+        // observer's state.
+        let (z, z_dot) = self.estimator.hold_state();
         let climb = Reference {
-            z: est.z - self.estimator.offset(),
-            z_dot: est.z_dot - self.estimator.offset_rate(),
+            z,
+            z_dot,
             z_ddot: T::zero(),
             phase: Phase::Hold,
         };
@@ -513,17 +486,32 @@ impl<T: Real> Lander<T> {
             self.restart_estimator();
         }
         self.controller.arc.reset();
-        self.switch(State::Abort { climb }, reason, change);
+        // A clearance alarm in hover: the deck came within the floor of the hold, so the
+        // next hover holds higher (a ratchet: each alarm raises it by the floor).
+        let target = match (&self.state, reason) {
+            (State::Hover { hold: Some(h) }, Reason::ClearanceLow) => {
+                (*h + self.config.clearance_floor).max(self.config.safe_height)
+            }
+            _ => self.config.safe_height,
+        };
+        self.switch(State::Abort { climb, target }, reason, change);
     }
 
     /// The measured relative distance, projected over the watchdog's lead time (plus the
-    /// age of the sample) and the braking distance at the current descent rate, is below
-    /// `clearance_floor`: y − v·(t_lead + age) − v²/(2·a_b) < floor, with v the estimated
-    /// descent rate (≥ 0) and a_b the climb's brake (see `climb_step`).
+    /// age of the sample and the range latency) and the braking distance at the closing
+    /// speed, is below `clearance_floor`: y − v·(t_lead + age + latency) − v²/(2·a_b) <
+    /// floor, with v ≥ 0 the fastest of three closing-speed estimates — the measured
+    /// distance's own rate (a deck rising under a hovering vehicle closes the gap as
+    /// surely as a descent), the UKF's descent rate and the hover observer's — and a_b the
+    /// climb's brake (see `climb_step`).
     fn clearance_low(&self, est: &MotionEstimate<T>) -> bool {
         let cfg = &self.config;
-        let v = (-est.z_dot).max(T::zero());
-        let lead = cfg.watchdog_lead + self.estimator.since_measurement();
+        let v = (-self.estimator.measured_rate())
+            .max(-est.z_dot)
+            .max(-self.estimator.hold_state().1)
+            .max(T::zero());
+        let lead =
+            cfg.watchdog_lead + self.estimator.since_measurement() + cfg.estimator.range_latency;
         let two: T = lit(2.0);
         let stop = v * lead + v * v / (two * Self::brake(cfg));
         self.estimator
@@ -568,10 +556,29 @@ impl<T: Real> Lander<T> {
             .update(dt, &DeckPrediction::from(est), obs.as_ref());
     }
 
-    /// Within `deck_guard_height` of the deck, by the last measurement or the estimate.
-    fn near_deck(&self, est: &MotionEstimate<T>) -> bool {
-        let h = self.config.deck_guard_height;
-        est.relative_distance() <= h || self.estimator.last_y().is_some_and(|y| y <= h)
+    /// Committed to the deck: a go-around could no longer stop `deck_guard_height` above
+    /// it. The relative distance minus the stopping distance v·`watchdog_lead` +
+    /// v²/(2·a_brake) at the closing speed v (the faster of the measured distance's rate
+    /// and the estimated relative velocity) is at most `deck_guard_height` — by the
+    /// estimate, or by the last measurement (projected over its age and the range latency),
+    /// whichever is lower. From there an abort only turns a landing into a contact during
+    /// a climb, so contact wins. `deck_guard_height = 0` turns the guard off.
+    fn committed(&self, est: &MotionEstimate<T>) -> bool {
+        let cfg = &self.config;
+        let h = cfg.deck_guard_height;
+        if h <= T::zero() {
+            return false;
+        }
+        let v = (-self.estimator.measured_rate())
+            .max(est.zd_dot - est.z_dot)
+            .max(T::zero());
+        let stop = v * cfg.watchdog_lead + v * v / (lit::<T>(2.0) * Self::brake(cfg));
+        let age = self.estimator.since_measurement() + cfg.estimator.range_latency;
+        est.relative_distance() - stop <= h
+            || self
+                .estimator
+                .last_y()
+                .is_some_and(|y| y - v * age - stop <= h)
     }
 
     /// Plans a landing from the current estimate: the §VI-D trigger, a full window of
@@ -752,12 +759,11 @@ impl<T: Real> Lander<T> {
             || (distrust && landing.measured_contact_elapsed >= cfg.contact_time)
     }
 
-    /// Advances the go-around reference by `dt`: toward `safe_height` at most `climb_speed`,
-    /// accelerating by at most `climb_accel`, so that it stops at the safe height. A descent
+    /// Advances the go-around reference by `dt`: toward `target` at most `climb_speed`,
+    /// accelerating by at most `climb_accel`, so that it stops at the target. A descent
     /// in progress is braked harder, with 80 % of the thrust margin u_max/m − g (at least
     /// the generator's `a_max`): an abort close to the deck must stop short of it.
-    fn climb_step(cfg: &LanderConfig<T>, climb: &mut Reference<T>, dt: T) {
-        let target = cfg.safe_height;
+    fn climb_step(cfg: &LanderConfig<T>, climb: &mut Reference<T>, target: T, dt: T) {
         let r = *climb;
         let d = target - r.z;
         let a_up = cfg.climb_accel;
@@ -789,7 +795,18 @@ impl<T: Real> Controller<T> {
         reference: &Reference<T>,
         est: &MotionEstimate<T>,
     ) -> (T, Option<ArcOutput<T>>) {
-        match self.arc.step(dt, reference, est.z, est.z_dot) {
+        self.track_state(dt, reference, est.z, est.z_dot)
+    }
+
+    /// [`Controller::track`] from a height and velocity estimate (z, ż).
+    fn track_state(
+        &mut self,
+        dt: T,
+        reference: &Reference<T>,
+        z: T,
+        z_dot: T,
+    ) -> (T, Option<ArcOutput<T>>) {
+        match self.arc.step(dt, reference, z, z_dot) {
             Ok(out) => (out.u, Some(out)),
             Err(_) => (self.last_thrust, None),
         }

@@ -316,11 +316,15 @@ pub(super) enum State<T> {
         /// The landing reference at contact (reported, not tracked).
         reference: Reference<T>,
     },
-    /// Go-around: the climb reference toward `safe_height`, as a relative distance (the
-    /// ARC tracks it shifted by the frame offset, like the hover hold).
+    /// Go-around: the climb reference toward `target`, in the hover observer's frame (a
+    /// relative distance below the observer's bandwidth, like the hover hold).
     Abort {
-        /// The climb reference for the next control step (relative distance), m.
+        /// The climb reference for the next control step, m.
         climb: Reference<T>,
+        /// Where the climb stops and the next hover holds, m: `safe_height`, or after a
+        /// clearance alarm in hover the hold it interrupted raised by `clearance_floor`
+        /// (the deck came within the floor of that hold: hold higher).
+        target: T,
     },
 }
 
