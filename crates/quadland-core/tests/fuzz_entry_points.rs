@@ -139,6 +139,7 @@ fn new_ukf<T: Real>() -> PlatformUkf<T> {
     let noise = NoiseDensities {
         accel: lit(0.05),
         platform: lit(0.01),
+        platform_bandwidth: lit(0.0),
         omega: lit(0.005),
         accel_bias: lit(1e-4),
     };

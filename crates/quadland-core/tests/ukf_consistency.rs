@@ -39,6 +39,7 @@ fn nees_runs(runs: usize, seed_base: u64) -> Vec<Vec<f64>> {
     let dens = NoiseDensities {
         accel: 0.02,
         platform: 0.005,
+        platform_bandwidth: 0.0,
         omega: 0.01,
         accel_bias: 0.01,
     };

@@ -29,6 +29,7 @@ fn filters() -> Vec<PlatformUkf<f64>> {
     let q = NoiseDensities {
         accel: 0.02,
         platform: 1e-3,
+        platform_bandwidth: 0.0,
         omega: 1e-3,
         accel_bias: 1e-4,
     };
@@ -312,6 +313,7 @@ fn configuration_is_validated() {
     let bad = NoiseDensities {
         accel: -1.0,
         platform: 0.0,
+        platform_bandwidth: 0.0,
         omega: 0.0,
         accel_bias: 0.0,
     };

@@ -103,6 +103,7 @@ fn latency_is_validated() {
     let d = NoiseDensities {
         accel: 0.01,
         platform: 0.01,
+        platform_bandwidth: 0.0,
         omega: 0.005,
         accel_bias: 1e-4,
     };

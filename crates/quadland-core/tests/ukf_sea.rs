@@ -125,6 +125,7 @@ fn run(seed: u64, qp: f64) -> Result {
     let dens = NoiseDensities {
         accel: Q_A,
         platform: qp,
+        platform_bandwidth: 0.0,
         omega: 0.005,
         accel_bias: 1e-4,
     };
@@ -206,6 +207,7 @@ fn predict_platform_at_zero_horizon_is_the_estimate() {
     let d = NoiseDensities {
         accel: 0.01,
         platform: 0.01,
+        platform_bandwidth: 0.0,
         omega: 0.005,
         accel_bias: 1e-4,
     };

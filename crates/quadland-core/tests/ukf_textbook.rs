@@ -150,6 +150,7 @@ fn continuous_white_noise_q_matches_its_formula() {
     let d = NoiseDensities::<f64> {
         accel: 0.1,
         platform: 0.01,
+        platform_bandwidth: 0.0,
         omega: 0.02,
         accel_bias: 0.0,
     };
@@ -175,6 +176,7 @@ fn bias_random_walk_q_is_exact() {
     let d = NoiseDensities::<f64> {
         accel: 0.0,
         platform: 0.0,
+        platform_bandwidth: 0.0,
         omega: 0.0,
         accel_bias: qb,
     };

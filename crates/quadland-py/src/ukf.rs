@@ -142,12 +142,14 @@ impl PlatformUkf {
     /// A filter whose Q(dt) is rebuilt at every predict from noise densities: `accel`
     /// (accelerometer, m/s²/√Hz), `platform` (random walk of s and c, m/√s), `omega`
     /// (random walk of ω, rad/s/√s) and `accel_bias` (random walk of b, m/s²/√s; default:
-    /// the core's `EstimatorConfig::default()` value). R is the relative-distance
+    /// the core's `EstimatorConfig::default()` value) and `platform_bandwidth` (β = Δω/ω of
+    /// a narrow-band deck: q_p² grows by β·ω̂·Â²/2; default 0). R is the relative-distance
     /// variance, m². The other keywords as for the constructor.
     #[classmethod]
     #[pyo3(signature = (
         x0, P0, *, accel, platform, omega, R,
         accel_bias = core_::EstimatorConfig::<f64>::default().noise.accel_bias,
+        platform_bandwidth = 0.0,
         alpha = Sigma::default().alpha,
         beta = Sigma::default().beta,
         kappa = Sigma::default().kappa,
@@ -164,6 +166,7 @@ impl PlatformUkf {
         omega: f64,
         R: &Bound<'_, PyAny>,
         accel_bias: f64,
+        platform_bandwidth: f64,
         alpha: f64,
         beta: f64,
         kappa: f64,
@@ -176,6 +179,7 @@ impl PlatformUkf {
             core_::NoiseDensities {
                 accel,
                 platform,
+                platform_bandwidth,
                 omega,
                 accel_bias,
             },

@@ -94,6 +94,13 @@ impl<T: Real> Model<T, PLATFORM_STATES, 1> for PlatformModel {
 ///   0.01 m/√s is the lab platform's (a 0.1 m sine whose amplitude and phase drift by a
 ///   few mm per second); for H_s = 0.6 m, T_p = 8 s, γ = 3.3 and H = 2 s the JONSWAP value
 ///   is 0.059 m/√s.
+/// * `platform_bandwidth` — the deck as a narrow-band sea of relative half-power bandwidth
+///   β = Δω/ω (dimensionless, ≥ 0): by the paragraph above its q_p² = m0·Δω, with the
+///   heave variance m0 taken from the current amplitude (m0 = Â²/2, Â² = ŝ² + ĉ²) and Δω =
+///   β·ω̂. This adds β·ω̂·Â²/2 to q_p² at every step, evaluated at the state mean: the
+///   process noise scales with the sea (a 2 m sea gets the random walk its envelope needs,
+///   a still deck none), so one setting serves every H_s. 0 (the default) keeps the fixed
+///   q_p; JONSWAP's peak has β ≈ 0.1–0.2 (γ = 7…1), a swell-plus-wind-sea spectrum more.
 /// * `omega` — ω random-walk density q_ω, rad/s/√s: Q_ωω = q_ω²·dt. The envelope above
 ///   already carries the sea's phase wander; ω is the mean frequency, which drifts with the
 ///   sea state (tens of minutes): the default 0.005 rad/s/√s lets it move 0.12 rad/s in
@@ -111,6 +118,8 @@ pub struct NoiseDensities<T> {
     pub accel: T,
     /// q_p, m/√s (≥ 0).
     pub platform: T,
+    /// β = Δω/ω of the narrow-band deck (≥ 0; 0 = fixed q_p).
+    pub platform_bandwidth: T,
     /// q_ω, rad/s/√s (≥ 0).
     pub omega: T,
     /// q_b, m/s²/√s (≥ 0). 0 holds the bias at its initial estimate.
@@ -122,8 +131,26 @@ impl<T: Real> NoiseDensities<T> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_non_negative("accel", self.accel)?;
         check_non_negative("platform", self.platform)?;
+        check_non_negative("platform_bandwidth", self.platform_bandwidth)?;
         check_non_negative("omega", self.omega)?;
         check_non_negative("accel_bias", self.accel_bias)
+    }
+
+    /// The densities at state `x`: q_p² raised by the narrow-band term β·|ω̂|·(ŝ² + ĉ²)/2
+    /// (see the type docs); the others as they are.
+    pub fn at(&self, x: &PlatformVector<T>) -> Self {
+        if self.platform_bandwidth <= T::zero() {
+            return *self;
+        }
+        let m0 = (x.z * x.z + x.w * x.w) * lit(0.5);
+        let q2 = self.platform * self.platform + self.platform_bandwidth * x.a.abs() * m0;
+        if !q2.is_finite() {
+            return *self;
+        }
+        Self {
+            platform: q2.sqrt(),
+            ..*self
+        }
     }
 
     /// The discrete process noise Q(dt) (see the type docs).
@@ -357,8 +384,8 @@ impl<T: Real> PlatformUkf<T> {
             Noise::Densities(d) => {
                 // Validate dt before building Q from it.
                 crate::error::check_dt(dt)?;
-                self.ukf
-                    .predict_with_noise(dt, &accel, &d.process_noise(dt))
+                let q = d.at(self.ukf.x()).process_noise(dt);
+                self.ukf.predict_with_noise(dt, &accel, &q)
             }
         }?;
         self.ring.push(accel, dt);
@@ -382,6 +409,7 @@ impl<T: Real> PlatformUkf<T> {
         };
         let extra = match self.noise {
             Noise::Densities(n) => {
+                let n = n.at(self.ukf.x());
                 n.accel * n.accel * tau * tau * tau / lit(3.0) + n.platform * n.platform * tau
             }
             Noise::Fixed => T::zero(),
@@ -405,11 +433,12 @@ impl<T: Real> PlatformUkf<T> {
         self.ukf.P()
     }
 
-    /// The Q used for a step of `dt` (fixed, or built from the densities).
+    /// The Q used for a step of `dt` from the current state (fixed, or built from the
+    /// densities).
     pub fn process_noise(&self, dt: T) -> PlatformMatrix<T> {
         match self.noise {
             Noise::Fixed => *self.ukf.Q(),
-            Noise::Densities(d) => d.process_noise(dt),
+            Noise::Densities(d) => d.at(self.ukf.x()).process_noise(dt),
         }
     }
 
@@ -467,6 +496,7 @@ impl<T: Real> PlatformUkf<T> {
         let c = out.covariance(&m, &w);
         let (mut vz, mut vv) = (c.m11.max(T::zero()), c.m22.max(T::zero()));
         if let Noise::Densities(d) = self.noise {
+            let d = d.at(x);
             let h = horizon;
             let qp = d.platform * d.platform * h;
             let qphi = d.omega * d.omega * h * h * h / lit(3.0);

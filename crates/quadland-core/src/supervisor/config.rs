@@ -46,6 +46,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
             noise: NoiseDensities {
                 accel: lit(0.01),
                 platform: lit(0.01),
+                platform_bandwidth: T::zero(),
                 omega: lit(0.005),
                 accel_bias: lit(ACCEL_BIAS_DENSITY),
             },

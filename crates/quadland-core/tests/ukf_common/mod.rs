@@ -68,6 +68,7 @@ impl Scenario {
         NoiseDensities {
             accel: lit(self.q_accel),
             platform: lit(1e-3),
+            platform_bandwidth: lit(0.0),
             omega: lit(1e-3),
             accel_bias: lit(1e-4),
         }

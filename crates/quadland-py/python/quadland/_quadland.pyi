@@ -260,6 +260,7 @@ class PlatformUkf:
         omega: float,
         R: Union[float, _ArrayLike],
         accel_bias: float = ...,
+        platform_bandwidth: float = ...,
         alpha: float = ...,
         beta: float = ...,
         kappa: float = ...,
