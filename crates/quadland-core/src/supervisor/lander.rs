@@ -319,7 +319,7 @@ impl<T: Real> Lander<T> {
                 // Contact first: a deck the vehicle is on is never left for a go-around.
                 // Near the deck with an inconsistent estimate (a touchdown's accelerometer
                 // spike can throw the UKF off and its gate then rejects every range sample),
-                // the measured distance decides.
+                // the measured distance decides with a wider band.
                 let y = self.estimator.last_y();
                 let distrust = self.estimator.nis_exceeds(cfg.nis_abort_threshold) || fault;
                 if Self::contact(&cfg, landing, dt, est, y, distrust) {
@@ -725,9 +725,17 @@ impl<T: Real> Lander<T> {
     /// keeps descending), for `contact_time` in a row. Uses the filtered distance and
     /// velocity, so that noisy samples cannot fake a contact.
     ///
-    /// When the estimate is distrusted (`distrust`: NIS over its threshold or a fault) the
-    /// measurement decides instead: the last measured distance `y` at most
-    /// `contact_distance` + 3·`range_sigma` (the range noise) for `contact_time` in a row.
+    /// The measurement decides too. When the estimate is distrusted (`distrust`: NIS over
+    /// its threshold or a fault), the last measured distance `y` at most `contact_distance`
+    /// + 3·`range_sigma` (the range noise) for `contact_time` in a row is a contact; when
+    /// it is trusted, `y` at most `contact_distance` itself for `contact_time` (a vehicle
+    /// still 2σ above the deck passes that for a whole `contact_time` with negligible
+    /// probability, so the thrust ramp never starts early and drops the vehicle), whatever
+    /// the estimate says. On a deck the UKF's relative velocity can
+    /// be off (a touchdown's accelerometer spike, or a deck it predicts badly) while the
+    /// range reads 0: waiting for the estimate then leaves the flare reference sinking into
+    /// the deck, the ARC winding up against it, and, with the ground effect, the vehicle
+    /// lifting off and falling back (a 3 m/s contact on a sea campaign run).
     fn contact(
         cfg: &LanderConfig<T>,
         landing: &mut Landing<T>,
@@ -749,14 +757,18 @@ impl<T: Real> Lander<T> {
         } else {
             landing.contact_elapsed = T::zero();
         }
-        let y_max = cfg.contact_distance + lit::<T>(3.0) * cfg.estimator.range_sigma;
+        let y_max = if distrust {
+            cfg.contact_distance + lit::<T>(3.0) * cfg.estimator.range_sigma
+        } else {
+            cfg.contact_distance
+        };
         if approach_done && y.is_some_and(|y| y <= y_max) {
             landing.measured_contact_elapsed += dt;
         } else {
             landing.measured_contact_elapsed = T::zero();
         }
         landing.contact_elapsed >= cfg.contact_time
-            || (distrust && landing.measured_contact_elapsed >= cfg.contact_time)
+            || landing.measured_contact_elapsed >= cfg.contact_time
     }
 
     /// Advances the go-around reference by `dt`: toward `target` at most `climb_speed`,
