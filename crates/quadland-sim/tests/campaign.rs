@@ -67,8 +67,8 @@ fn reduced_campaign_clearance_invariant() {
 
 /// No hard contact (> 0.3 m/s relative) in a landing either. This reduced campaign (200
 /// runs, seed 1) is a regression net, not the proof: the sea scenarios' narrow-band deck
-/// (β = 0.05) was chosen on it, and the 500-run campaign of docs/results.md, whose last 300
-/// runs it did not see, has 2 hard landings (0.38 m/s max); see README, Known limitations.
+/// (β = 0.05) and flare (5 cm at 6 cm/s) were chosen on it; the 500-run campaign of
+/// docs/results.md also has none (README, Known limitations). With the lab's flare it has 3.
 #[test]
 fn reduced_campaign_no_hard_contact() {
     let (_, rows) = reduced_rows();
