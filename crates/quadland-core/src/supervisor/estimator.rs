@@ -83,6 +83,10 @@ pub(super) struct EstimatorStage<T: Real> {
     /// Low-bandwidth complementary filter; runs all along (it holds the height whenever the
     /// UKF does not run).
     observer: HoverObserver<T>,
+    /// The hover observer's low-pass of y applied to the UKF's deck height ẑ_d (0 while
+    /// the UKF does not run): the part of the deck's heave that reaches the observer's
+    /// height, which the hover hold subtracts ([`EstimatorStage::deck_in_hold`]).
+    deck_follower: HoverObserver<T>,
     /// The hover-window fit (used while [`Filter::Collecting`]).
     init: HoverInitializer<T, HOVER_INIT_CAPACITY>,
     filter: Filter<T>,
@@ -115,6 +119,7 @@ impl<T: Real> EstimatorStage<T> {
             config: config.estimator,
             init_window: config.init_window,
             observer: HoverObserver::new(config.hover_bandwidth),
+            deck_follower: HoverObserver::new(config.hover_bandwidth),
             init: HoverInitializer::new(init_cfg)?,
             filter: Filter::Collecting(HoverWindow::new()),
             since_measurement: T::zero(),
@@ -160,6 +165,12 @@ impl<T: Real> EstimatorStage<T> {
             }
         };
         let estimate = self.estimate();
+        // Same filter, no accelerometer, ẑ_d as its "range": its height is H_y·ẑ_d.
+        let zd = match &self.filter {
+            Filter::Running(_) => estimate.zd,
+            Filter::Collecting(_) => T::zero(),
+        };
+        let _ = self.deck_follower.step(dt, T::zero(), Some(zd)); // finite inputs
         EstimateOutcome {
             estimate,
             innovation,
@@ -310,6 +321,23 @@ impl<T: Real> EstimatorStage<T> {
     /// samples.
     pub(super) fn measured_rate(&self) -> T {
         self.y_track.map_or(T::zero(), |(_, v)| v)
+    }
+
+    /// The deck's heave as it appears in the hover observer's height, and its rate: the
+    /// observer's low-pass of y, H_y(s), applied to the UKF's ẑ_d. The observer's height is
+    /// ẑ = z − H_y·z_d (it integrates the vehicle's own motion from the accelerometer and
+    /// corrects with y = z − z_d at its bandwidth), so a hold of ẑ = h − H_y·ẑ_d holds the
+    /// absolute height z ≈ h instead of following the deck's slow heave. Limited to ±`cap`
+    /// (a diverging UKF moves the hold by at most that; the clearance watchdog, on the
+    /// measured y, stays the guard).
+    pub(super) fn deck_in_hold(&self, cap: T) -> (T, T) {
+        let (d, v) = (self.deck_follower.z(), self.deck_follower.z_dot());
+        let cap = cap.max(T::zero());
+        if d.abs() <= cap {
+            (d, v)
+        } else {
+            (d.max(-cap).min(cap), T::zero())
+        }
     }
 
     /// The last measured relative distance, m (`None` before the first sample).

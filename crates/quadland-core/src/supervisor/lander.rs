@@ -365,8 +365,12 @@ impl<T: Real> Lander<T> {
                     .is_some_and(|y| y >= cfg.clearance_floor);
                 if (climb.z - target).abs() < lit(0.01) && climb.z_dot.abs() < lit(0.05) && clear {
                     self.estimator.clear_monitors();
+                    // The hover's reference continues where the climb's ends.
+                    let (d, _) = self.estimator.deck_in_hold(Self::deck_cap(&cfg, target));
                     self.switch(
-                        State::Hover { hold: Some(target) },
+                        State::Hover {
+                            hold: Some(target + d),
+                        },
                         Reason::ClimbComplete,
                         change,
                     );
@@ -398,9 +402,21 @@ impl<T: Real> Lander<T> {
             State::Off { reference } => (cfg.idle_thrust, *reference, None),
             // Hover and go-around fly on the hover observer (the measured relative distance,
             // complemented by the accelerometer): see `hold_state`.
+            // The hover holds the absolute height: the deck's heave the observer passes is
+            // subtracted (see `deck_in_hold`).
             State::Hover { hold } => {
                 let (z, z_dot) = self.estimator.hold_state();
-                let r = Reference::hold(hold.unwrap_or(z));
+                let r = match hold {
+                    Some(h) => {
+                        let (d, d_dot) = self.estimator.deck_in_hold(Self::deck_cap(cfg, *h));
+                        Reference {
+                            z: *h - d,
+                            z_dot: -d_dot,
+                            ..Reference::hold(*h)
+                        }
+                    }
+                    None => Reference::hold(z),
+                };
                 let (u, c) = self.controller.track_state(dt, &r, z, z_dot);
                 (u, r, c)
             }
@@ -517,6 +533,13 @@ impl<T: Real> Lander<T> {
         self.estimator
             .last_y()
             .is_some_and(|y| y - stop < cfg.clearance_floor)
+    }
+
+    /// How far the deck compensation may move a hover hold `h`: half its margin to
+    /// `clearance_floor`, so that a wrong deck estimate alone cannot take the hold below
+    /// the floor.
+    fn deck_cap(cfg: &LanderConfig<T>, h: T) -> T {
+        (h - cfg.clearance_floor) * lit(0.5)
     }
 
     /// The climb's deceleration of a descent: 80 % of the thrust margin u_max/m − g, at
