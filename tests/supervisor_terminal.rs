@@ -102,7 +102,7 @@ fn scenario_ratio(name: &str, seed: u64) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "known failure: the flare makes the landing ≈ 1.2× the time-optimal bound (target 1.05)"]
+#[ignore = "known failure: the flare makes the landing 1.20–1.25× the time-optimal bound (target 1.05)"]
 fn contact_within_5_percent_of_the_time_optimal_bound() {
     let mut worst: f64 = 0.0;
     for name in ["fig6-oscillating", "fig4-ground-effect"] {
@@ -117,7 +117,7 @@ fn contact_within_5_percent_of_the_time_optimal_bound() {
 }
 
 #[test]
-#[ignore = "known failure: the flare meets a deck 0.2 m/s off its prediction at up to ≈ 0.29 m/s (target 0.15)"]
+#[ignore = "known failure: the flare meets a deck 0.2 m/s off its prediction at up to ≈ 0.34 m/s (target 0.15)"]
 fn soft_contact_on_a_deck_that_leaves_the_prediction() {
     // ±0.2 m/s at the trigger; at 0.5 Hz the deviation's velocity is ±0.2 m/s again 2 s
     // later (≈ the landing time), at 0.25 Hz it is ∓0.2 m/s.

@@ -77,6 +77,14 @@ pub enum InputError {
         /// Which input, e.g. `"accel"`.
         name: &'static str,
     },
+    /// A named input was finite but beyond what its sensor can report (|value| > `limit`):
+    /// one such sample would otherwise enter every filter's state.
+    OutOfRange {
+        /// Which input, e.g. `"accel"`.
+        name: &'static str,
+        /// The bound on its magnitude, in the input's unit.
+        limit: u32,
+    },
 }
 
 impl fmt::Display for InputError {
@@ -84,11 +92,27 @@ impl fmt::Display for InputError {
         match self {
             Self::NonPositiveDt => write!(f, "`dt` must be finite and > 0"),
             Self::NonFinite { name } => write!(f, "`{name}` must be finite (got NaN or Inf)"),
+            Self::OutOfRange { name, limit } => {
+                write!(
+                    f,
+                    "`{name}` must be within ±{limit} (a sensor cannot report more)"
+                )
+            }
         }
     }
 }
 
 impl core::error::Error for InputError {}
+
+/// `Ok` if `value` is finite and |value| ≤ `limit`.
+pub fn check_bounded<T: Real>(name: &'static str, value: T, limit: u32) -> Result<(), InputError> {
+    check_input(name, value)?;
+    if value.abs() <= crate::scalar::lit(f64::from(limit)) {
+        Ok(())
+    } else {
+        Err(InputError::OutOfRange { name, limit })
+    }
+}
 
 /// `Ok` if `dt` is finite and > 0.
 pub fn check_dt<T: Real>(dt: T) -> Result<(), InputError> {

@@ -424,3 +424,41 @@ fn warm_lander_runs_the_ukf() {
     assert!(warm_lander::<f64>().estimator_ready());
     assert!(warm_lander::<f32>().estimator_ready());
 }
+
+/// A finite but absurd sample (a corrupted bus word: 1e300 m/s², a 10⁶ m range, a 100 s
+/// period) is refused with `OutOfRange` naming the input and changes nothing. Accepted, one
+/// such acceleration put the hover observer's height at 7·10²⁹⁷ m for good.
+#[test]
+fn absurd_finite_inputs_are_refused() {
+    use quadland_core::{InputError, LanderError, MAX_ACCEL, MAX_DT, MAX_REL_DISTANCE};
+    let mut l = warm_lander::<f64>();
+    let before = snapshot(&l);
+    let cases: [(f64, f64, Option<f64>, &str, u32); 4] = [
+        (0.01, 1e300, Some(3.0), "accel", MAX_ACCEL),
+        (0.01, -1.5e3, Some(3.0), "accel", MAX_ACCEL),
+        (0.01, 0.0, Some(1e6), "rel_distance", MAX_REL_DISTANCE),
+        (100.0, 0.0, Some(3.0), "dt", MAX_DT),
+    ];
+    for (dt, a, y, name, limit) in cases {
+        match l.step(dt, a, y) {
+            Err(LanderError::Input(InputError::OutOfRange { name: n, limit: b })) => {
+                assert_eq!((n, b), (name, limit));
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+        assert_eq!(
+            before,
+            snapshot(&l),
+            "{name}: the refused step changed the Lander"
+        );
+    }
+    // The bounds themselves are accepted.
+    assert!(
+        l.step(
+            f64::from(MAX_DT) * 0.01,
+            f64::from(MAX_ACCEL) * 0.01,
+            Some(3.0)
+        )
+        .is_ok()
+    );
+}

@@ -293,7 +293,8 @@ impl<T: Real> EstimatorStage<T> {
     /// it is linear with fixed gains, so it cannot diverge, it does not drift (its height
     /// follows y, the one quantity that does not drift), and it does not depend on the
     /// UKF, whose platform model may not match the deck. Holding its height holds the
-    /// measured relative distance below its bandwidth and the absolute height above it.
+    /// measured relative distance below its bandwidth and the absolute height above it;
+    /// the hover takes the slow heave out with [`EstimatorStage::deck_in_hold`].
     pub(super) fn hold_state(&self) -> (T, T) {
         (self.observer.z(), self.observer.z_dot())
     }

@@ -15,7 +15,8 @@
 //!   ([`crate::estimation::HoverObserver`]: the measured relative distance, complemented by
 //!   the accelerometer, bias estimated), never on the UKF, whose platform model may not
 //!   match the deck — so the hold cannot drift towards the deck or run away with a
-//!   diverging filter. Meanwhile a window of hover data is collected for
+//!   diverging filter. The UKF's deck estimate only takes the observer's share of the slow
+//!   heave out of the hold, capped at half its margin to `clearance_floor`. Meanwhile a window of hover data is collected for
 //!   [`crate::estimation::HoverInitializer`]; then the UKF is started from its fit. A
 //!   landing request waits until the estimate passes the consistency test
 //!   ([`crate::supervisor::TriggerConfig`]) and the generator finds the landing feasible;
@@ -50,7 +51,7 @@
 //! only in Abort) and the mission (the pending request, the attempts, the landing record).
 
 use crate::control::{ArcController, ArcOutput};
-use crate::error::{InputError, check_dt, check_input};
+use crate::error::{InputError, check_bounded, check_dt};
 use crate::estimation::{MotionEstimate, PlatformUkf};
 use crate::reference::{
     GeneratorConfig, GeneratorError, InfeasibleReason, Phase, Reference, TrajectoryGenerator,
@@ -62,6 +63,16 @@ use crate::supervisor::estimator::{EstimateOutcome, EstimatorStage};
 use crate::supervisor::modes::{Approach, Landing, State};
 use crate::supervisor::{Command, Diagnostics, LanderError, LandingRecord, Mode, ModeChange};
 use crate::supervisor::{DeckObservation, DeckPrediction, LandingWindow, Reason, Waiting};
+
+/// The largest acceleration [`Lander::step`] accepts, m/s² (≈ 100 g: flight IMUs saturate
+/// at 16–32 g). A finite but absurd sample (a corrupted bus word) would otherwise enter the
+/// hover observer's and the UKF's state and stay there.
+pub const MAX_ACCEL: u32 = 1000;
+/// The largest relative distance magnitude [`Lander::step`] accepts, m.
+pub const MAX_REL_DISTANCE: u32 = 10_000;
+/// The longest control period [`Lander::step`] accepts, s (a loop slower than this is not a
+/// control loop; the filters' process noise over such a step would swamp their state).
+pub const MAX_DT: u32 = 1;
 
 /// The landing request and its history (independent of the mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -214,7 +225,8 @@ impl<T: Real> Lander<T> {
     /// One control period: `dt` (s) since the last call, the vertical acceleration `accel`
     /// (m/s², gravity removed) and, when one arrived, the relative distance `rel_distance`
     /// (m). Returns the thrust command; the rest of what the loop computed is in
-    /// [`Lander::diagnostics`]. Bad input (NaN/Inf, dt ≤ 0) returns an error and changes
+    /// [`Lander::diagnostics`]. Bad input (NaN/Inf, dt ≤ 0 or > [`MAX_DT`], |accel| >
+    /// [`MAX_ACCEL`], |rel_distance| > [`MAX_REL_DISTANCE`]) returns an error and changes
     /// nothing.
     ///
     /// estimate x̂(t_k) → decide the mode → control u_k from the reference at t_k →
@@ -226,9 +238,16 @@ impl<T: Real> Lander<T> {
         rel_distance: Option<T>,
     ) -> Result<Command<T>, LanderError> {
         check_dt(dt)?;
-        check_input("accel", accel)?;
+        if dt > lit(f64::from(MAX_DT)) {
+            return Err(InputError::OutOfRange {
+                name: "dt",
+                limit: MAX_DT,
+            }
+            .into());
+        }
+        check_bounded("accel", accel, MAX_ACCEL)?;
         if let Some(y) = rel_distance {
-            check_input("rel_distance", y)?;
+            check_bounded("rel_distance", y, MAX_REL_DISTANCE)?;
         }
         // dt + time must stay finite too (a huge dt would overflow the clock).
         if !(self.time + dt).is_finite() {
