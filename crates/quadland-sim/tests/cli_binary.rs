@@ -234,3 +234,50 @@ fn sweep_csv_has_the_header_and_one_row_per_run_as_the_library_computes() {
         assert_eq!(*line, r.csv_line());
     }
 }
+
+/// `sweep --case I` prints run I's drawn scenario and the command that reproduces it; the
+/// run it names gives the campaign's row I (same outcome, same minimum clearance).
+#[test]
+fn sweep_case_reproduces_a_row_of_the_campaign() {
+    const I: usize = 2;
+    let sets = ["--set", "duration=20", "--set", "platform.n_components=16"];
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec!["sweep", "--case", "2"];
+    args.extend_from_slice(&sets);
+    let (code, toml, err) = quadland(&args);
+    assert_eq!(code, 0, "{err}");
+    let first = toml.lines().next().unwrap();
+    let seed = first
+        .rsplit_once("--seed ")
+        .map(|(_, s)| s.trim().to_string())
+        .unwrap_or_else(|| panic!("no --seed in the first line: {first}"));
+    let file = dir.path().join("case.toml");
+    std::fs::write(&file, &toml).unwrap();
+    let (_, out, err) = quadland(&[
+        "run",
+        "--file",
+        file.to_str().unwrap(),
+        "--seed",
+        &seed,
+        "--no-log",
+    ]);
+    let min_clearance = field(&out, "min clearance:").to_string();
+    assert!(!min_clearance.is_empty(), "{out}{err}");
+    // The same row from the library's campaign.
+    let mut base = Scenario::builtin(quadland_sim::scenario::DEFAULT_CAMPAIGN).unwrap();
+    base.set("duration", "20").unwrap();
+    base.set("platform.n_components", "16").unwrap();
+    let row = quadland_sim::sweep::run_case(&base, I, 1).unwrap();
+    assert_eq!(row.seed.to_string(), seed);
+    let printed: f64 = min_clearance
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (printed - row.summary.min_clearance).abs() <= 5e-5,
+        "min clearance {printed} (printed to 0.1 mm) vs the campaign's {}",
+        row.summary.min_clearance
+    );
+}
