@@ -291,13 +291,13 @@ pub(super) struct Landing<T> {
 /// The supervisor's state: the mode with its own data.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum State<T> {
-    /// Hold the relative distance `hold` (the first measured one, or the safe height after
-    /// a go-around; `None` until the hover observer has seen a relative distance: hold the
-    /// estimate). The reference handed to the ARC is `hold` + the frame offset (ẑ − ẑ_d) − y
-    /// (low-passed), so that what is held is the measured clearance, whatever the estimate
-    /// drifts.
+    /// Hold the hover observer's height `hold` (the first measured relative distance, or
+    /// the climb's target after a go-around; `None` until the observer has seen a relative
+    /// distance: hold where it is). The reference handed to the ARC is `hold` minus the
+    /// observer's share of the UKF's deck heave (capped), flown on the observer's state, so
+    /// that what is held is anchored to the measured clearance, whatever the UKF does.
     Hover {
-        /// Relative distance held, m.
+        /// Observer height held, m.
         hold: Option<T>,
     },
     /// Tracking the landing reference.
