@@ -545,13 +545,17 @@ impl<T: Real> Lander<T> {
             .max(-est.z_dot)
             .max(-self.estimator.hold_state().1)
             .max(T::zero());
-        let lead =
-            cfg.watchdog_lead + self.estimator.since_measurement() + cfg.estimator.range_latency;
-        let two: T = lit(2.0);
-        let stop = v * lead + v * v / (two * Self::brake(cfg));
+        let age = self.estimator.since_measurement() + cfg.estimator.range_latency;
+        let stop = v * age + Self::stopping_distance(cfg, v);
         self.estimator
             .last_y()
             .is_some_and(|y| y - stop < cfg.clearance_floor)
+    }
+
+    /// How far a go-around commanded now travels towards the deck at closing speed v ≥ 0:
+    /// v·`watchdog_lead` (the ARC's response) + v²/(2·a_brake) (the climb's brake).
+    fn stopping_distance(cfg: &LanderConfig<T>, v: T) -> T {
+        v * cfg.watchdog_lead + v * v / (lit::<T>(2.0) * Self::brake(cfg))
     }
 
     /// How far the deck compensation may move a hover hold `h`: half its margin to
@@ -614,7 +618,7 @@ impl<T: Real> Lander<T> {
         let v = (-self.estimator.measured_rate())
             .max(est.zd_dot - est.z_dot)
             .max(T::zero());
-        let stop = v * cfg.watchdog_lead + v * v / (lit::<T>(2.0) * Self::brake(cfg));
+        let stop = Self::stopping_distance(cfg, v);
         let age = self.estimator.since_measurement() + cfg.estimator.range_latency;
         est.relative_distance() - stop <= h
             || self
