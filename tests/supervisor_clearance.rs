@@ -6,8 +6,10 @@
 //! landing never requested and with one requested at t = 0.
 //!
 //! The asserted bound is the floor itself, on the TRUE clearance (from the plant), at every
-//! step whose mode is not Landing/Touchdown/Off. No tolerance: the invariant is that the
-//! vehicle never gets below the floor there.
+//! step whose mode is not Landing/Touchdown/Off — except the climb of a go-around commanded
+//! during a landing, which starts below the floor by construction, until it is back above
+//! it (no contact is allowed there either: asserted below). No tolerance: the invariant is
+//! that the vehicle never gets below the floor there.
 
 mod supervisor_common;
 

@@ -22,6 +22,8 @@ pub struct Sim {
     pub last: Option<Command<f64>>,
     /// (t, mode before the step, true clearance) of every step.
     pub log: Vec<(f64, Mode, f64)>,
+    /// In a go-around from a landing that has not yet climbed back above the floor.
+    pub climbing_out: bool,
 }
 
 pub fn sine(amplitude: f64, freq_hz: f64, phase: f64) -> PlatformSpec {
@@ -60,6 +62,7 @@ impl Sim {
             min_clearance_outside_landing: f64::INFINITY,
             last: None,
             log: Vec::new(),
+            climbing_out: false,
         }
     }
 
@@ -80,6 +83,7 @@ impl Sim {
             min_clearance_outside_landing: f64::INFINITY,
             last: None,
             log: Vec::new(),
+            climbing_out: false,
         };
         (sim, sc.land_request_at)
     }
@@ -109,8 +113,16 @@ impl Sim {
         edit(t, &mut rd.accel, &mut rd.rel_distance);
         let mode_before = self.lander.mode();
         self.log.push((t, mode_before, s.z - zd));
-        if !matches!(mode_before, Mode::Landing | Mode::Touchdown | Mode::Off) {
-            self.min_clearance_outside_landing = self.min_clearance_outside_landing.min(s.z - zd);
+        // A go-around commanded during a landing starts below the floor by construction: its
+        // climb counts as "outside a landing" once it is back above the floor (it must not
+        // touch the deck before: the tests check the contacts separately).
+        let clearance = s.z - zd;
+        if self.climbing_out && clearance >= self.lander.config().clearance_floor {
+            self.climbing_out = false;
+        }
+        if !matches!(mode_before, Mode::Landing | Mode::Touchdown | Mode::Off) && !self.climbing_out
+        {
+            self.min_clearance_outside_landing = self.min_clearance_outside_landing.min(clearance);
         }
         let cmd = self
             .lander
@@ -119,6 +131,9 @@ impl Sim {
         assert!(cmd.thrust.is_finite());
         if let Some(c) = cmd.change {
             self.changes.push((t, c));
+            if c.from == Mode::Landing && c.to == Mode::Abort {
+                self.climbing_out = clearance < self.lander.config().clearance_floor;
+            }
         }
         self.plant
             .step(self.dt, cmd.thrust, &self.platform, t)

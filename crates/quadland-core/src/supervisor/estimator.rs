@@ -97,6 +97,9 @@ pub(super) struct EstimatorStage<T: Real> {
     /// The measured relative distance and its rate, filtered ([`RANGE_RATE_BANDWIDTH`]):
     /// the closing speed the clearance watchdog projects with, m, m/s.
     y_track: Option<(T, T)>,
+    /// The last relative distance the UKF's gate accepted and the time since, m, s (an
+    /// outlier the gate rejected is not in it).
+    accepted_y: Option<(T, T)>,
 }
 
 /// Bandwidth of the relative-distance rate tracker, rad/s: a critically damped α-β on
@@ -125,6 +128,7 @@ impl<T: Real> EstimatorStage<T> {
             since_measurement: T::zero(),
             last_y: None,
             y_track: None,
+            accepted_y: None,
         })
     }
 
@@ -133,6 +137,9 @@ impl<T: Real> EstimatorStage<T> {
     pub(super) fn step(&mut self, dt: T, accel: T, y: Option<T>) -> EstimateOutcome<T> {
         let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
         self.since_measurement += dt;
+        if let Some((_, age)) = self.accepted_y.as_mut() {
+            *age += dt;
+        }
         if let Some(y) = y {
             self.track_y(y, self.since_measurement);
         }
@@ -150,6 +157,9 @@ impl<T: Real> EstimatorStage<T> {
                         None => (None, false),
                         Some(Ok(inn)) => {
                             r.nis.push(inn.nis);
+                            if inn.accepted {
+                                self.accepted_y = y.map(|y| (y, T::zero()));
+                            }
                             (Some(inn), false)
                         }
                         Some(Err(_)) => {
@@ -339,6 +349,11 @@ impl<T: Real> EstimatorStage<T> {
         } else {
             (d.max(-cap).min(cap), T::zero())
         }
+    }
+
+    /// The last relative distance the UKF accepted and its age, s (`None` before one).
+    pub(super) fn accepted_y(&self) -> Option<(T, T)> {
+        self.accepted_y
     }
 
     /// The last measured relative distance, m (`None` before the first sample).

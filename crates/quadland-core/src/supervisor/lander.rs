@@ -356,7 +356,8 @@ impl<T: Real> Lander<T> {
                     None
                 };
                 if let Some(r) = reason {
-                    if !self.committed(est) {
+                    let trusted = !fault && !self.estimator.nis_exceeds(cfg.nis_abort_threshold);
+                    if !self.committed(est, trusted) {
                         self.go_around(r, change);
                     }
                 }
@@ -603,28 +604,46 @@ impl<T: Real> Lander<T> {
     }
 
     /// Committed to the deck: a go-around could no longer stop `deck_guard_height` above
-    /// it. The relative distance minus the stopping distance v·`watchdog_lead` +
-    /// v²/(2·a_brake) at the closing speed v (the faster of the measured distance's rate
-    /// and the estimated relative velocity) is at most `deck_guard_height` — by the
-    /// estimate, or by the last measurement (projected over its age and the range latency),
-    /// whichever is lower. From there an abort only turns a landing into a contact during
-    /// a climb, so contact wins. `deck_guard_height = 0` turns the guard off.
-    fn committed(&self, est: &MotionEstimate<T>) -> bool {
+    /// it. Judged only on what is still believable:
+    /// - the last measurement the UKF's gate accepted (an outlier is not believed), if at
+    ///   most `measurement_timeout` old: its distance, projected over its age and the range
+    ///   latency, minus the stopping distance v·`watchdog_lead` + v²/(2·a_brake) at the
+    ///   closing speed v, is at most `deck_guard_height`;
+    /// - a trusted estimate (NIS within its threshold, no fault): the same with the
+    ///   estimated relative distance while measurements are accepted; without them (the
+    ///   estimate is then a pure prediction) only the estimated distance itself within
+    ///   `deck_guard_height`.
+    ///
+    /// v is the faster of the estimated relative velocity (even distrusted: erring towards
+    /// committed) and, with a fresh sample, the measured distance's rate. When neither
+    /// distance is believable — a UKF whose gate has locked every sample out, say — the
+    /// vehicle is not committed: a go-around on what is known is the safe choice. From a
+    /// committed state an abort only turns a landing into a contact during a climb, so
+    /// contact wins. `deck_guard_height = 0` turns the guard off.
+    fn committed(&self, est: &MotionEstimate<T>, trusted: bool) -> bool {
         let cfg = &self.config;
         let h = cfg.deck_guard_height;
         if h <= T::zero() {
             return false;
         }
-        let v = (-self.estimator.measured_rate())
-            .max(est.zd_dot - est.z_dot)
-            .max(T::zero());
+        let accepted = self
+            .estimator
+            .accepted_y()
+            .filter(|(_, age)| *age <= cfg.measurement_timeout);
+        let mut v = (est.zd_dot - est.z_dot).max(T::zero());
+        if self.estimator.since_measurement() <= cfg.measurement_timeout {
+            v = v.max(-self.estimator.measured_rate());
+        }
         let stop = Self::stopping_distance(cfg, v);
-        let age = self.estimator.since_measurement() + cfg.estimator.range_latency;
-        est.relative_distance() - stop <= h
-            || self
-                .estimator
-                .last_y()
-                .is_some_and(|y| y - v * age - stop <= h)
+        let by_measurement = accepted
+            .is_some_and(|(y, age)| y - v * (age + cfg.estimator.range_latency) - stop <= h);
+        let by_estimate = trusted
+            && if accepted.is_some() {
+                est.relative_distance() - stop <= h
+            } else {
+                est.relative_distance() <= h
+            };
+        by_measurement || by_estimate
     }
 
     /// Plans a landing from the current estimate: the §VI-D trigger, a full window of
