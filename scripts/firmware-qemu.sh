@@ -20,11 +20,12 @@ say() { printf '\n==> %s\n' "$*"; }
 status=0
 
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
-  say "installing qemu-system-arm (apt)"
+  # Installation chatter goes to stderr: stdout is the report (scripts/results.sh quotes it).
+  say "installing qemu-system-arm (apt)" >&2
   if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
-  $SUDO apt-get update -qq && $SUDO apt-get install -y -qq qemu-system-arm
+  { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq qemu-system-arm; } >&2
 fi
-rustup target list --installed | grep -qx thumbv7em-none-eabihf || rustup target add thumbv7em-none-eabihf
+rustup target list --installed | grep -qx thumbv7em-none-eabihf || rustup target add thumbv7em-none-eabihf >&2
 command -v python3 >/dev/null || { echo "python3 is needed for the comparison" >&2; exit 1; }
 
 cd "$fw"

@@ -19,7 +19,22 @@ case "${1:-}" in
   *) echo "usage: bash scripts/test-all.sh [--long]" >&2; exit 2 ;;
 esac
 
-step() { printf '\n==> %s\n' "$*"; }
+# Each step's wall time goes to a table printed at the end, with the five slowest test
+# targets of `cargo test` (stable libtest reports time per target, not per test).
+logdir="$root/target/test-all"
+mkdir -p "$logdir"
+: >"$logdir/steps.txt"
+current="" started=$SECONDS
+step() {
+  finish_step
+  current="$*" started=$SECONDS
+  printf '\n==> %s\n' "$*"
+}
+finish_step() {
+  if [ -n "$current" ]; then
+    printf '%6d s  %s\n' $((SECONDS - started)) "$current" >>"$logdir/steps.txt"
+  fi
+}
 
 step "toolchain: rustfmt, clippy, thumbv7em-none-eabihf"
 rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt
@@ -42,7 +57,7 @@ step "cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 
 step "cargo test --workspace --all-targets (unit, integration, and the benches once in criterion's test mode)"
-cargo test --workspace --all-targets
+cargo test --workspace --all-targets 2>&1 | tee "$logdir/cargo-test.log"
 
 step "cargo test --workspace --doc"
 cargo test --workspace --doc
@@ -71,4 +86,12 @@ if [ "$long" = 1 ]; then
   bash scripts/test-long.sh
 fi
 
+finish_step
+current=""
+printf '\n==> time per step\n'
+cat "$logdir/steps.txt"
+printf '%6d s  total\n' "$SECONDS"
+printf '\n==> the five slowest test targets of cargo test --workspace --all-targets\n'
+awk '/^     Running /{name=($2=="unittests")?$3:$2; bin=$NF; gsub(/[()]/,"",bin); n=split(bin,a,"/"); b=a[n]; sub(/-[0-9a-f]+$/,"",b); name=b " (" name ")"} /^test result:/{for(i=1;i<=NF;i++) if($i=="in"){t=$(i+1); sub(/s$/,"",t); printf "%9.2f s  %s\n", t, name}}' \
+  "$logdir/cargo-test.log" | sort -rn | head -5
 step "all checks passed"

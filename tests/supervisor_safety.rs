@@ -8,7 +8,7 @@
 
 mod supervisor_common;
 
-use quadland::core::{LanderConfig, LandingWindowConfig, Mode, Reason};
+use quadland::core::{LanderConfig, LandingWindowConfig, Mode, Phase, Reason};
 use quadland_sim::SensorConfig;
 use supervisor_common::{Sim, sine};
 
@@ -398,4 +398,124 @@ fn contact_during_an_abort_climbs_away() {
         assert!(min_after >= cfg.clearance_floor, "seed {seed}: {min_after}");
         assert_eq!(s.mode(), Mode::Hover);
     }
+}
+
+/// Runs until Off or `seconds`, corrupting the UKF's covariance (feature `fault-injection`:
+/// its next predict fails as a real loss of positive definiteness does) once, at the first
+/// step where `when` holds. Returns whether it injected.
+fn run_with_fault(s: &mut Sim, seconds: f64, mut when: impl FnMut(&Sim) -> bool) -> bool {
+    let mut injected = false;
+    for _ in 0..(seconds / DT) as usize {
+        if !injected && when(s) {
+            injected = s.lander.inject_estimator_fault();
+        }
+        s.step();
+        if s.mode() == Mode::Off {
+            break;
+        }
+    }
+    injected
+}
+
+/// 16: an estimator numerical fault in the landing, where a go-around can still stop above
+/// the deck guard: the go-around names `EstimatorFault`, the estimator starts again from
+/// a new hover window, and the retry lands softly.
+#[test]
+fn estimator_fault_abort_then_lands() {
+    let mut s = sim(LanderConfig::default(), 3);
+    let injected = run_with_fault(&mut s, 120.0, |s| {
+        s.mode() == Mode::Landing && est_rel(s) < ABORTABLE
+    });
+    assert!(injected);
+    assert_eq!(aborts(&s), vec![Reason::EstimatorFault]);
+    assert!(
+        s.changes
+            .iter()
+            .any(|(_, c)| c.reason == Reason::ClimbComplete),
+        "changes {:?}",
+        s.changes
+    );
+    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
+    assert_eq!(s.lander.attempts(), 2);
+    let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
+    // Soft: the class boundary for a soft contact.
+    assert!(v.is_some_and(|v| v <= 0.15), "touchdown {v:?}");
+}
+
+/// 16 / 12a: the same fault inside the deck guard (committed), in the final deceleration
+/// and in the flare: no go-around from a deck the vehicle is about to meet; the filter
+/// recovers with its mean kept (P back to the start covariance), so the deck prediction
+/// stays continuous and the contact is soft.
+#[test]
+fn estimator_fault_when_committed_does_not_abort() {
+    let cfg = LanderConfig::<f64>::default();
+    let in_flare = |s: &Sim| {
+        s.lander
+            .diagnostics()
+            .is_some_and(|d| d.reference.phase == Phase::Flare)
+    };
+    let near = |s: &Sim| s.mode() == Mode::Landing && est_rel(s) < cfg.deck_guard_height;
+    for (what, when) in [
+        ("within the deck guard", &near as &dyn Fn(&Sim) -> bool),
+        ("in the flare", &in_flare),
+    ] {
+        let mut s = sim(cfg, 3);
+        let injected = run_with_fault(&mut s, 60.0, |s| s.mode() == Mode::Landing && when(s));
+        assert!(injected, "{what}");
+        assert!(aborts(&s).is_empty(), "{what}: aborts {:?}", aborts(&s));
+        assert_eq!(s.mode(), Mode::Off, "{what}: changes {:?}", s.changes);
+        let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
+        // Soft: the class boundary for a soft contact.
+        assert!(v.is_some_and(|v| v <= 0.15), "{what}: touchdown {v:?}");
+    }
+}
+
+/// 16: the fault in hover: no mode change, the estimator starts again from a new hover
+/// window (the hold flies on the hover observer throughout), the clearance stays above
+/// the floor, and the landing that follows lands softly.
+#[test]
+fn estimator_fault_in_hover_re_estimates_and_lands() {
+    let cfg = LanderConfig::<f64>::default();
+    let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, 3);
+    // Hover with the UKF running, then a fault, then the request.
+    let mut injected_at = None;
+    for _ in 0..(120.0 / DT) as usize {
+        if injected_at.is_none() && s.lander.estimator_ready() {
+            assert!(s.lander.inject_estimator_fault());
+            injected_at = Some(s.t());
+        }
+        s.step();
+        if injected_at.is_some() && !s.lander.landing_requested() && s.lander.attempts() == 0 {
+            assert!(
+                !s.lander.estimator_ready(),
+                "the fault restarts the estimator"
+            );
+            s.lander.request_landing();
+        }
+        if s.mode() == Mode::Off {
+            break;
+        }
+    }
+    assert!(injected_at.is_some());
+    assert!(aborts(&s).is_empty(), "aborts {:?}", aborts(&s));
+    assert!(
+        s.min_clearance_outside_landing >= cfg.clearance_floor,
+        "min clearance outside a landing {}",
+        s.min_clearance_outside_landing
+    );
+    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
+    let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
+    // Soft: the class boundary for a soft contact.
+    assert!(v.is_some_and(|v| v <= 0.15), "touchdown {v:?}");
+}
+
+/// 16: the fault during touchdown (on the deck, thrust ramping down) changes nothing: Off,
+/// no go-around.
+#[test]
+fn estimator_fault_in_touchdown_does_not_abort() {
+    let mut s = sim(LanderConfig::default(), 3);
+    let injected = run_with_fault(&mut s, 60.0, |s| s.mode() == Mode::Touchdown);
+    assert!(injected);
+    assert!(aborts(&s).is_empty(), "aborts {:?}", aborts(&s));
+    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
 }

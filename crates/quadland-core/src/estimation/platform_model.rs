@@ -305,6 +305,12 @@ pub struct PlatformUkf<T: Real> {
 
 #[allow(non_snake_case)]
 impl<T: Real> PlatformUkf<T> {
+    /// Test support (feature `fault-injection`): see [`Ukf::inject_covariance_fault`].
+    #[cfg(feature = "fault-injection")]
+    pub fn inject_covariance_fault(&mut self) {
+        self.ukf.inject_covariance_fault();
+    }
+
     /// A filter with a fixed process noise `Q` (used for every dt), measurement variance
     /// `R` (m², > 0), sigma parameters and NIS gate (see [`Ukf::new`] for the checks:
     /// x0 finite, P0 symmetric positive definite, α > 0, n + λ > 0).

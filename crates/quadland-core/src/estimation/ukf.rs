@@ -425,6 +425,14 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         })
     }
 
+    /// Test support (feature `fault-injection`): overwrites P with −I, which no Cholesky
+    /// factorisation accepts, so the next [`Ukf::predict`] fails with
+    /// [`UkfError::NotPositiveDefinite`] as a real loss of positive definiteness would.
+    #[cfg(feature = "fault-injection")]
+    pub fn inject_covariance_fault(&mut self) {
+        self.P = -SMatrix::<T, N, N>::identity();
+    }
+
     /// The state estimate x.
     pub fn x(&self) -> &SVector<T, N> {
         &self.x

@@ -41,15 +41,28 @@ pub(super) struct Running<T: Real> {
     pub(super) nis: NisMonitor<T>,
     /// The §VI-D trigger's ẑ band and σ tests.
     pub(super) consistency: ConsistencyMonitor<T>,
+    /// The covariance the filter started with (the hover fit's, validated positive
+    /// definite): what a numerical fault resets P to.
+    p0: PlatformMatrix<T>,
 }
 
 impl<T: Real> Running<T> {
     fn new(ukf: PlatformUkf<T>) -> Self {
+        let p0 = *ukf.P();
         Self {
             ukf,
             nis: NisMonitor::new(),
             consistency: ConsistencyMonitor::new(),
+            p0,
         }
+    }
+
+    /// After a numerical fault (a failed predict or update leaves x as it was): P back to
+    /// the start covariance, the mean kept, so the deck prediction stays continuous.
+    /// `false` when even that is refused (x not finite).
+    fn recover(&mut self) -> bool {
+        let x = *self.ukf.x();
+        self.ukf.set_state(x, self.p0).is_ok()
     }
 }
 
@@ -147,10 +160,16 @@ impl<T: Real> EstimatorStage<T> {
             self.since_measurement = T::zero();
             self.last_y = y;
         }
+        // A numerical fault (P no longer positive definite, a non-finite result) keeps the
+        // mean and resets P to the start covariance (`Running::recover`) and is reported:
+        // the supervisor re-estimates from a new hover window wherever it can
+        // (`Lander::decide`), but a committed landing keeps a continuous deck prediction.
         let (innovation, fault) = match &mut self.filter {
             Filter::Running(r) => {
                 if r.ukf.predict(dt, accel).is_err() {
-                    self.restart();
+                    if !r.recover() {
+                        self.restart();
+                    }
                     (None, true)
                 } else {
                     match y.map(|y| r.ukf.update(y)) {
@@ -163,7 +182,9 @@ impl<T: Real> EstimatorStage<T> {
                             (Some(inn), false)
                         }
                         Some(Err(_)) => {
-                            self.restart();
+                            if !r.recover() {
+                                self.restart();
+                            }
                             (None, true)
                         }
                     }
@@ -369,6 +390,19 @@ impl<T: Real> EstimatorStage<T> {
         match &self.filter {
             Filter::Running(r) => Some(r),
             Filter::Collecting(_) => None,
+        }
+    }
+
+    /// Test support (feature `fault-injection`): corrupts the running UKF's covariance;
+    /// `false` while the hover window is still collecting (no UKF to corrupt).
+    #[cfg(feature = "fault-injection")]
+    pub(super) fn inject_fault(&mut self) -> bool {
+        match &mut self.filter {
+            Filter::Running(r) => {
+                r.ukf.inject_covariance_fault();
+                true
+            }
+            Filter::Collecting(_) => false,
         }
     }
 

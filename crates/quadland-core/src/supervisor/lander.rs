@@ -195,6 +195,16 @@ impl<T: Real> Lander<T> {
         self.mission.landing.as_ref()
     }
 
+    /// Test support (feature `fault-injection`, never for flight builds): corrupts the
+    /// running UKF's covariance so that the next [`Lander::step`] meets a real numerical
+    /// fault (its predict fails, the estimator restarts and the step reports
+    /// [`Reason::EstimatorFault`] where an abort can act). Returns `false`, changing
+    /// nothing, while the hover window is still collecting.
+    #[cfg(feature = "fault-injection")]
+    pub fn inject_estimator_fault(&mut self) -> bool {
+        self.estimator.inject_fault()
+    }
+
     /// Landing attempts made so far.
     pub fn attempts(&self) -> u8 {
         self.mission.attempts
@@ -298,6 +308,12 @@ impl<T: Real> Lander<T> {
         change: &mut Option<ModeChange>,
     ) -> Option<Waiting> {
         let cfg = self.config;
+        // A numerical fault of the UKF: outside a landing the estimate is re-estimated from a
+        // new hover window at once; in a landing the abort below decides (its go-around
+        // restarts the estimator; a committed landing flies on the recovered filter).
+        if fault && !matches!(self.state, State::Landing(_)) && self.estimator.running().is_some() {
+            self.restart_estimator();
+        }
         match &mut self.state {
             State::Hover { hold } => {
                 if hold.is_none() && self.estimator.observer().is_initialized() {
