@@ -807,13 +807,13 @@ impl<T: Real> Lander<T> {
     /// velocity, so that noisy samples cannot fake a contact.
     ///
     /// The measurement decides too. When the estimate is distrusted (`distrust`: NIS over
-    /// its threshold or a fault), the last measured distance `y` at most `contact_distance`
-    /// + 3·`range_sigma` (the range noise) for `contact_time` in a row is a contact; when
-    /// it is trusted, `y` at most `contact_distance` itself for `contact_time` (a vehicle
-    /// still 2σ above the deck passes that for a whole `contact_time` with negligible
-    /// probability, so the thrust ramp never starts early and drops the vehicle), whatever
-    /// the estimate says. On a deck the UKF's relative velocity can
-    /// be off (a touchdown's accelerometer spike, or a deck it predicts badly) while the
+    /// its threshold or a fault), the last measured distance `y` at most
+    /// `contact_distance` plus 3·`range_sigma` (the range noise) for `contact_time` in a
+    /// row is a contact; when it is trusted, `y` at most `contact_distance` itself for
+    /// `contact_time` (a vehicle still 2σ above the deck passes that for a whole
+    /// `contact_time` with negligible probability, so the thrust ramp never starts early
+    /// and drops the vehicle), whatever the estimate says. On a deck the UKF's relative
+    /// velocity can be off (a touchdown's accelerometer spike, or a deck it predicts badly) while the
     /// range reads 0: waiting for the estimate then leaves the flare reference sinking into
     /// the deck, the ARC winding up against it, and, with the ground effect, the vehicle
     /// lifting off and falling back (a 3 m/s contact on a sea campaign run).
