@@ -3,8 +3,9 @@
 # (not the timings), each as the exact command and its stdout verbatim, with the
 # `wall time:` lines removed, and the command's exit code.
 #
-#   bash scripts/results.sh                  # everything (the three 1000-run campaigns take
-#                                            # the longest: ~13 min each on 2 shared cores)
+#   bash scripts/results.sh                  # everything (the three 1000-run campaigns and the
+#                                            # two 1000-run ablations take the longest: a few
+#                                            # minutes each on 2 cores)
 #   bash scripts/results.sh --quick          # only the fast items: the single runs, the
 #                                            # fig6-oscillating sweeps, size_of/no_alloc;
 #                                            # the campaigns are written as "not regenerated"
@@ -199,6 +200,29 @@ for c in proposed px4 divergence; do
     skipped "campaign-$c" "$title" "$text" "$cmd" "\`--quick\`"
   else
     run "campaign-$c" "$title" "$text" sweep sea-campaign -n "$campaign_n" --controller "$c"
+  fi
+done
+
+# --- ablations of the sea settings (long): the numbers the README's limitations quote -----------
+# The proposed controller with one change each: the trigger's σ test relaxed, and the core's
+# defaults instead of the sea scenarios' settings. Run with the campaigns (same -n).
+for a in sigma4 core-defaults; do
+  case $a in
+    sigma4)
+      sets=(--set lander.trigger.sigma_sc_max=0.04)
+      text="The proposed campaign with the trigger's σ test on the deck's height and phase relaxed from 2 cm to 4 cm: more landings, and hard contacts come back." ;;
+    core-defaults)
+      sets=(--set lander.flare_height=0.015 --set lander.flare_speed=0.03 --set lander.estimator.noise.platform_bandwidth=0)
+      text="The proposed campaign with the core's defaults instead of the sea settings: the lab's 1.5 cm flare at 3 cm/s and the paper's sinusoid (β = 0)." ;;
+  esac
+  cmd="quadland sweep sea-campaign -n $campaign_n ${sets[*]}"
+  title="Ablation: sea-campaign, $campaign_n runs, $a"
+  if [ -n "$only_campaign" ] && [ "$only_campaign" != proposed ]; then
+    skipped "ablation-$a" "$title" "$text" "$cmd" "\`--only-campaign $only_campaign\`"
+  elif [ "$quick" = 1 ] && [ "$campaigns_asked" = 0 ] && [ -z "$only_campaign" ]; then
+    skipped "ablation-$a" "$title" "$text" "$cmd" "\`--quick\`"
+  else
+    run "ablation-$a" "$title" "$text" sweep sea-campaign -n "$campaign_n" "${sets[@]}"
   fi
 done
 

@@ -21,6 +21,8 @@
 //!   line and `all` row name that command's run count and controller. A run count other than
 //!   1000, or a campaign marked "not regenerated", is accepted only when the document's header
 //!   declares a partial run. Their numbers are as current as the last `bash scripts/results.sh`.
+//!   The two ablations (the proposed campaign with `--set` changes) are checked for their
+//!   section and command.
 //! * The firmware and callgrind sections are checked for presence only (they need QEMU and
 //!   valgrind).
 
@@ -230,6 +232,16 @@ fn long_items_are_present_with_their_commands() {
     long_sweep(&doc, "sweep-fig6-1000", "fig6-oscillating", None);
     for c in ["proposed", "px4", "divergence"] {
         long_sweep(&doc, &format!("campaign-{c}"), "sea-campaign", Some(c));
+    }
+    // The ablations: the proposed campaign with `--set` changes (their numbers are quoted
+    // in the README's known limitations).
+    for id in ["ablation-sigma4", "ablation-core-defaults"] {
+        let command = block(section(&doc, id), "sh").map(str::trim_end);
+        assert!(
+            command.is_some_and(|c| c.starts_with("quadland sweep sea-campaign -n ")
+                && c.contains(" --set lander.")),
+            "{id}: command {command:?}"
+        );
     }
     for (id, command) in [
         ("firmware", "bash scripts/firmware-qemu.sh"),
