@@ -66,6 +66,26 @@ fn aborts(s: &Sim) -> Vec<Reason> {
         .collect()
 }
 
+/// The plant's first contact was soft: at most 0.15 m/s relative, the class
+/// boundary for a soft contact.
+fn assert_soft_touchdown(s: &Sim, what: &str) {
+    let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
+    assert!(v.is_some_and(|v| v <= 0.15), "{what}: touchdown {v:?}");
+}
+
+/// One go-around for `reason`, the climb completed, and the second attempt landed softly.
+fn assert_retry_landed_softly(s: &Sim, reason: Reason) {
+    assert_eq!(aborts(s), vec![reason]);
+    let climbed = s
+        .changes
+        .iter()
+        .any(|(_, c)| c.reason == Reason::ClimbComplete);
+    assert!(climbed, "changes {:?}", s.changes);
+    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
+    assert_eq!(s.lander.attempts(), 2);
+    assert_soft_touchdown(s, "second attempt");
+}
+
 /// 12a: an NIS jump within `deck_guard_height` never commands a go-around; the same jump
 /// higher up does (so the injection is strong enough to abort: the test can fail).
 #[test]
@@ -201,17 +221,7 @@ fn nis_abort_then_second_landing_lands() {
     let cfg = LanderConfig::<f64>::default();
     let mut s = sim(cfg, 3);
     assert!(run_with_outlier(&mut s, 90.0, ABORTABLE, true));
-    assert_eq!(aborts(&s), vec![Reason::NisInconsistent]);
-    let climbed = s
-        .changes
-        .iter()
-        .any(|(_, c)| c.reason == Reason::ClimbComplete);
-    assert!(climbed, "changes {:?}", s.changes);
-    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
-    assert_eq!(s.lander.attempts(), 2);
-    let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
-    // Soft: the class boundary for a soft contact.
-    assert!(v.is_some_and(|v| v <= 0.15), "touchdown {v:?}");
+    assert_retry_landed_softly(&s, Reason::NisInconsistent);
 }
 
 /// 16: `max_attempts` exhausted: the request is dropped and the vehicle hovers at the safe
@@ -427,19 +437,7 @@ fn estimator_fault_abort_then_lands() {
         s.mode() == Mode::Landing && est_rel(s) < ABORTABLE
     });
     assert!(injected);
-    assert_eq!(aborts(&s), vec![Reason::EstimatorFault]);
-    assert!(
-        s.changes
-            .iter()
-            .any(|(_, c)| c.reason == Reason::ClimbComplete),
-        "changes {:?}",
-        s.changes
-    );
-    assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
-    assert_eq!(s.lander.attempts(), 2);
-    let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
-    // Soft: the class boundary for a soft contact.
-    assert!(v.is_some_and(|v| v <= 0.15), "touchdown {v:?}");
+    assert_retry_landed_softly(&s, Reason::EstimatorFault);
 }
 
 /// 16 / 12a: the same fault inside the deck guard (committed), in the final deceleration
@@ -464,9 +462,7 @@ fn estimator_fault_when_committed_does_not_abort() {
         assert!(injected, "{what}");
         assert!(aborts(&s).is_empty(), "{what}: aborts {:?}", aborts(&s));
         assert_eq!(s.mode(), Mode::Off, "{what}: changes {:?}", s.changes);
-        let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
-        // Soft: the class boundary for a soft contact.
-        assert!(v.is_some_and(|v| v <= 0.15), "{what}: touchdown {v:?}");
+        assert_soft_touchdown(&s, what);
     }
 }
 
@@ -504,9 +500,7 @@ fn estimator_fault_in_hover_re_estimates_and_lands() {
         s.min_clearance_outside_landing
     );
     assert_eq!(s.mode(), Mode::Off, "changes {:?}", s.changes);
-    let v = s.plant.touchdown().map(|c| c.rel_velocity.abs());
-    // Soft: the class boundary for a soft contact.
-    assert!(v.is_some_and(|v| v <= 0.15), "touchdown {v:?}");
+    assert_soft_touchdown(&s, "after the re-estimation");
 }
 
 /// 16: the fault during touchdown (on the deck, thrust ramping down) changes nothing: Off,

@@ -166,27 +166,24 @@ impl<T: Real> EstimatorStage<T> {
         // (`Lander::decide`), but a committed landing keeps a continuous deck prediction.
         let (innovation, fault) = match &mut self.filter {
             Filter::Running(r) => {
-                if r.ukf.predict(dt, accel).is_err() {
-                    if !r.recover() {
-                        self.restart();
+                let stepped = r
+                    .ukf
+                    .predict(dt, accel)
+                    .and_then(|()| y.map(|y| r.ukf.update(y)).transpose());
+                match stepped {
+                    Ok(None) => (None, false),
+                    Ok(Some(inn)) => {
+                        r.nis.push(inn.nis);
+                        if inn.accepted {
+                            self.accepted_y = y.map(|y| (y, T::zero()));
+                        }
+                        (Some(inn), false)
                     }
-                    (None, true)
-                } else {
-                    match y.map(|y| r.ukf.update(y)) {
-                        None => (None, false),
-                        Some(Ok(inn)) => {
-                            r.nis.push(inn.nis);
-                            if inn.accepted {
-                                self.accepted_y = y.map(|y| (y, T::zero()));
-                            }
-                            (Some(inn), false)
+                    Err(_) => {
+                        if !r.recover() {
+                            self.restart();
                         }
-                        Some(Err(_)) => {
-                            if !r.recover() {
-                                self.restart();
-                            }
-                            (None, true)
-                        }
+                        (None, true)
                     }
                 }
             }

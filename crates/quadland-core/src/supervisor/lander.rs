@@ -372,8 +372,7 @@ impl<T: Real> Lander<T> {
                     None
                 };
                 if let Some(r) = reason {
-                    let trusted = !fault && !self.estimator.nis_exceeds(cfg.nis_abort_threshold);
-                    if !self.committed(est, trusted) {
+                    if !self.committed(est, !distrust) {
                         self.go_around(r, change);
                     }
                 }
