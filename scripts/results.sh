@@ -204,16 +204,17 @@ for c in proposed px4 divergence; do
 done
 
 # --- ablations of the sea settings (long): the numbers the README's limitations quote -----------
-# The proposed controller with one change each: the trigger's σ test relaxed, and the core's
-# defaults instead of the sea scenarios' settings. Run with the campaigns (same -n).
-for a in sigma4 core-defaults; do
+# The proposed controller with one change each: the terminal descent off (the same relaxed
+# trigger), and the core's defaults instead of the sea scenarios' settings. Run with the
+# campaigns (same -n).
+for a in no-terminal core-defaults; do
   case $a in
-    sigma4)
-      sets=(--set lander.trigger.sigma_sc_max=0.04)
-      text="The proposed campaign with the trigger's σ test on the deck's height and phase relaxed from 2 cm to 4 cm: more landings, and hard contacts come back." ;;
+    no-terminal)
+      sets=(--set lander.terminal_decel=0)
+      text="The proposed campaign without the terminal descent (terminal_decel = 0; the trigger's σ test stays at the sea settings' 15 cm): the whole landing flies on the UKF's deck prediction, and the contact speeds grow." ;;
     core-defaults)
-      sets=(--set lander.flare_height=0.015 --set lander.flare_speed=0.03 --set lander.estimator.noise.platform_bandwidth=0)
-      text="The proposed campaign with the core's defaults instead of the sea settings: the lab's 1.5 cm flare at 3 cm/s and the paper's sinusoid (β = 0)." ;;
+      sets=(--set lander.flare_height=0.015 --set lander.flare_speed=0.03 --set lander.estimator.noise.platform_bandwidth=0 --set lander.terminal_decel=0 --set lander.trigger.sigma_sc_max=0.02)
+      text="The proposed campaign with the core's defaults instead of the sea settings: the lab's 1.5 cm flare at 3 cm/s, the paper's sinusoid (β = 0), no terminal descent and the 2 cm σ test." ;;
   esac
   cmd="quadland sweep sea-campaign -n $campaign_n ${sets[*]}"
   title="Ablation: sea-campaign, $campaign_n runs, $a"

@@ -1,5 +1,9 @@
 //! Issue 12d: a touchdown robust to prediction error and fast.
 //!
+//! STATUS (terminal descent): with the sea scenarios' terminal descent the deviating deck
+//! below is met at ≤ 0.158 m/s (12 landings; 0.34 without it), just above the 0.15 target:
+//! `terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction` is `#[ignore]`d too.
+//!
 //! STATUS: the 1.05× target is NOT met by the current design (the generator lands on a
 //! flare point 1.5 cm above the deck and the flare closes it at 3 cm/s, ≈ 0.4 s): that test
 //! is `#[ignore]`d and documents the target; run it with `--ignored` to see the ratio
@@ -140,5 +144,40 @@ fn soft_contact_on_a_deck_that_leaves_the_prediction() {
         }
     }
     println!("worst |v_rel| {worst:.4}");
+    assert!(worst <= 0.15, "worst |v_rel| {worst:.4}");
+}
+
+/// The same deviating deck with the terminal descent of the sea scenarios
+/// (`terminal_decel` = 4.4 m/s², the flare 5 cm at 6 cm/s): the end of the landing flies on
+/// the measured relative state, so the deck's ±0.2 m/s departure from the prediction no
+/// longer reaches the contact. Bound: the soft class, 0.15 m/s; the flare's 0.06 m/s
+/// leaves 0.09 m/s for the relative observer's velocity error and the tracking error.
+#[test]
+#[ignore = "known failure: worst 0.158 m/s (the 0.5 Hz deviation rising at contact) against 0.15; without the terminal descent 0.34"]
+fn terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction() {
+    let cfg = LanderConfig {
+        terminal_decel: 4.4,
+        flare_height: 0.05,
+        flare_speed: 0.06,
+        ..LanderConfig::default()
+    };
+    let mut worst: f64 = 0.0;
+    for (f2, sign) in [(0.5, 1.0), (0.5, -1.0), (0.25, 1.0), (0.25, -1.0)] {
+        for seed in 1..=3 {
+            let w2 = 2.0 * std::f64::consts::PI * f2;
+            let l = land_with(cfg, seed, (0.1, 0.3, 0.0), |t0| {
+                Some(Sinusoid {
+                    amplitude: sign * 0.2 / w2,
+                    freq_hz: f2,
+                    phase: -w2 * t0,
+                })
+            });
+            println!(
+                "f2 {f2} sign {sign} seed {seed}: v_rel {:.4} ratio {:.4}",
+                l.v_rel, l.ratio
+            );
+            worst = worst.max(l.v_rel.abs());
+        }
+    }
     assert!(worst <= 0.15, "worst |v_rel| {worst:.4}");
 }

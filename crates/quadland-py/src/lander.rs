@@ -8,7 +8,7 @@ use crate::enums::Member;
 use crate::errors::lander_err;
 use crate::generator::Reference;
 use crate::overrides::{self, Patch};
-use crate::ukf::{Innovation, MotionEstimate};
+use crate::ukf::{Innovation, MotionEstimate, RelativeState};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
@@ -157,8 +157,9 @@ value_class! {
     /// landing request has not started, a Waiting, or None), the reference tracked, the
     /// motion estimate (before the UKF runs: the hover observer's, without platform
     /// knowledge), estimator_ready, the innovation of this step's measurement (or None),
-    /// nis_mean (the monitor window's mean NIS) and the ARC internals `control` (or None
-    /// when the ARC did not produce the thrust).
+    /// nis_mean (the monitor window's mean NIS), the ARC internals `control` (or None
+    /// when the ARC did not produce the thrust) and the relative-state observer's
+    /// estimate `relative` (a RelativeState, None before the first relative distance).
     Diagnostics(Diagnostics) {
         waiting: Option<Member>,
         reference: Reference,
@@ -167,6 +168,7 @@ value_class! {
         innovation: Option<Innovation>,
         nis_mean: f64,
         control: Option<ArcOutput>,
+        relative: Option<RelativeState>,
     }
 }
 

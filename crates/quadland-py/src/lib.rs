@@ -34,7 +34,7 @@ mod _quadland {
     #[pymodule_export]
     use super::sim::{SimResult, log_info, read_log, scenario_toml, scenarios, simulate, sweep};
     #[pymodule_export]
-    use super::ukf::{Innovation, MotionEstimate, PlatformState, PlatformUkf};
+    use super::ukf::{Innovation, MotionEstimate, PlatformState, PlatformUkf, RelativeState};
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -41,6 +41,20 @@ value_class! {
 }
 
 value_class! {
+    /// The relative-state observer's estimate (`quadland_core::RelativeObserver`, the
+    /// terminal descent's): relative distance y (m), its rate y_dot (m/s), the deck's
+    /// acceleration deck_accel (m/s², with any residual accelerometer error), and the σ of
+    /// y and y_dot.
+    RelativeState(RelativeState) {
+        y: f64,
+        y_dot: f64,
+        deck_accel: f64,
+        sigma_y: f64,
+        sigma_y_dot: f64,
+    }
+}
+
+value_class! {
     /// The motion estimate of eq. (19), the fields of `quadland_core::MotionEstimate` (SI
     /// units): UAV height z and velocity z_dot, platform height zd, velocity zd_dot and
     /// acceleration zd_ddot, amplitude, phase and omega, the accelerometer bias accel_bias

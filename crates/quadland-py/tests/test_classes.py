@@ -149,6 +149,13 @@ def test_command_and_diagnostics_mirror_the_core():
     assert d.control is not None and d.control.u == cmd.thrust
     est = d.estimate.to_dict()
     assert est["z"] == d.estimate.z and est["platform"]["omega"] == d.estimate.platform.omega
+    # The relative-state observer is seeded by the first range sample: y exactly, at rest.
+    rel = d.relative
+    assert isinstance(rel, quadland.RelativeState)
+    assert rel.y == 3.0 and rel.y_dot == 0.0 and rel.sigma_y > 0.0
+    without = quadland.Lander()
+    without.step(0.01, 0.0, None)
+    assert without.diagnostics().relative is None  # no range sample yet
     assert quadland.Reference(1.0, phase="coast").phase is quadland.Phase.COAST
     assert quadland.Reference(1.0, phase=quadland.Phase.FLARE).phase == "flare"
 

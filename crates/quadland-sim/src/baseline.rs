@@ -302,6 +302,8 @@ fn relative_record(
             zd_ddot: 0.0,
             omega: f64::NAN,
             state: Some(([y_hat, y_dot_hat, 0.0, 0.0, 0.0], [0.0; 5])),
+            rel: y_hat,
+            rel_dot: y_dot_hat,
         },
         reference: ReferenceRecord {
             frame: Frame::Relative,

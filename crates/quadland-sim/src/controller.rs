@@ -41,6 +41,10 @@ pub struct EstimateRecord {
     pub omega: f64,
     /// The filter state and the diagonal of its covariance (first five entries), if any.
     pub state: Option<([f64; 5], [f64; 5])>,
+    /// The relative-state observer's ŷ and ẏ̂, m, m/s (NaN when the controller has none).
+    pub rel: f64,
+    /// See `rel`.
+    pub rel_dot: f64,
 }
 
 /// Which height the reference is expressed in.
@@ -199,6 +203,8 @@ impl LandingController for Proposed {
                 zd_ddot: e.zd_ddot,
                 omega: e.omega,
                 state,
+                rel: d.relative.map_or(f64::NAN, |r| r.y),
+                rel_dot: d.relative.map_or(f64::NAN, |r| r.y_dot),
             },
             reference: ReferenceRecord {
                 frame: Frame::Absolute,

@@ -123,6 +123,10 @@ pub struct EstimateMsg {
     pub zd_dot: f64,
     /// z̈̂_d, m/s².
     pub zd_ddot: f64,
+    /// The relative-state observer's ŷ, m (`null` before its first sample).
+    pub rel: Option<f64>,
+    /// The relative-state observer's ẏ̂, m/s (`null` before its first sample).
+    pub rel_dot: Option<f64>,
 }
 
 /// `/reference`: the landing reference (§IV).
@@ -137,7 +141,7 @@ pub struct ReferenceMsg {
     /// z̈_r, m/s².
     pub z_ddot: f64,
     /// Phase name, the core's `Phase::as_str` (`accelerate`, `coast`, `decelerate`,
-    /// `landed`, `hold`, `flare`; the schema's enum lists the same names, a test checks it
+    /// `landed`, `hold`, `flare`, `terminal`; the schema's enum lists the same names, a test checks it
     /// against the core's phases).
     pub phase: String,
 }
@@ -172,8 +176,8 @@ pub struct ModeMsg {
 
 const TRUTH_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Truth","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"z":{"type":"number","description":"height, m"},"z_dot":{"type":"number","description":"velocity, m/s"},"zd":{"type":"number","description":"platform height, m"},"zd_dot":{"type":"number","description":"platform velocity, m/s"},"contact":{"type":"boolean","description":"resting on the platform"}},"required":["t","z","z_dot","zd","zd_dot","contact"]}"#;
 const SENSORS_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Sensors","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"rel_distance":{"type":["number","null"],"description":"relative distance z - zd, m; null when no sample"},"accel":{"type":"number","description":"vertical acceleration, m/s^2"}},"required":["t","rel_distance","accel"]}"#;
-const ESTIMATE_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Estimate","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"x":{"type":"array","items":{"type":"number"},"minItems":5,"maxItems":5,"description":"state (z, z_dot, s, c, omega)"},"p_diag":{"type":"array","items":{"type":"number"},"minItems":5,"maxItems":5,"description":"covariance diagonal"},"nis":{"type":["number","null"],"description":"normalised innovation squared"},"z":{"type":"number","description":"m"},"z_dot":{"type":"number","description":"m/s"},"zd":{"type":"number","description":"m"},"zd_dot":{"type":"number","description":"m/s"},"zd_ddot":{"type":"number","description":"m/s^2"}},"required":["t","x","p_diag","nis","z","z_dot","zd","zd_dot","zd_ddot"]}"#;
-const REFERENCE_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Reference","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"z":{"type":"number","description":"z_r, m"},"z_dot":{"type":"number","description":"m/s"},"z_ddot":{"type":"number","description":"m/s^2"},"phase":{"type":"string","enum":["accelerate","coast","decelerate","landed","hold","flare"]}},"required":["t","z","z_dot","z_ddot","phase"]}"#;
+const ESTIMATE_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Estimate","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"x":{"type":"array","items":{"type":"number"},"minItems":5,"maxItems":5,"description":"state (z, z_dot, s, c, omega)"},"p_diag":{"type":"array","items":{"type":"number"},"minItems":5,"maxItems":5,"description":"covariance diagonal"},"nis":{"type":["number","null"],"description":"normalised innovation squared"},"z":{"type":"number","description":"m"},"z_dot":{"type":"number","description":"m/s"},"zd":{"type":"number","description":"m"},"zd_dot":{"type":"number","description":"m/s"},"zd_ddot":{"type":"number","description":"m/s^2"},"rel":{"type":["number","null"],"description":"relative-state observer y, m"},"rel_dot":{"type":["number","null"],"description":"relative-state observer y rate, m/s"}},"required":["t","x","p_diag","nis","z","z_dot","zd","zd_dot","zd_ddot","rel","rel_dot"]}"#;
+const REFERENCE_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Reference","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"z":{"type":"number","description":"z_r, m"},"z_dot":{"type":"number","description":"m/s"},"z_ddot":{"type":"number","description":"m/s^2"},"phase":{"type":"string","enum":["accelerate","coast","decelerate","landed","hold","flare","terminal"]}},"required":["t","z","z_dot","z_ddot","phase"]}"#;
 const CONTROL_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Control","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"u":{"type":"number","description":"thrust command, N"},"theta_hat":{"type":"number","description":"parameter estimate, kg"},"w1":{"type":"number"},"w2":{"type":"number"},"saturated":{"type":"boolean"}},"required":["t","u","theta_hat","w1","w2","saturated"]}"#;
 const MODE_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Mode","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"mode":{"type":"string"},"reason":{"type":"string"}},"required":["t","mode","reason"]}"#;
 

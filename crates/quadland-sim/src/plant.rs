@@ -228,8 +228,10 @@ impl Plant {
         Ok(())
     }
 
-    /// The true vertical acceleration v̇ (= specific force − g) at the end of the last
-    /// step, m/s²: what an ideal vertical accelerometer measures (gravity removed).
+    /// The true vertical acceleration v̇ (= specific force − g) averaged over the last step,
+    /// Δv/dt, m/s²: what an ideal integrating (delta-velocity) accelerometer measures,
+    /// gravity removed. An impact's velocity change is in it (a point sample of v̇ at the
+    /// end of the step would miss the contact impulse entirely).
     pub fn acceleration(&self) -> f64 {
         self.accel
     }
@@ -281,6 +283,7 @@ impl Plant {
             });
         }
         let n = n as u64;
+        let v_start = self.state.z_dot;
         let h = dt / n as f64;
         self.saturated = u_target != u_cmd;
         for i in 0..n {
@@ -288,13 +291,14 @@ impl Plant {
         }
         self.state.t = t + dt;
         let m = platform.motion(self.state.t);
-        if self.state.landed {
-            self.k_g = p.k_g(0.0);
-            self.accel = m.zd_ddot;
+        self.k_g = if self.state.landed {
+            p.k_g(0.0)
         } else {
-            self.k_g = p.k_g(self.state.z - m.zd);
-            self.accel = self.k_g * self.state.thrust / p.mass - p.gravity;
-        }
+            p.k_g(self.state.z - m.zd)
+        };
+        // The mean acceleration over the step, Δv/dt: what an IMU's delta-velocity measures,
+        // so that an impact (the velocity jumping to the deck's) or a lift-off shows in it.
+        self.accel = (self.state.z_dot - v_start) / dt;
         Ok(())
     }
 

@@ -284,7 +284,9 @@ impl DistanceSensor {
     }
 }
 
-/// The vertical accelerometer: a_true + bias + noise, sampled at its rate and held.
+/// The vertical accelerometer: the mean of a_true since its previous sample (an IMU's
+/// delta-velocity over its sample interval, so that an impulse such as a touchdown's is
+/// measured, not missed between samples) + bias + noise, sampled at its rate and held.
 #[derive(Debug)]
 pub struct Accelerometer {
     params: AccelConfig,
@@ -292,6 +294,10 @@ pub struct Accelerometer {
     t_first: Option<f64>,
     next_index: u64,
     held: f64,
+    /// ∫a_true dt and the time since the last sample.
+    integral: f64,
+    integrated: f64,
+    t_last: Option<f64>,
 }
 
 impl Accelerometer {
@@ -304,21 +310,40 @@ impl Accelerometer {
             t_first: None,
             next_index: 0,
             held: 0.0,
+            integral: 0.0,
+            integrated: 0.0,
+            t_last: None,
         })
     }
 
-    /// Samples `a_true` (the true v̇, m/s²) if a sample is due at `t`, and returns the
+    /// Integrates `a_true` (the true v̇ over the period ending at `t`, m/s²) and, if a
+    /// sample is due at `t`, samples its mean since the previous sample; returns the
     /// output, held since the last sample.
     pub fn update(&mut self, t: f64, a_true: f64) -> Result<f64> {
         check_input("t", t)?;
         check_input("a_true", a_true)?;
         let period = 1.0 / self.params.rate_hz;
+        if let Some(tl) = self.t_last {
+            let h = t - tl;
+            if h > 0.0 {
+                self.integral += a_true * h;
+                self.integrated += h;
+            }
+        }
+        self.t_last = Some(t);
         let t_first = *self.t_first.get_or_insert(t);
         if t + TIME_EPS >= t_first + self.next_index as f64 * period {
             let passed = ((t + TIME_EPS - t_first) / period).floor();
             self.next_index = (passed.max(0.0) as u64).max(self.next_index) + 1;
             let n: f64 = self.rng.sample(StandardNormal);
-            self.held = a_true + self.params.bias + self.params.noise_std * n;
+            let mean = if self.integrated > 0.0 {
+                self.integral / self.integrated
+            } else {
+                a_true
+            };
+            self.integral = 0.0;
+            self.integrated = 0.0;
+            self.held = mean + self.params.bias + self.params.noise_std * n;
         }
         Ok(self.held)
     }

@@ -54,6 +54,11 @@ trace!(
     zd_dot_hat,
     /// Estimated platform frequency, rad/s (NaN before the UKF runs).
     omega_hat,
+    /// Estimated relative distance ŷ of the relative-state observer, m (NaN before the
+    /// first sample; the baselines' own relative estimate).
+    rel_hat,
+    /// Estimated relative velocity of the relative-state observer, m/s.
+    rel_dot_hat,
     /// Reference z_r, m.
     z_ref,
     /// Reference velocity, m/s.
@@ -91,22 +96,24 @@ pub const MODES: [Mode; 5] = [
 /// `mode` column integer → name: `MODE_NAMES[k] == MODES[k].as_str()` (a test checks).
 pub const MODE_NAMES: [&str; 5] = ["hover", "landing", "touchdown", "off", "abort"];
 /// The `phase` column's codes: `PHASES[k]` is the phase written as `k`.
-pub const PHASES: [Phase; 6] = [
+pub const PHASES: [Phase; 7] = [
     Phase::Accelerate,
     Phase::Coast,
     Phase::Decelerate,
     Phase::Landed,
     Phase::Hold,
     Phase::Flare,
+    Phase::Terminal,
 ];
 /// `phase` column integer → name: `PHASE_NAMES[k] == PHASES[k].as_str()` (a test checks).
-pub const PHASE_NAMES: [&str; 6] = [
+pub const PHASE_NAMES: [&str; 7] = [
     "accelerate",
     "coast",
     "decelerate",
     "landed",
     "hold",
     "flare",
+    "terminal",
 ];
 
 /// The `mode` column's code of `m` (its index in [`MODES`]; NaN for a mode not listed).
@@ -451,6 +458,8 @@ impl<'a> Recorder<'a> {
         tr.zd_hat.push(ready(e.zd));
         tr.zd_dot_hat.push(ready(e.zd_dot));
         tr.omega_hat.push(ready(e.omega));
+        tr.rel_hat.push(e.rel);
+        tr.rel_dot_hat.push(e.rel_dot);
         tr.z_ref.push(r.z);
         tr.z_ref_dot.push(r.z_dot);
         tr.z_ref_ddot.push(r.z_ddot);
@@ -476,6 +485,8 @@ impl<'a> Recorder<'a> {
                 zd: e.zd,
                 zd_dot: e.zd_dot,
                 zd_ddot: e.zd_ddot,
+                rel: e.rel.is_finite().then_some(e.rel),
+                rel_dot: e.rel_dot.is_finite().then_some(e.rel_dot),
             })?;
             lg.write(&ReferenceMsg {
                 t,

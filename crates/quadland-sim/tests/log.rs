@@ -45,6 +45,8 @@ fn estimate() -> EstimateMsg {
         zd: 0.05,
         zd_dot: 0.15,
         zd_ddot: -0.18,
+        rel: Some(0.95),
+        rel_dot: Some(-0.65),
     }
 }
 
@@ -258,6 +260,8 @@ fn messages_match_their_schemas() {
     check_against_schema(&estimate());
     check_against_schema(&EstimateMsg {
         nis: None,
+        rel: None,
+        rel_dot: None,
         ..estimate()
     });
     check_against_schema(&reference());
@@ -422,6 +426,8 @@ fn replay_columns(steps: &[Step]) -> Vec<(&'static str, Vec<f64>)> {
         ("zd_hat", col(&|s| ready(s, s.rec.estimate.zd))),
         ("zd_dot_hat", col(&|s| ready(s, s.rec.estimate.zd_dot))),
         ("omega_hat", col(&|s| ready(s, s.rec.estimate.omega))),
+        ("rel_hat", col(&|s| s.rec.estimate.rel)),
+        ("rel_dot_hat", col(&|s| s.rec.estimate.rel_dot)),
         ("z_ref", col(&|s| s.rec.reference.z)),
         ("z_ref_dot", col(&|s| s.rec.reference.z_dot)),
         ("z_ref_ddot", col(&|s| s.rec.reference.z_ddot)),
@@ -511,6 +517,8 @@ fn expected(steps: &[Step]) -> Expected {
             ("zd", Num(e.zd)),
             ("zd_dot", Num(e.zd_dot)),
             ("zd_ddot", Num(e.zd_ddot)),
+            ("rel", Opt(e.rel.is_finite().then_some(e.rel))),
+            ("rel_dot", Opt(e.rel_dot.is_finite().then_some(e.rel_dot))),
         ]);
         out.entry("/estimate").or_default().push(est);
         out.entry("/reference").or_default().push(vec![
@@ -769,7 +777,8 @@ fn all_phase_names() -> BTreeSet<&'static str> {
             | Phase::Decelerate
             | Phase::Landed
             | Phase::Hold
-            | Phase::Flare => {}
+            | Phase::Flare
+            | Phase::Terminal => {}
         }
     }
     PHASES.iter().map(|p| p.as_str()).collect()
@@ -786,13 +795,13 @@ fn default_run_round_trips_every_field_of_every_topic() {
         "default run: {n} steps, {} values compared",
         counts.values().sum::<usize>()
     );
-    // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 17
-    // (t, x 5, p_diag 5, nis, z, z_dot, zd, zd_dot, zd_ddot), /reference 5, /control 6 per
+    // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 19
+    // (t, x 5, p_diag 5, nis, z, z_dot, zd, zd_dot, zd_ddot, rel, rel_dot), /reference 5, /control 6 per
     // step; /mode 3 per change.
     let per_topic = fields_compared(&counts);
     let want_fields: BTreeMap<String, usize> = [
         ("/control", 6),
-        ("/estimate", 17),
+        ("/estimate", 19),
         ("/mode", 3),
         ("/reference", 5),
         ("/sensors", 3),
@@ -859,7 +868,7 @@ fn go_around_run_round_trips_every_field_and_every_mode() {
     let sc = go_around_scenario();
     let run = logged_run(&sc, 3, "rt-go-around");
     let counts = assert_round_trip(&run);
-    assert_eq!(fields_compared(&counts).values().sum::<usize>(), 40);
+    assert_eq!(fields_compared(&counts).values().sum::<usize>(), 42);
     eprintln!(
         "go-around run: {} steps, {} mode changes, {} values compared",
         run.steps.len(),
@@ -879,7 +888,7 @@ fn go_around_run_round_trips_every_field_and_every_mode() {
     assert_eq!(all_modes, mode_names, "modes seen");
     // With the flare (the default) the generator's `landed` is replaced by `flare`; a run
     // without it (`flare_height = 0`, the paper's generator straight to the deck) goes
-    // through `landed`. The two runs together see every phase name the core has.
+    // through `landed`. The three runs together see every phase name the core has.
     let plain = Scenario::builtin(DEFAULT_SCENARIO)
         .unwrap()
         .with_overrides(&[("lander.flare_height".to_string(), toml::Value::Float(0.0))])
@@ -896,9 +905,23 @@ fn go_around_run_round_trips_every_field_and_every_mode() {
         "{phases:?}"
     );
     assert!(phases_no_flare.contains("landed"), "{phases_no_flare:?}");
+    // The terminal descent (`terminal_decel` > 0, the sea scenarios' setting) ends the
+    // landing in `terminal`, then `flare`.
+    let with_terminal = Scenario::builtin(DEFAULT_SCENARIO)
+        .unwrap()
+        .with_overrides(&[("lander.terminal_decel".to_string(), toml::Value::Float(4.4))])
+        .unwrap();
+    let terminal = logged_run(&with_terminal, with_terminal.seed, "rt-terminal");
+    assert_round_trip(&terminal);
+    let (_, phases_terminal) = seen(&terminal.log);
+    assert!(
+        phases_terminal.contains("terminal") && phases_terminal.contains("flare"),
+        "{phases_terminal:?}"
+    );
     let union: BTreeSet<&str> = phases
         .iter()
         .chain(&phases_no_flare)
+        .chain(&phases_terminal)
         .map(String::as_str)
         .collect();
     assert_eq!(union, all_phase_names(), "phases seen");
@@ -952,7 +975,7 @@ fn a_corrupted_field_fails_the_comparison() {
     }
     assert_eq!(
         tried,
-        3 + 9 + 6 + 5 + 3 + 6,
+        3 + 11 + 6 + 5 + 3 + 6,
         "every field of every topic corrupted once"
     );
     // A NaN of the run must read back as null, not as a number: an expected NaN against a

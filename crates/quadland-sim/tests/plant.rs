@@ -32,7 +32,9 @@ fn free_fall_matches_closed_form() {
         s.z
     );
     assert!((s.z_dot - (1.5 - 9.81 * t)).abs() < 1e-10);
-    assert!((plant.acceleration() + 9.81).abs() < 1e-12);
+    // The acceleration is Δv/dt over the last step: exact up to the rounding of v (|v| ≈ 18
+    // m/s, so a few ulps of v divided by dt = 0.02 s, ≈ 1e-12; 1e-10 leaves margin).
+    assert!((plant.acceleration() + 9.81).abs() < 1e-10);
 }
 
 /// Motor lag makes the acceleration vary: compare with the closed form and check that the
@@ -183,7 +185,15 @@ fn drop_on_heaving_platform_matches_exact_crossing() {
     let s = plant.state();
     let m = platform.motion(s.t);
     assert!(s.landed && s.z == m.zd && s.z_dot == m.zd_dot);
-    assert_eq!(plant.acceleration(), m.zd_ddot);
+    // The accelerometer's input is the mean acceleration over the last step, the deck's
+    // Δż_d/dt (an IMU's delta-velocity), to the rounding of the velocities (≈ 1e-14).
+    let m0 = platform.motion(s.t - 0.02);
+    let mean = (m.zd_dot - m0.zd_dot) / 0.02;
+    assert!(
+        (plant.acceleration() - mean).abs() < 1e-9,
+        "{}",
+        plant.acceleration()
+    );
 }
 
 #[test]

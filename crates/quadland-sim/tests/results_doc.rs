@@ -235,7 +235,7 @@ fn long_items_are_present_with_their_commands() {
     }
     // The ablations: the proposed campaign with `--set` changes (their numbers are quoted
     // in the README's known limitations).
-    for id in ["ablation-sigma4", "ablation-core-defaults"] {
+    for id in ["ablation-no-terminal", "ablation-core-defaults"] {
         let command = block(section(&doc, id), "sh").map(str::trim_end);
         assert!(
             command.is_some_and(|c| c.starts_with("quadland sweep sea-campaign -n ")

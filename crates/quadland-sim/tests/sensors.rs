@@ -336,3 +336,23 @@ fn params_from_toml() {
     assert_eq!(p.accel.bias, 0.1);
     assert!(p.validate().is_ok());
 }
+
+/// The accelerometer reports the mean acceleration since its previous sample (an IMU's
+/// delta-velocity), so a short impulse between two samples (a touchdown's) is measured:
+/// 4 m/s² for one 2.5 ms control period of a 10 ms sample interval reads as 1 m/s².
+#[test]
+fn accelerometer_measures_the_mean_since_its_last_sample() {
+    let cfg = AccelConfig {
+        rate_hz: 100.0,
+        noise_std: 0.0,
+        bias: 0.0,
+    };
+    let mut acc = Accelerometer::new(cfg, 1).unwrap();
+    assert_eq!(acc.update(0.0, 0.0).unwrap(), 0.0);
+    // The accelerations of the periods ending at 2.5, 5, 7.5 and 10 ms.
+    for (t, a) in [(0.0025, 4.0), (0.005, 0.0), (0.0075, 0.0)] {
+        acc.update(t, a).unwrap();
+    }
+    let out = acc.update(0.01, 0.0).unwrap();
+    assert!((out - 1.0).abs() < 1e-12, "{out}");
+}

@@ -16,6 +16,9 @@
 //!   windows ([`hover_bin_length`]);
 //! - [`HoverObserver`]: the third-order complementary filter (height, velocity, bias) that
 //!   holds height before the UKF runs, exactly discretised (rate-invariant);
+//! - [`RelativeObserver`]: a three-state Kalman filter on the relative distance and the
+//!   accelerometer alone (y, ẏ, deck acceleration), no deck model: what the terminal
+//!   descent flies on;
 //! - [`PlatformState`]: the platform's predicted motion, as the reference stage uses it.
 
 mod estimate;
@@ -23,6 +26,7 @@ mod hover_init;
 mod hover_observer;
 mod platform;
 mod platform_model;
+mod relative_observer;
 mod state;
 mod ukf;
 
@@ -31,5 +35,6 @@ pub use hover_init::*;
 pub use hover_observer::*;
 pub use platform::*;
 pub use platform_model::*;
+pub use relative_observer::*;
 pub use state::*;
 pub use ukf::*;

@@ -90,8 +90,10 @@ mod generator;
 mod phase;
 mod root;
 mod solver;
+mod terminal;
 
 pub use config::*;
 pub use error::*;
 pub use generator::*;
 pub use phase::*;
+pub use terminal::*;

@@ -20,6 +20,10 @@ pub enum Phase {
     /// (`flare_height` above the platform), the reference closes the last centimetres at a
     /// constant relative speed until contact (see `lander`).
     Flare,
+    /// The terminal descent above the flare height: the reference in the measured relative
+    /// coordinate, braking along the profile that reaches `flare_speed` at `flare_height`
+    /// (see `terminal`).
+    Terminal,
 }
 
 impl Phase {
@@ -32,6 +36,7 @@ impl Phase {
             Self::Landed => "landed",
             Self::Hold => "hold",
             Self::Flare => "flare",
+            Self::Terminal => "terminal",
         }
     }
 }

@@ -526,7 +526,7 @@ impl<T: Real> Solver<T> {
                         }
                     }
                 }
-                Phase::Landed | Phase::Hold | Phase::Flare => {
+                Phase::Landed | Phase::Hold | Phase::Flare | Phase::Terminal => {
                     finished = true;
                     break;
                 }

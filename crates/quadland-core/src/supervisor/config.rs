@@ -25,6 +25,7 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
 /// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
+/// | `deck_jerk` | 0.5 | m/s³/√Hz | the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j: a deck acceleration of σ_a with a correlation time 1/ω_p (Gauss–Markov) has q_j² = 2·σ_a²·ω_p; 0.5 is σ_a = 0.35 m/s² at ω_p = 1 rad/s, the middle of the campaign's seas (a larger q_j follows a short chop better and a calm deck worse) |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EstimatorConfig<T> {
@@ -38,6 +39,8 @@ pub struct EstimatorConfig<T> {
     pub gate: Option<T>,
     /// Range latency compensated by the estimator, s (in [0, 0.05]; see `PlatformUkf`).
     pub range_latency: T,
+    /// Deck-jerk density of the relative-state observer, m/s³/√Hz (> 0).
+    pub deck_jerk: T,
 }
 
 impl<T: Real> Default for EstimatorConfig<T> {
@@ -58,6 +61,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
             },
             gate: Some(lit(16.0)),
             range_latency: T::zero(),
+            deck_jerk: lit(0.5),
         }
     }
 }
@@ -84,6 +88,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `contact_distance` | 0.01 | m | estimated relative distance at most this… |
 /// | `contact_speed` | 0.02 | m/s | …and relative descent slower than this (the deck stopped the vehicle; the flare reference keeps descending at 0.03) |
 /// | `contact_time` | 0.1 | s | …for this long in a row, after the flare reached the estimated deck |
+/// | `terminal_decel` | 0 | m/s² | > 0 turns on the terminal descent ([`crate::reference::TerminalDescent`]): the end of the landing flown on the measured relative state ([`crate::estimation::RelativeObserver`]) along a profile decelerating at this rate to `flare_speed` at `flare_height`; it takes over from the generator when the generator reaches the flare point, or earlier whenever the measured relative state closes faster than the profile allows. 0 keeps the paper's generator and the flare on the UKF's estimate (the lab's default; the sea scenarios set the generator's planned deceleration, 0.8·a_max) |
 /// | `deck_guard_height` | 0.1 | m | a landing is never aborted once a go-around could not stop this far above the deck: relative distance (measured or estimated, the lower) minus the stopping distance v·`watchdog_lead` + v²/(2·a_brake) at the closing speed v (a measured distance also projected over its age and the range latency) is at most this; 0 turns the guard off. From there a go-around cannot avoid the deck — it only turns the landing into a contact while climbing — and a touchdown's accelerometer spike or NIS jump must not command a climb from a deck the vehicle is on: contact wins |
 /// | `infeasible_persist` | 0.2 | s | a landing is aborted for infeasibility only when the generator's refusal persists this long (ten 50 Hz range samples); meanwhile the reference coasts on its last acceleration and the generator is advanced over the whole interval when it accepts again: an estimate flickering across a feasibility rule's line is noise, not a change of the deck |
 /// | `clearance_floor` | 0.5 | m | outside Landing/Touchdown/Off, a measured relative distance below this commands a climb (`Reason::ClearanceLow`); well below the hover heights (≥ `safe_height` = 2 m) and above the heave of the decks the envelope admits |
@@ -125,6 +130,8 @@ pub struct LanderConfig<T> {
     pub flare_height: T,
     /// Relative descent speed during the flare, m/s.
     pub flare_speed: T,
+    /// Deceleration of the terminal descent's profile, m/s² (0 = no terminal descent).
+    pub terminal_decel: T,
     /// Contact when the relative distance is at most this, m.
     pub contact_distance: T,
     /// ... and the estimated relative descent speed at most this, m/s.
@@ -182,6 +189,7 @@ impl<T: Real> Default for LanderConfig<T> {
             measurement_timeout: lit(0.5),
             flare_height: lit(0.015),
             flare_speed: lit(0.03),
+            terminal_decel: T::zero(),
             contact_distance: lit(0.01),
             contact_speed: lit(0.02),
             contact_time: lit(0.1),
@@ -249,6 +257,8 @@ impl<T: Real> LanderConfig<T> {
                 "<= limits.v_max",
             ));
         }
+        check_non_negative("terminal_decel", self.terminal_decel)?;
+        check_positive("estimator.deck_jerk", self.estimator.deck_jerk)?;
         check_non_negative("contact_distance", self.contact_distance)?;
         check_positive("contact_speed", self.contact_speed)?;
         check_non_negative("contact_time", self.contact_time)?;

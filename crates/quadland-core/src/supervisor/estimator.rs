@@ -6,7 +6,8 @@
 use crate::error::ConfigError;
 use crate::estimation::{
     HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverInitConfig, HoverInitError, HoverInitializer,
-    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, ScalarInnovation,
+    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, RelativeObserver,
+    RelativeObserverConfig, RelativeState, ScalarInnovation,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{
@@ -113,6 +114,9 @@ pub(super) struct EstimatorStage<T: Real> {
     /// The last relative distance the UKF's gate accepted and the time since, m, s (an
     /// outlier the gate rejected is not in it).
     accepted_y: Option<(T, T)>,
+    /// The relative state (y, ẏ, deck acceleration) from y and the accelerometer alone,
+    /// no deck model: what the terminal descent flies on. Runs all along.
+    relative: RelativeObserver<T>,
 }
 
 /// Bandwidth of the relative-distance rate tracker, rad/s: a critically damped α-β on
@@ -131,6 +135,16 @@ impl<T: Real> EstimatorStage<T> {
         init_cfg.f_min = T::one() / config.init_window;
         init_cfg.min_samples = 100;
         init_cfg.latency = config.estimator.range_latency;
+        let e = &config.estimator;
+        let relative = RelativeObserver::new(RelativeObserverConfig {
+            deck_jerk: e.deck_jerk,
+            accel: e.noise.accel,
+            range_sigma: e.range_sigma,
+            latency: e.range_latency,
+            // The UKF's gate widened to 5σ: this filter has no model to be wrong about,
+            // so only a gross outlier should be refused.
+            gate: e.gate.map(|g| g.max(lit(25.0))),
+        })?;
         Ok(Self {
             config: config.estimator,
             init_window: config.init_window,
@@ -142,6 +156,7 @@ impl<T: Real> EstimatorStage<T> {
             last_y: None,
             y_track: None,
             accepted_y: None,
+            relative,
         })
     }
 
@@ -149,6 +164,11 @@ impl<T: Real> EstimatorStage<T> {
     /// Inputs are validated by the caller.
     pub(super) fn step(&mut self, dt: T, accel: T, y: Option<T>) -> EstimateOutcome<T> {
         let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
+        // The vehicle's acceleration with the hover observer's bias removed (what is left
+        // of the bias goes into the relative observer's deck acceleration).
+        let _ = self
+            .relative
+            .step(dt, accel - self.observer.accel_bias(), y); // finite inputs
         self.since_measurement += dt;
         if let Some((_, age)) = self.accepted_y.as_mut() {
             *age += dt;
@@ -367,6 +387,11 @@ impl<T: Real> EstimatorStage<T> {
         } else {
             (d.max(-cap).min(cap), T::zero())
         }
+    }
+
+    /// The relative state from the relative observer (`None` before the first sample).
+    pub(super) fn relative_state(&self) -> Option<RelativeState<T>> {
+        self.relative.state()
     }
 
     /// The last relative distance the UKF accepted and its age, s (`None` before one).

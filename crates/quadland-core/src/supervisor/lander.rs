@@ -52,10 +52,10 @@
 
 use crate::control::{ArcController, ArcOutput};
 use crate::error::{InputError, check_bounded, check_dt};
-use crate::estimation::{MotionEstimate, PlatformUkf};
+use crate::estimation::{MotionEstimate, PlatformUkf, RelativeState};
 use crate::reference::{
-    GeneratorConfig, GeneratorError, InfeasibleReason, Phase, Reference, TrajectoryGenerator,
-    plan_landing,
+    GeneratorConfig, GeneratorError, InfeasibleReason, Phase, Reference, TerminalDescent,
+    TerminalProfile, TrajectoryGenerator, plan_landing,
 };
 use crate::scalar::{GRAVITY, Real, lit};
 use crate::supervisor::LanderConfig;
@@ -288,6 +288,7 @@ impl<T: Real> Lander<T> {
             innovation,
             nis_mean: self.estimator.nis_mean(),
             control,
+            relative: self.estimator.relative_state(),
         });
         Ok(Command {
             thrust,
@@ -357,7 +358,13 @@ impl<T: Real> Lander<T> {
                 // the measured distance decides with a wider band.
                 let y = self.estimator.last_y();
                 let distrust = self.estimator.nis_exceeds(cfg.nis_abort_threshold) || fault;
-                if Self::contact(&cfg, landing, dt, est, y, distrust) {
+                let rel = self.estimator.relative_state();
+                // The terminal descent declares contact only on fresh data: its observer
+                // extrapolating through a dropout is not evidence of a deck (a contact
+                // declared 4 cm up in a burst of dropouts dropped the vehicle at 0.57 m/s).
+                let fresh =
+                    self.estimator.since_measurement() <= cfg.measurement_timeout * lit(0.2);
+                if Self::contact(&cfg, landing, dt, est, rel, y, distrust, fresh) {
                     let reference = landing.reference;
                     self.touch_down(reference, change);
                     return None;
@@ -461,6 +468,52 @@ impl<T: Real> Lander<T> {
                 let (u, c) = self.controller.track_state(dt, &r, z, z_dot);
                 (u, r, c)
             }
+            // The terminal descent's reference is relative (h_r above the deck): flown on
+            // the relative observer, with the deck's acceleration as feed-forward (z̈ = ḧ +
+            // z̈_d). The reference reported is its absolute equivalent, ẑ − (ŷ − h_r).
+            State::Landing(Landing {
+                reference,
+                approach: Approach::Terminal(terminal),
+                ..
+            }) if self.estimator.relative_state().is_some() => {
+                let rel = self.estimator.relative_state();
+                let RelativeState {
+                    y,
+                    y_dot,
+                    deck_accel,
+                    ..
+                } = rel.unwrap_or(RelativeState {
+                    y: reference.z,
+                    y_dot: reference.z_dot,
+                    deck_accel: T::zero(),
+                    sigma_y: T::zero(),
+                    sigma_y_dot: T::zero(),
+                });
+                let r = Reference {
+                    z_ddot: reference.z_ddot + deck_accel,
+                    ..*reference
+                };
+                let (mut u, c) = self.controller.track_state(dt, &r, y, y_dot);
+                // At the deck (the observer within half `contact_distance`, inside the range
+                // noise) the thrust is at most what accelerates the vehicle with the deck,
+                // θ̂·(g + â_d) (θ̂ the ARC's estimate of m/k_G): the stop at the contact,
+                // which the observer reads for a while as a descent faster than the flare's,
+                // must not raise the thrust there, where the ground effect (up to k_G = 2)
+                // turns any excess into a lift-off from a deck accelerating away and a drop
+                // from centimetres (bounces at 0.3-0.6 m/s in the campaign).
+                let half: T = lit(0.5);
+                let g: T = lit(GRAVITY);
+                if terminal.height() <= cfg.flare_height && y <= cfg.contact_distance * half {
+                    let follow = self.controller.arc.theta_hat() * (g + deck_accel);
+                    u = u.min(follow.max(T::zero()));
+                }
+                let shown = Reference {
+                    z: est.z - (y - r.z),
+                    z_dot: est.z_dot - (y_dot - r.z_dot),
+                    ..r
+                };
+                (u, shown, c)
+            }
             State::Landing(Landing { reference, .. }) => {
                 let r = *reference;
                 let (u, c) = self.controller.track(dt, &r, est);
@@ -475,7 +528,10 @@ impl<T: Real> Lander<T> {
     fn advance(&mut self, dt: T, est: &MotionEstimate<T>, change: &mut Option<ModeChange>) {
         match &mut self.state {
             State::Landing(landing) => {
-                if let Err(reason) = Self::landing_step(&self.config, landing, dt, est) {
+                let rel = self.estimator.relative_state();
+                let since = self.estimator.since_measurement();
+                if let Err(reason) = Self::landing_step(&self.config, landing, dt, est, rel, since)
+                {
                     self.go_around(reason, change);
                 }
             }
@@ -723,9 +779,35 @@ impl<T: Real> Lander<T> {
         landing: &mut Landing<T>,
         dt: T,
         est: &MotionEstimate<T>,
+        rel: Option<RelativeState<T>>,
+        since_measurement: T,
     ) -> Result<(), Reason> {
         let h_f = cfg.flare_height;
+        let terminal = Self::terminal_profile(cfg);
+        if let Approach::Terminal(t) = &mut landing.approach {
+            if let Some(p) = terminal {
+                // Never descend blind: while the relative distance is not measured (more
+                // than a fifth of `measurement_timeout` without a sample: several missed
+                // samples of any working sensor) the reference holds its relative height.
+                let blind = since_measurement > cfg.measurement_timeout * lit(0.2);
+                if let Some(r) = rel {
+                    t.anchor(&p, r.y, p.flare_height * lit(0.5));
+                }
+                landing.reference = t.step_with(&p, dt, blind);
+            }
+            return Ok(());
+        }
+        // The measured relative state closes faster than the terminal profile allows (the
+        // deck came up sooner than predicted, a dropout left the plan behind): the terminal
+        // descent takes over now, on what is measured.
+        if let (Some(p), Some(r), Approach::Generator(_)) = (terminal, rel, &landing.approach) {
+            if p.exceeded(r.y, r.y_dot) {
+                Self::enter_terminal(landing, &p, r, dt);
+                return Ok(());
+            }
+        }
         let generator = match &mut landing.approach {
+            Approach::Terminal(_) => return Ok(()),
             Approach::Flare { h } => {
                 let v_f = cfg.flare_speed;
                 let floor = -lit::<T>(2.0) * h_f;
@@ -768,6 +850,10 @@ impl<T: Real> Lander<T> {
             Ok(r) => {
                 landing.refused_for = T::zero();
                 let landed = r.phase == Phase::Landed && h_f > T::zero();
+                if let (true, Some(p), Some(rel)) = (r.phase == Phase::Landed, terminal, rel) {
+                    Self::enter_terminal(landing, &p, rel, dt);
+                    return Ok(());
+                }
                 if landed {
                     landing.approach = Approach::Flare { h: h_f };
                 }
@@ -784,18 +870,54 @@ impl<T: Real> Lander<T> {
             // start the flare from the current height instead of going around.
             Err(GeneratorError::Infeasible {
                 reason: InfeasibleReason::CannotStopAbovePlatform | InfeasibleReason::BelowPlatform,
-            }) if in_decel && h_f > T::zero() => {
+            }) if in_decel && (h_f > T::zero() || terminal.is_some()) => {
+                if let (Some(p), Some(rel)) = (terminal, rel) {
+                    Self::enter_terminal(landing, &p, rel, dt);
+                    return Ok(());
+                }
                 let h = (landing.reference.z - est.platform.motion_at(dt).zd)
                     .max(T::zero())
                     .min(h_f);
                 landing.approach = Approach::Flare {
                     h: h + cfg.flare_speed * dt,
                 };
-                Self::landing_step(cfg, landing, dt, est)
+                Self::landing_step(cfg, landing, dt, est, rel, since_measurement)
             }
             Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
             Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
         }
+    }
+
+    /// The terminal descent's profile (`None` when `terminal_decel` is 0): decelerating at
+    /// `terminal_decel` to `flare_speed` at `flare_height`, accelerating down towards it at
+    /// most |a_min|, braking a faster state at most with the climb's brake (80 % of the
+    /// thrust margin), relative speed at most v_max.
+    fn terminal_profile(cfg: &LanderConfig<T>) -> Option<TerminalProfile<T>> {
+        if cfg.terminal_decel <= T::zero() {
+            return None;
+        }
+        Some(TerminalProfile {
+            decel: cfg.terminal_decel,
+            accel: cfg.limits.a_min.abs(),
+            brake: Self::brake(cfg).max(cfg.terminal_decel),
+            flare_height: cfg.flare_height,
+            flare_speed: cfg.flare_speed,
+            v_max: cfg.limits.v_max,
+        })
+    }
+
+    /// Hands the landing to the terminal descent, starting from the relative observer's
+    /// state (bumpless), and advances it by `dt`.
+    fn enter_terminal(
+        landing: &mut Landing<T>,
+        p: &TerminalProfile<T>,
+        rel: RelativeState<T>,
+        dt: T,
+    ) {
+        let mut t = TerminalDescent::new(rel.y, rel.y_dot);
+        landing.reference = t.step(p, dt);
+        landing.approach = Approach::Terminal(t);
+        landing.refused_for = T::zero();
     }
 
     /// Contact: once the approach is done (the flare reached the estimated deck, h ≤ 0, or,
@@ -816,28 +938,38 @@ impl<T: Real> Lander<T> {
     /// range reads 0: waiting for the estimate then leaves the flare reference sinking into
     /// the deck, the ARC winding up against it, and, with the ground effect, the vehicle
     /// lifting off and falling back (a 3 m/s contact on a sea campaign run).
+    #[allow(clippy::too_many_arguments)]
     fn contact(
         cfg: &LanderConfig<T>,
         landing: &mut Landing<T>,
         dt: T,
         est: &MotionEstimate<T>,
+        rel: Option<RelativeState<T>>,
         y: Option<T>,
         distrust: bool,
+        fresh: bool,
     ) -> bool {
         let approach_done = match &landing.approach {
             Approach::Flare { h } => *h <= T::zero(),
+            Approach::Terminal(t) => fresh && t.height() <= cfg.flare_height,
             Approach::Generator(g) => cfg.flare_height <= T::zero() && g.landed(),
         };
-        let rel_v = est.z_dot - est.zd_dot;
-        let resting = approach_done
-            && est.relative_distance() <= cfg.contact_distance
-            && rel_v >= -cfg.contact_speed;
+        // The terminal descent judges on the relative observer it flies on.
+        let (distance, rel_v) = match (&landing.approach, rel) {
+            (Approach::Terminal(_), Some(r)) => (r.y, r.y_dot),
+            _ => (est.relative_distance(), est.z_dot - est.zd_dot),
+        };
+        let resting =
+            approach_done && distance <= cfg.contact_distance && rel_v >= -cfg.contact_speed;
         if resting {
             landing.contact_elapsed += dt;
         } else {
             landing.contact_elapsed = T::zero();
         }
-        let y_max = if distrust {
+        // The wider band is for a distrusted UKF; the terminal descent does not fly on it
+        // (a 4 cm band declared a contact 3 cm up over a deck the UKF had lost).
+        let terminal = matches!(landing.approach, Approach::Terminal(_));
+        let y_max = if distrust && !terminal {
             cfg.contact_distance + lit::<T>(3.0) * cfg.estimator.range_sigma
         } else {
             cfg.contact_distance

@@ -5,8 +5,8 @@
 
 use crate::control::ArcOutput;
 use crate::error::{ConfigError, InputError};
-use crate::estimation::{HoverInitError, MotionEstimate, ScalarInnovation};
-use crate::reference::{InfeasibleReason, Plan, Reference, TrajectoryGenerator};
+use crate::estimation::{HoverInitError, MotionEstimate, RelativeState, ScalarInnovation};
+use crate::reference::{InfeasibleReason, Plan, Reference, TerminalDescent, TrajectoryGenerator};
 use crate::scalar::Real;
 use crate::supervisor::{NotConsistent, WindowRefusal};
 use core::fmt;
@@ -201,6 +201,9 @@ pub struct Diagnostics<T: Real> {
     pub nis_mean: T,
     /// The ARC's internals, when it produced the thrust (not in Touchdown/Off).
     pub control: Option<ArcOutput<T>>,
+    /// The relative-state observer's estimate (y, ẏ, deck acceleration), what the terminal
+    /// descent flies on; `None` before the first relative distance.
+    pub relative: Option<RelativeState<T>>,
 }
 
 /// Errors of [`crate::supervisor::Lander`]: bad configuration on construction, bad input per step. A step that
@@ -270,6 +273,9 @@ pub(super) enum Approach<T> {
         /// Height of the reference above the estimated deck, m.
         h: T,
     },
+    /// The terminal descent (`terminal_decel` > 0): the reference in the relative
+    /// coordinate, flown on the relative-state observer.
+    Terminal(TerminalDescent<T>),
 }
 
 /// Landing-mode data.

@@ -202,5 +202,6 @@ fn phase_rank(p: Phase) -> u8 {
         Phase::Landed => 3,
         Phase::Hold => 4,
         Phase::Flare => 5,
+        Phase::Terminal => 6,
     }
 }

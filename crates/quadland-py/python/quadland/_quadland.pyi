@@ -24,6 +24,7 @@ __all__ = [
     "PlatformUkf",
     "Reason",
     "Reference",
+    "RelativeState",
     "SimResult",
     "TrajectoryGenerator",
     "Waiting",
@@ -62,6 +63,7 @@ class Phase(str, Enum):
     LANDED = "landed"
     HOLD = "hold"
     FLARE = "flare"
+    TERMINAL = "terminal"
 
 class Reason(str, Enum):
     LANDING_STARTED = "landing requested and estimate consistent"
@@ -134,6 +136,19 @@ class Innovation:
     def nis(self) -> float: ...
     @property
     def accepted(self) -> bool: ...
+
+@final
+class RelativeState:
+    @property
+    def y(self) -> float: ...
+    @property
+    def y_dot(self) -> float: ...
+    @property
+    def deck_accel(self) -> float: ...
+    @property
+    def sigma_y(self) -> float: ...
+    @property
+    def sigma_y_dot(self) -> float: ...
 
 @final
 class MotionEstimate:
@@ -397,6 +412,8 @@ class Diagnostics:
     def nis_mean(self) -> float: ...
     @property
     def control(self) -> Optional[ArcOutput]: ...
+    @property
+    def relative(self) -> Optional[RelativeState]: ...
 
 @final
 class Lander:
