@@ -259,6 +259,17 @@ impl<T: Real> RelativeObserver<T> {
         self.p = (self.p + self.p.transpose()) * half;
     }
 
+    /// Sets the deck-jerk density q_j (> 0 and finite; otherwise nothing changes and
+    /// `false` is returned): the caller may follow the deck it estimates.
+    pub fn set_deck_jerk(&mut self, q_j: T) -> bool {
+        if q_j.is_finite() && q_j > T::zero() {
+            self.config.deck_jerk = q_j;
+            true
+        } else {
+            false
+        }
+    }
+
     /// The configuration in use.
     pub fn config(&self) -> &RelativeObserverConfig<T> {
         &self.config

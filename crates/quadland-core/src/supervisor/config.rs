@@ -25,7 +25,7 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
 /// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
-/// | `deck_jerk` | 0.5 | m/s³/√Hz | the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j: a deck acceleration of σ_a with a correlation time 1/ω_p (Gauss–Markov) has q_j² = 2·σ_a²·ω_p; 0.5 is σ_a = 0.35 m/s² at ω_p = 1 rad/s, the middle of the campaign's seas (a larger q_j follows a short chop better and a calm deck worse) |
+/// | `deck_jerk` | 0.5 | m/s³/√Hz | the floor of the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j. A deck acceleration of σ_a correlated over 1/ω (Gauss–Markov) has q_j² = 2·σ_a²·ω; while the UKF runs q_j follows its deck, σ_a = Â·ω̂²/√2, so q_j = Â·ω̂^2.5, never below this floor (0.5: σ_a = 0.35 m/s² at ω = 1 rad/s, the lab deck's own value; a larger q_j follows a short chop better and a calm deck worse) |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EstimatorConfig<T> {
@@ -39,7 +39,8 @@ pub struct EstimatorConfig<T> {
     pub gate: Option<T>,
     /// Range latency compensated by the estimator, s (in [0, 0.05]; see `PlatformUkf`).
     pub range_latency: T,
-    /// Deck-jerk density of the relative-state observer, m/s³/√Hz (> 0).
+    /// Floor of the relative-state observer's deck-jerk density, m/s³/√Hz (> 0); while the
+    /// UKF runs the density follows its deck, Â·ω̂^2.5.
     pub deck_jerk: T,
 }
 

@@ -164,6 +164,19 @@ impl<T: Real> EstimatorStage<T> {
     /// Inputs are validated by the caller.
     pub(super) fn step(&mut self, dt: T, accel: T, y: Option<T>) -> EstimateOutcome<T> {
         let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
+        // The relative observer's deck-jerk density follows the deck the UKF estimates: a
+        // deck acceleration of σ_a = Â·ω̂²/√2 correlated over 1/ω̂ (Gauss–Markov) has
+        // q_j² = 2·σ_a²·ω̂ = Â²·ω̂⁵; never below the configured `deck_jerk`.
+        let q_floor = self.config.deck_jerk;
+        let q_deck = match &self.filter {
+            Filter::Running(r) => {
+                let e = r.ukf.estimate();
+                let w = e.omega.abs();
+                e.amplitude * w * w * w.sqrt()
+            }
+            Filter::Collecting(_) => T::zero(),
+        };
+        let _ = self.relative.set_deck_jerk(q_deck.max(q_floor));
         // The vehicle's acceleration with the hover observer's bias removed (what is left
         // of the bias goes into the relative observer's deck acceleration).
         let _ = self
