@@ -29,7 +29,16 @@
 //!   estimated states a full-deceleration arrival meets the deck at ≈ √(2·a·δ) for an
 //!   error δ; the flare makes the contact speed ≈ `flare_speed` instead. An estimate change
 //!   the generator's deceleration reserve cannot absorb at the end of Ω3 starts the flare
-//!   early instead of going around.
+//!   early instead of going around. With `terminal_decel` > 0 the end of the landing is the
+//!   **terminal descent** instead ([`crate::reference::TerminalDescent`]): a relative
+//!   reference flown on the [`crate::estimation::RelativeObserver`] (range and
+//!   accelerometer, no deck model), braking along a profile to `flare_speed` at
+//!   `flare_height`; it takes over at the flare point, or at any height when the measured
+//!   relative state closes faster than the profile allows. It holds its relative height
+//!   while the range is missing, stays within half the flare height of the observer in the
+//!   flare, limits the thrust at the deck to θ̂·(g + â_d) (what follows the deck), and
+//!   declares contact only on fresh range data (phase [`Phase::Terminal`], then
+//!   [`Phase::Flare`]).
 //! * **Touchdown**: once the flare has reached the estimated deck, contact is declared when
 //!   the filtered relative distance is ≤ `contact_distance` and the relative descent is
 //!   slower than `contact_speed` for `contact_time`; thrust ramps down to idle.
@@ -724,6 +733,19 @@ impl<T: Real> Lander<T> {
         self.estimator
             .consistency_check(&cfg.trigger, cfg.measurement_timeout, dt, est)?;
         self.estimator.nis_settled(cfg.nis_abort_threshold)?;
+        // With the terminal descent the contact speed is `flare_speed` plus the relative
+        // observer's velocity error: start only if 2σ of that error keeps the contact
+        // within the soft bound (`window.quiescent_speed`). The observer's deck-jerk density
+        // follows the deck, so a short, steep sea shows here as a large σ(ẏ).
+        if Self::terminal_profile(&cfg).is_some() {
+            let two: T = lit(2.0);
+            let known = self.estimator.relative_state().is_some_and(|r| {
+                cfg.flare_speed + two * r.sigma_y_dot <= cfg.window.quiescent_speed
+            });
+            if !known {
+                return Err(Waiting::RelativeVelocityUncertain);
+            }
+        }
         let infeasible = |e: GeneratorError| match e {
             GeneratorError::Infeasible { reason } => Waiting::Infeasible(reason),
             _ => Waiting::Infeasible(InfeasibleReason::NumericalFailure),
@@ -938,6 +960,11 @@ impl<T: Real> Lander<T> {
     /// range reads 0: waiting for the estimate then leaves the flare reference sinking into
     /// the deck, the ARC winding up against it, and, with the ground effect, the vehicle
     /// lifting off and falling back (a 3 m/s contact on a sea campaign run).
+    ///
+    /// The terminal descent judges both tests on what it flies on: its approach is done
+    /// once it is in the flare (h_r ≤ `flare_height`) with `fresh` range data, the resting
+    /// test uses the relative observer's ŷ, ẏ̂, and the measured band is never widened (a
+    /// distrusted UKF says nothing about the relative observer).
     #[allow(clippy::too_many_arguments)]
     fn contact(
         cfg: &LanderConfig<T>,

@@ -126,6 +126,10 @@ pub enum Waiting {
     /// measurements, or the predicted deck motion over it is outside the envelope
     /// ([`crate::supervisor::LandingWindow::assess`]).
     Window(WindowRefusal),
+    /// The terminal descent is on and its relative-state observer knows ẏ too poorly for a
+    /// soft contact: `flare_speed` + 2·σ(ẏ) exceeds the soft bound
+    /// (`window.quiescent_speed`). A short, steep sea (a fast-changing deck acceleration).
+    RelativeVelocityUncertain,
 }
 
 /// The initializer's failure, without its numbers (kept `Eq`-free and small).
@@ -167,6 +171,7 @@ impl Waiting {
             Self::NotConsistent(n) => n.as_str(),
             Self::Infeasible(r) => r.as_str(),
             Self::Window(r) => r.as_str(),
+            Self::RelativeVelocityUncertain => "relative velocity too uncertain for a soft contact",
         }
     }
 }
