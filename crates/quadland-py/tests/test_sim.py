@@ -215,7 +215,10 @@ def check_log_against_run(r, path):
     np.testing.assert_array_equal(sensors["accel"], r.accel_meas)
 
     est = log["/estimate"]
-    assert set(est) == {"t", "x", "p_diag", "nis", "z", "z_dot", "zd", "zd_dot", "zd_ddot"}
+    assert set(est) == {"t", "x", "p_diag", "nis", "z", "z_dot", "zd", "zd_dot", "zd_ddot", "rel", "rel_dot"}
+    # the relative-state observer's estimate (null ↔ NaN before its first range sample)
+    np.testing.assert_array_equal(est["rel"], r.rel_hat)
+    np.testing.assert_array_equal(est["rel_dot"], r.rel_dot_hat)
     assert est["x"].shape == (n, 5) and est["p_diag"].shape == (n, 5)
     ready = np.isfinite(r.zd_hat)  # the UKF runs
     assert ready.any() and not ready.all()
@@ -323,7 +326,7 @@ def test_read_log_check_fails_on_any_changed_field(logged, monkeypatch):
             with pytest.raises(AssertionError):
                 check_log_against_run(r, path)
             changed += 1
-    assert changed == sum(len(f) for f in log.values()) - len(unchecked) == 31
+    assert changed == sum(len(f) for f in log.values()) - len(unchecked) == 33
 
 
 def test_log_info(logged):
