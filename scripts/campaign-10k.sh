@@ -9,7 +9,7 @@
 #                                           # verbatim) and docs/figures/campaign.{svg,png};
 #                                           # the per-run CSV goes to target/campaign-10k/
 #   bash scripts/campaign-10k.sh -n 2000    # fewer runs (the document says how many)
-#   bash scripts/campaign-10k.sh --record STDOUT SECONDS COMMIT FIGURE "COMMAND"
+#   bash scripts/campaign-10k.sh --record STDOUT SECONDS COMMIT FIGURE "COMMAND"   (FIGURE "-": none kept)
 #                                           # write the document from a finished run of the
 #                                           # same sweep (its stdout, its wall time, the
 #                                           # commit, its --figure prefix and the command it
@@ -45,8 +45,11 @@ rc=0
 if [ -n "$record" ]; then
   [ -r "$record" ] || { echo "--record: cannot read $record" >&2; exit 2; }
   cp "$record" "$out/stdout.txt"
-  cp "$record_fig.svg" docs/figures/campaign.svg
-  cp "$record_fig.png" docs/figures/campaign.png
+  # FIGURE "-": the run's figure was not kept; the document says so and links none.
+  if [ "$record_fig" != - ]; then
+    cp "$record_fig.svg" docs/figures/campaign.svg
+    cp "$record_fig.png" docs/figures/campaign.png
+  fi
   cmd=$record_cmd secs=$record_secs commit=$record_commit
   started="(a recorded run; this document written $started)"
   n=$(sed -n 's/^campaign: \([0-9]*\) runs.*/\1/p' "$out/stdout.txt")
@@ -84,6 +87,10 @@ cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //' || echo 
   echo
   echo "Exit code: $rc (0: no run hard or non-finite; 2: at least one)."
   echo
-  echo "![success and touchdown speed against (H_s, T_p)](figures/campaign.png)"
+  if [ "$record_fig" = - ]; then
+    echo 'The figure of this run was not kept; `docs/figures/campaign.png` is from an earlier run. Re-run the script to render it.'
+  else
+    echo "![success and touchdown speed against (H_s, T_p)](figures/campaign.png)"
+  fi
 } >docs/campaign-10k.md
 echo "wrote docs/campaign-10k.md and docs/figures/campaign.{svg,png} ($secs s)" >&2
