@@ -181,3 +181,76 @@ fn terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction() {
     }
     assert!(worst <= 0.15, "worst |v_rel| {worst:.4}");
 }
+
+/// A burst of range dropouts during the approach, at any height down to the flare: the
+/// terminal descent takes over, never descends while blind (it climbs to the margin
+/// h_f + 3σ_y + a_dev·t_b² that covers what the deck can do meanwhile), and lands once
+/// the samples return. Before this rule every hard contact of the 10 000-run campaign at
+/// 521d556 had a 0.2–0.46 s burst in its last second.
+///
+/// Bounds: no contact while blind (the margin is built for that); the lowest height above
+/// the deck while blind is at least the height at the burst's start minus what it
+/// travels before the burst is noticed (|v|·0.2·`measurement_timeout`, the "blind" rule)
+/// and the distance to brake that relative speed at a_t = `terminal_decel` (v²/(2·a_t):
+/// the reference brakes at least that hard), less 2 cm for the tracking error (the
+/// default run's largest is 1.7 cm); and the contact after it is soft
+/// (≤ 0.15 m/s, the soft class: the deck is the 0.1 m, 0.3 Hz sine the observer
+/// follows well).
+#[test]
+fn a_range_burst_during_the_approach_never_descends_blind() {
+    let cfg = LanderConfig {
+        terminal_decel: 4.4,
+        flare_height: 0.05,
+        flare_speed: 0.06,
+        ..LanderConfig::default()
+    };
+    let burst = 0.4;
+    let mut worst: f64 = 0.0;
+    for start_height in [1.0, 0.5, 0.25, 0.12] {
+        for seed in 1..=3 {
+            let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, seed);
+            s.lander.request_landing();
+            let mut blind_from: Option<f64> = None;
+            let mut at_start = (0.0, 0.0);
+            let mut min_blind = f64::INFINITY;
+            for _ in 0..(60.0 / DT) as usize {
+                let t = s.t();
+                let clearance = s.clearance();
+                let landing = s.lander.mode() == Mode::Landing;
+                if landing && blind_from.is_none() && clearance <= start_height {
+                    blind_from = Some(t);
+                    let v = s.plant.state().z_dot - s.platform.zd_dot(t);
+                    at_start = (clearance, v);
+                }
+                let blind = blind_from.is_some_and(|t0| t < t0 + burst);
+                if blind {
+                    min_blind = min_blind.min(clearance);
+                }
+                s.step_with(|_, _, y| {
+                    if blind {
+                        *y = None;
+                    }
+                });
+                if s.plant.touchdown().is_some() {
+                    break;
+                }
+            }
+            let c = s.plant.touchdown().expect("contact");
+            let t0 = blind_from.expect("the burst started");
+            assert!(c.t > t0 + burst, "contact at {} during the burst from {t0}", c.t);
+            let (h0, v0) = at_start;
+            println!(
+                "start {start_height} seed {seed}: burst from {h0:.3} m at {v0:.3} m/s, lowest {min_blind:.3} m, contact {:.3} m/s",
+                c.rel_velocity
+            );
+            let noticed = v0.abs() * 0.2 * cfg.measurement_timeout;
+            let allowed = h0 - noticed - v0 * v0 / (2.0 * cfg.terminal_decel) - 0.02;
+            assert!(
+                min_blind > 0.0 && min_blind >= allowed,
+                "start {start_height} seed {seed}: from {h0:.3} m at {v0:.3} m/s down to {min_blind:.3} m"
+            );
+            worst = worst.max(c.rel_velocity.abs());
+        }
+    }
+    assert!(worst <= 0.15, "worst contact {worst:.3} m/s");
+}

@@ -32,10 +32,36 @@
 //! is known to ≈ 3–5 cm/s (1σ) whatever the sea. It cannot diverge: it is linear, with no
 //! model of the deck that could be wrong.
 //!
-//! **Gate.** A sample whose normalised innovation exceeds `gate` is rejected; when samples
-//! have been rejected for longer than [`RELATIVE_OBSERVER_RESEED`] in a row, the filter is
-//! re-seeded on the measurement (the state it would otherwise keep is the one that does not
-//! match the sensor). Fixed size, no heap, no panics; bad input changes nothing.
+//! **The deck's jerk is measured, not assumed.** The caller sets q_j from the deck it
+//! estimates (a single dominant sinusoid); a broad sea (a JONSWAP spectrum with a low γ,
+//! whose jerk lives in the spectral tail at 2–4 times the peak frequency) has several
+//! times that jerk, and a filter with too small a q_j lags the deck: its velocity was off
+//! by 0.15–0.2 m/s while its covariance claimed 0.045. A lag shows in the innovations as
+//! **colour** (a run of same-signed innovations), whatever the noise level, so the
+//! observer tests their whiteness and raises q_j until they are white again:
+//!
+//! ```text
+//! m ← (1−α)·m + α·ν,   v ← (1−β)·v + β·ν²,   α = h/T_w, β = h/T_D  (h: time since the last accepted sample)
+//! D ← (1−β)·D + β·m²·(2−α)/(α·v)
+//! ```
+//!
+//! For white innovations of any variance, the running mean m has variance σ²·α/(2−α), so
+//! E[D] = 1 (normalising by the measured v rather than the predicted S keeps a sensor
+//! noisier than configured from passing for a lag). A persistent bias b in ν gives
+//! D → b²·(2−α)/(α·(b² + σ²)): at 100 Hz (α = 0.05) D > 2 once b > 0.23σ. While
+//! D > [`RELATIVE_OBSERVER_COLOUR_LIMIT`] the gain k on q_j² grows by a factor e per
+//! [`RELATIVE_OBSERVER_ADAPT_TIME`]; while D < 1 it relaxes back towards 1 (never below:
+//! the configured q_j is the floor), at most [`RELATIVE_OBSERVER_MAX_GAIN`]. A higher q_j
+//! means a wider bandwidth (ω_b ∝ q_j^⅓) and a larger covariance, so σ(ẏ), which decides
+//! whether a landing may start, tells the truth about a steep deck.
+//!
+//! **Gate.** A sample whose normalised innovation exceeds `gate` is rejected; when no
+//! sample has been accepted for longer than [`RELATIVE_OBSERVER_RESEED`] (rejections in a
+//! row, or a dropout after which the extrapolated state disagrees), the height is re-seeded
+//! on the measurement and ẏ, a_d keep their values and grown covariances (the state it
+//! would otherwise keep is the one that does not match the sensor).
+//!
+//! Fixed size, no heap, no panics; bad input changes nothing.
 
 use crate::error::{
     ConfigError, InputError, check_dt, check_input, check_non_negative, check_positive,
@@ -45,6 +71,17 @@ use nalgebra::{SMatrix, SVector};
 
 /// How long samples may be rejected in a row before the observer re-seeds on them, s.
 pub const RELATIVE_OBSERVER_RESEED: f64 = 0.2;
+/// T_w: time constant of the innovations' running mean in the whiteness test, s.
+pub const RELATIVE_OBSERVER_MEAN_WINDOW: f64 = 0.2;
+/// T_D: time constant over which the whiteness statistic D is averaged, s.
+pub const RELATIVE_OBSERVER_COLOUR_WINDOW: f64 = 1.0;
+/// T_k: the deck-jerk gain changes by a factor e per T_k while the test says so, s.
+pub const RELATIVE_OBSERVER_ADAPT_TIME: f64 = 0.5;
+/// D above which the innovations count as coloured (the gain grows), and below 1 it
+/// relaxes: white innovations give E[D] = 1.
+pub const RELATIVE_OBSERVER_COLOUR_LIMIT: f64 = 2.0;
+/// Largest deck-jerk gain k (q_j² is multiplied by k, q_j by √k ≤ 100).
+pub const RELATIVE_OBSERVER_MAX_GAIN: f64 = 1.0e4;
 
 /// The relative observer's noise model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,10 +135,16 @@ pub struct RelativeObserver<T: Real> {
     x: SVector<T, 3>,
     p: SMatrix<T, 3, 3>,
     initialized: bool,
-    /// Time samples have been rejected in a row, s.
-    rejected_for: T,
     /// The last acceleration input, m/s² (the latency model's known part).
     last_accel: T,
+    /// Time since the last accepted sample, s.
+    since_sample: T,
+    /// m, v, D of the whiteness test (see the module docs).
+    nu_mean: T,
+    nu_power: T,
+    colour: T,
+    /// k ≥ 1: the gain on q_j² the whiteness test has set.
+    jerk_gain: T,
 }
 
 impl<T: Real> RelativeObserver<T> {
@@ -113,9 +156,50 @@ impl<T: Real> RelativeObserver<T> {
             x: SVector::zeros(),
             p: SMatrix::identity(),
             initialized: false,
-            rejected_for: T::zero(),
             last_accel: T::zero(),
+            since_sample: T::zero(),
+            nu_mean: T::zero(),
+            nu_power: T::zero(),
+            colour: T::one(),
+            jerk_gain: T::one(),
         })
+    }
+
+    /// k: the gain on q_j² set by the whiteness test (1 while the innovations are white).
+    pub fn jerk_gain(&self) -> T {
+        self.jerk_gain
+    }
+
+    /// D: the whiteness statistic (about 1 for white innovations).
+    pub fn colour(&self) -> T {
+        self.colour
+    }
+
+    /// One accepted innovation ν, `h` seconds after the previous one: the whiteness test
+    /// and the gain (see the module docs).
+    fn adapt(&mut self, nu: T, h: T) {
+        let one = T::one();
+        if h > lit(RELATIVE_OBSERVER_MEAN_WINDOW) {
+            // After a gap the innovation carries the extrapolation's error, which is no
+            // evidence about the deck's jerk: the running mean restarts.
+            self.nu_mean = T::zero();
+            return;
+        }
+        let alpha = (h / lit(RELATIVE_OBSERVER_MEAN_WINDOW)).min(one);
+        let beta = (h / lit(RELATIVE_OBSERVER_COLOUR_WINDOW)).min(one);
+        self.nu_mean = (one - alpha) * self.nu_mean + alpha * nu;
+        self.nu_power = (one - beta) * self.nu_power + beta * nu * nu;
+        if self.nu_power > T::zero() && alpha > T::zero() {
+            let z2 = self.nu_mean * self.nu_mean * (lit::<T>(2.0) - alpha)
+                / (alpha * self.nu_power);
+            self.colour = (one - beta) * self.colour + beta * z2;
+        }
+        let rate = h / lit(RELATIVE_OBSERVER_ADAPT_TIME);
+        if self.colour > lit(RELATIVE_OBSERVER_COLOUR_LIMIT) {
+            self.jerk_gain = (self.jerk_gain * rate.exp()).min(lit(RELATIVE_OBSERVER_MAX_GAIN));
+        } else if self.colour < one {
+            self.jerk_gain = (self.jerk_gain * (-rate).exp()).max(one);
+        }
     }
 
     /// `true` once a relative distance has seeded the state.
@@ -126,7 +210,11 @@ impl<T: Real> RelativeObserver<T> {
     /// Forgets the state (the next sample seeds it).
     pub fn reset(&mut self) {
         self.initialized = false;
-        self.rejected_for = T::zero();
+        self.since_sample = T::zero();
+        self.nu_mean = T::zero();
+        self.nu_power = T::zero();
+        self.colour = T::one();
+        self.jerk_gain = T::one();
     }
 
     /// The relative state now (`None` before the first sample).
@@ -177,6 +265,7 @@ impl<T: Real> RelativeObserver<T> {
             return false;
         }
         self.predict(dt, accel);
+        self.since_sample += dt;
         let Some(y) = y else {
             return false;
         };
@@ -195,16 +284,28 @@ impl<T: Real> RelativeObserver<T> {
         let innovation = y - y_pred;
         let nis = innovation * innovation / s;
         if c.gate.is_some_and(|g| nis > g) {
-            self.rejected_for += dt;
-            if self.rejected_for > lit(RELATIVE_OBSERVER_RESEED) {
-                // The sensor has disagreed for too long: believe it.
-                let v = self.x.y;
+            if self.since_sample > lit(RELATIVE_OBSERVER_RESEED) {
+                // No sample accepted for longer than the reseed time (the sensor disagreed
+                // that long, or a dropout left the state to extrapolation, which is what
+                // disagrees): believe the sample. The height is re-seeded on it; ẏ and a_d
+                // keep their values with the covariance they have grown (large after a
+                // long gap, so that the next samples correct them at once).
+                let (v, a, p) = (self.x.y, self.x.z, self.p);
                 self.seed(y);
                 self.x.y = v;
+                self.x.z = a;
+                for (i, j) in [(1, 1), (1, 2), (2, 1), (2, 2)] {
+                    self.p[(i, j)] = p[(i, j)];
+                }
+                self.since_sample = T::zero();
+                self.nu_mean = T::zero();
+                return true;
             }
             return false;
         }
-        self.rejected_for = T::zero();
+        let h_sample = self.since_sample;
+        self.since_sample = T::zero();
+        self.adapt(innovation, h_sample);
         let k = ph / s;
         self.x += k * innovation;
         // Joseph form: P stays symmetric positive semi-definite in f32 too.
@@ -221,7 +322,6 @@ impl<T: Real> RelativeObserver<T> {
         self.p =
             SMatrix::<T, 3, 3>::from_diagonal(&SVector::<T, 3>::new(r * r, T::one(), lit(25.0)));
         self.initialized = true;
-        self.rejected_for = T::zero();
     }
 
     fn predict(&mut self, dt: T, accel: T) {
@@ -240,7 +340,7 @@ impl<T: Real> RelativeObserver<T> {
             T::one(),
         );
         let b = SVector::<T, 3>::new(half * dt2, dt, T::zero());
-        let qj = self.config.deck_jerk * self.config.deck_jerk;
+        let qj = self.config.deck_jerk * self.config.deck_jerk * self.jerk_gain;
         let qa = self.config.accel * self.config.accel;
         let q = SMatrix::<T, 3, 3>::new(
             qj * dt3 * dt2 / lit(20.0) + qa * dt3 / lit(3.0),
@@ -295,27 +395,124 @@ mod tests {
         }
     }
 
+    /// Deterministic standard normal samples (xorshift64* and Box–Muller): the range
+    /// noise of the tests, reproducible without a dependency.
+    struct Noise(u64);
+
+    impl Noise {
+        fn uniform(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        }
+
+        fn normal(&mut self) -> f64 {
+            let (u, v) = (self.uniform(), self.uniform());
+            (-2.0 * u.ln()).sqrt() * (2.0 * core::f64::consts::PI * v).cos()
+        }
+    }
+
     #[test]
     fn tracks_a_sinusoidal_deck_with_a_biased_accelerometer() {
-        // A hovering vehicle (a = 0 + bias 0.2) over a 0.5 m, 0.2 Hz deck, noiseless range:
-        // ẏ converges to −ż_d; the bias goes into a_d. After 20 s the velocity error is
-        // the filter's lag of the deck's jerk, A·ω³ = 0.98 m/s³, through its gains: a few
-        // mm/s (the tolerance is σ_ẏ, which bounds it with margin).
+        // A hovering vehicle (a = 0 + bias 0.2) over a 0.5 m, 0.2 Hz deck, range noise of
+        // the configured 5 mm: ẏ converges to −ż_d; the bias goes into a_d. The deck's
+        // jerk, A·ω³ = 0.98 m/s³, is inside the configured q_j = 1: the innovations stay
+        // white and the gain near 1. After 20 s the velocity error is the noise through
+        // the filter's gains plus its lag: a few cm/s (σ_ẏ below 0.05 m/s, and the error
+        // within 4σ_ẏ of the filter's own covariance at every sample, a 6·10⁻⁵ tail).
         let mut o = RelativeObserver::new(cfg()).unwrap();
+        let mut noise = Noise(7);
         let (a, w) = (0.5, 2.0 * core::f64::consts::PI * 0.2);
         let dt = 0.01;
         let mut worst: f64 = 0.0;
         for k in 0..3000 {
             let t = k as f64 * dt;
-            let y = 2.0 - a * (w * t).sin();
+            let y = 2.0 - a * (w * t).sin() + 0.005 * noise.normal();
             o.step(dt, 0.2, Some(y)).unwrap();
             if t > 20.0 {
                 let s = o.state().unwrap();
-                worst = worst.max((s.y_dot + a * w * (w * t).cos()).abs());
+                let e = (s.y_dot + a * w * (w * t).cos()).abs();
+                worst = worst.max(e);
                 assert!(s.sigma_y_dot < 0.05);
+                assert!(e <= 4.0 * s.sigma_y_dot, "t {t}: error {e} σ {}", s.sigma_y_dot);
             }
         }
-        assert!(worst < 0.05, "worst velocity error {worst}");
+        // 5 mm at 100 Hz through a bandwidth of (q_j²/(σ²·dt))^⅙ ≈ 12.6 rad/s gives
+        // σ_ẏ ≈ √(2σ²·dt·ω_b³) ≈ 0.03 m/s: the worst of 1000 samples is about 3σ.
+        assert!(worst < 0.15, "worst velocity error {worst}");
+        assert!(o.jerk_gain() < 4.0, "gain {}", o.jerk_gain());
+    }
+
+    /// A deck whose jerk is 25 times what the configuration assumes (a broad sea: a 0.3 m
+    /// swell at 0.2 Hz plus 5 cm at 0.7 Hz and 2 cm at 1.1 Hz, jerk ≈ 0.3·1.26³ + 0.05·4.4³
+    /// + 0.02·6.9³ ≈ 11 m/s³ against q_j = 0.5): the innovations turn coloured, the gain
+    /// rises, and the covariance then covers the error it has. Without the whiteness test
+    /// the filter (q_j fixed) is off by several of its own σ for most of the run.
+    #[test]
+    fn a_deck_jerkier_than_configured_raises_the_gain_until_the_covariance_is_honest() {
+        let comps = [(0.3, 0.2, 0.0), (0.05, 0.7, 1.0), (0.02, 1.1, 2.0)];
+        let deck = |t: f64| -> (f64, f64) {
+            comps.iter().fold((0.0, 0.0), |(z, v), &(a, f, p)| {
+                let w = 2.0 * core::f64::consts::PI * f;
+                (z + a * (w * t + p).sin(), v + a * w * (w * t + p).cos())
+            })
+        };
+        let run = |adapt: bool| -> (f64, f64) {
+            let mut o = RelativeObserver::new(RelativeObserverConfig {
+                deck_jerk: 0.5,
+                ..cfg()
+            })
+            .unwrap();
+            let mut noise = Noise(11);
+            let dt = 0.01;
+            let (mut inside, mut n) = (0usize, 0usize);
+            for k in 0..4000 {
+                let t = k as f64 * dt;
+                let (zd, zd_dot) = deck(t);
+                o.step(dt, 0.0, Some(2.0 - zd + 0.005 * noise.normal())).unwrap();
+                if !adapt {
+                    o.jerk_gain = 1.0;
+                }
+                if t > 20.0 {
+                    let s = o.state().unwrap();
+                    n += 1;
+                    if (s.y_dot + zd_dot).abs() <= 3.0 * s.sigma_y_dot {
+                        inside += 1;
+                    }
+                }
+            }
+            (inside as f64 / n as f64, o.jerk_gain())
+        };
+        let (fixed, _) = run(false);
+        let (adapted, gain) = run(true);
+        // 3σ holds 99.7 % of a Gaussian error; allow the lag's non-Gaussian share to
+        // bring it to 95 % for the adapted filter. The fixed one is far below.
+        assert!(adapted >= 0.95, "adapted: {adapted} inside 3σ (gain {gain})");
+        assert!(fixed < 0.6, "fixed q_j: {fixed} inside 3σ");
+        assert!(gain > 4.0 && gain < RELATIVE_OBSERVER_MAX_GAIN, "gain {gain}");
+    }
+
+    #[test]
+    fn a_dropout_is_not_evidence_of_colour_and_reseeds_the_height() {
+        // 1 s without samples and a wrong acceleration input, then a sample that disagrees
+        // with the extrapolation by 0.75 m: it sets the height at once (re-seeded, since no
+        // sample has been accepted for longer than the reseed time, or accepted by a
+        // covariance that grew over the gap: within 1 mm either way), and the gain is
+        // unchanged.
+        let mut o = RelativeObserver::new(cfg()).unwrap();
+        let dt = 0.01;
+        for _ in 0..500 {
+            o.step(dt, 0.0, Some(2.0)).unwrap();
+        }
+        let gain = o.jerk_gain();
+        for _ in 0..100 {
+            o.step(dt, 0.5, None).unwrap();
+        }
+        assert!(o.step(dt, 0.0, Some(1.0)).unwrap());
+        let s = o.state().unwrap();
+        assert!((s.y - 1.0).abs() < 1e-3, "{}", s.y);
+        assert_eq!(o.jerk_gain(), gain);
     }
 
     #[test]

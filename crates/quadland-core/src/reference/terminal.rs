@@ -72,12 +72,36 @@ impl<T: Real> TerminalProfile<T> {
 pub struct TerminalDescent<T> {
     h: T,
     h_dot: T,
+    /// The last step held (the relative distance was not measured).
+    held: bool,
 }
 
 impl<T: Real> TerminalDescent<T> {
     /// Starts at the relative state (h, ḣ) (the observer's, so the switch is bumpless).
     pub fn new(h: T, h_dot: T) -> Self {
-        Self { h, h_dot }
+        Self {
+            h,
+            h_dot,
+            held: false,
+        }
+    }
+
+    /// `true` when the last step held ([`TerminalDescent::step_with`] with a floor).
+    pub fn held(&self) -> bool {
+        self.held
+    }
+
+    /// After a hold, restarts the reference at rest at the relative height `y` the
+    /// observer has now that samples are back: the hold flew on an extrapolation, and
+    /// the first samples move the observer by what it drifted (a vehicle that touched the
+    /// deck during a 1.4 s burst was extrapolated 2 m up; the held reference, left there,
+    /// commanded a climb of 1 m when the samples returned). Does nothing otherwise.
+    pub fn resume(&mut self, y: T) {
+        if self.held {
+            self.h = y;
+            self.h_dot = T::zero();
+            self.held = false;
+        }
     }
 
     /// Height of the reference above the deck, m.
@@ -112,17 +136,23 @@ impl<T: Real> TerminalDescent<T> {
     /// caller's to add). Phase [`Phase::Terminal`] above the flare height, [`Phase::Flare`]
     /// below.
     pub fn step(&mut self, p: &TerminalProfile<T>, dt: T) -> Reference<T> {
-        self.step_with(p, dt, false)
+        self.step_with(p, dt, None)
     }
 
-    /// [`TerminalDescent::step`], holding the relative height when `hold` (the relative
-    /// distance is not being measured: the reference brakes to ḣ_r = 0, at most `brake`,
-    /// instead of following the profile).
-    pub fn step_with(&mut self, p: &TerminalProfile<T>, dt: T, hold: bool) -> Reference<T> {
+    /// [`TerminalDescent::step`], or, with `hold = Some(h_min)` (the relative distance is
+    /// not being measured), never descending: the reference brakes to ḣ_r = 0 (at most
+    /// `brake`) if it is above `h_min`, and climbs to `h_min` if it is below (on the
+    /// mirror of the profile, v = +min(v_max, √(2·a_t·(h_min − h))), accelerating at most
+    /// `brake`). The caller grows `h_min` with the time without a sample, so that the
+    /// margin covers what the deck can have done meanwhile.
+    pub fn step_with(&mut self, p: &TerminalProfile<T>, dt: T, hold: Option<T>) -> Reference<T> {
         let (h, v) = (self.h, self.h_dot);
         let floor = -lit::<T>(2.0) * p.flare_height;
-        let a = if hold {
-            (-v / dt).max(-p.accel).min(p.brake)
+        self.held = hold.is_some();
+        let a = if let Some(h_min) = hold {
+            let below = (h_min - h).max(T::zero());
+            let target = (lit::<T>(2.0) * p.decel * below).sqrt().min(p.v_max);
+            ((target - v) / dt).max(-p.accel).min(p.brake)
         } else if h <= floor && v <= T::zero() {
             // Below the deck the reference stops (a deck estimated low is still reached).
             (-v / dt).min(p.brake)
@@ -213,6 +243,43 @@ mod tests {
         let (vc, a) = run(0.1, -2.0);
         assert!((a - 8.0).abs() < 1e-9);
         assert!(vc < -0.5);
+    }
+
+    #[test]
+    fn a_blind_reference_never_descends_and_climbs_to_its_floor() {
+        // Blind at 0.1 m, closing at 1 m/s, with a floor at 0.3 m: the reference brakes at
+        // the brake (never faster), turns, and settles at the floor without descending
+        // below the height where it turned.
+        let p = profile();
+        let mut t = TerminalDescent::new(0.1, -1.0);
+        let dt = 0.002;
+        let mut lowest = f64::INFINITY;
+        let mut descending_after_turn = false;
+        let mut turned = false;
+        for _ in 0..2000 {
+            let r = t.step_with(&p, dt, Some(0.3));
+            assert!(r.z_ddot <= p.brake + 1e-12 && r.z_ddot >= -p.accel - 1e-12);
+            lowest = lowest.min(r.z);
+            turned |= r.z_dot > 0.0;
+            descending_after_turn |= turned && r.z < lowest - 1e-12;
+        }
+        // Braking 1 m/s at 8 m/s² takes 1/16 m: the turn is at 0.1 − 0.0625.
+        assert!((lowest - (0.1 - 1.0 / 16.0)).abs() < 2e-3, "lowest {lowest}");
+        assert!(!descending_after_turn);
+        // The velocity follows the mirrored profile one step late: at the profile's speeds
+        // (≤ 2 m/s) that is at most 2 m/s · dt = 4 mm of height past the floor.
+        assert!(
+            (t.height() - 0.3).abs() <= 2.0 * dt && t.velocity().abs() < 0.02,
+            "settled at {} m, {} m/s",
+            t.height(),
+            t.velocity()
+        );
+        // Above its floor it only brakes to rest.
+        let mut t = TerminalDescent::new(1.0, -0.5);
+        for _ in 0..2000 {
+            t.step_with(&p, dt, Some(0.3));
+        }
+        assert!((t.height() - (1.0 - 0.25 / 16.0)).abs() < 2e-3 && t.velocity().abs() < 1e-9);
     }
 
     #[test]

@@ -371,8 +371,7 @@ impl<T: Real> Lander<T> {
                 // The terminal descent declares contact only on fresh data: its observer
                 // extrapolating through a dropout is not evidence of a deck (a contact
                 // declared 4 cm up in a burst of dropouts dropped the vehicle at 0.57 m/s).
-                let fresh =
-                    self.estimator.since_measurement() <= cfg.measurement_timeout * lit(0.2);
+                let fresh = !Self::blind(&cfg, self.estimator.since_measurement());
                 if Self::contact(&cfg, landing, dt, est, rel, y, distrust, fresh) {
                     let reference = landing.reference;
                     self.touch_down(reference, change);
@@ -808,23 +807,29 @@ impl<T: Real> Lander<T> {
         let terminal = Self::terminal_profile(cfg);
         if let Approach::Terminal(t) = &mut landing.approach {
             if let Some(p) = terminal {
-                // Never descend blind: while the relative distance is not measured (more
-                // than a fifth of `measurement_timeout` without a sample: several missed
-                // samples of any working sensor) the reference holds its relative height.
-                let blind = since_measurement > cfg.measurement_timeout * lit(0.2);
-                if let Some(r) = rel {
+                // Never descend blind: while the relative distance is not measured the
+                // reference keeps the margin `blind_floor` (and is not anchored to an
+                // observer that only extrapolates).
+                let hold = Self::blind_floor(cfg, rel, since_measurement);
+                if let (Some(r), None) = (rel, hold) {
+                    t.resume(r.y);
                     t.anchor(&p, r.y, p.flare_height * lit(0.5));
                 }
-                landing.reference = t.step_with(&p, dt, blind);
+                landing.reference = t.step_with(&p, dt, hold);
             }
             return Ok(());
         }
         // The measured relative state closes faster than the terminal profile allows (the
         // deck came up sooner than predicted, a dropout left the plan behind): the terminal
-        // descent takes over now, on what is measured.
+        // descent takes over now, on what is measured. So it does when the relative
+        // distance stops being measured: the plan would go on descending onto a deck that
+        // is only predicted (every hard contact of the 10 000-run campaign at 521d556 had a
+        // 0.2–0.46 s range burst in its last second), while the terminal descent brakes to
+        // the relative height it has and holds it until the samples return.
         if let (Some(p), Some(r), Approach::Generator(_)) = (terminal, rel, &landing.approach) {
-            if p.exceeded(r.y, r.y_dot) {
-                Self::enter_terminal(landing, &p, r, dt);
+            let hold = Self::blind_floor(cfg, rel, since_measurement);
+            if hold.is_some() || p.exceeded(r.y, r.y_dot) {
+                Self::enter_terminal(landing, &p, r, dt, hold);
                 return Ok(());
             }
         }
@@ -873,7 +878,7 @@ impl<T: Real> Lander<T> {
                 landing.refused_for = T::zero();
                 let landed = r.phase == Phase::Landed && h_f > T::zero();
                 if let (true, Some(p), Some(rel)) = (r.phase == Phase::Landed, terminal, rel) {
-                    Self::enter_terminal(landing, &p, rel, dt);
+                    Self::enter_terminal(landing, &p, rel, dt, None);
                     return Ok(());
                 }
                 if landed {
@@ -894,7 +899,7 @@ impl<T: Real> Lander<T> {
                 reason: InfeasibleReason::CannotStopAbovePlatform | InfeasibleReason::BelowPlatform,
             }) if in_decel && (h_f > T::zero() || terminal.is_some()) => {
                 if let (Some(p), Some(rel)) = (terminal, rel) {
-                    Self::enter_terminal(landing, &p, rel, dt);
+                    Self::enter_terminal(landing, &p, rel, dt, None);
                     return Ok(());
                 }
                 let h = (landing.reference.z - est.platform.motion_at(dt).zd)
@@ -908,6 +913,42 @@ impl<T: Real> Lander<T> {
             Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
             Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
         }
+    }
+
+    /// `true` while the relative distance is not being measured: more than a fifth of
+    /// `measurement_timeout` without a sample (several missed samples of any working
+    /// sensor). The terminal descent never descends blind.
+    fn blind(cfg: &LanderConfig<T>, since_measurement: T) -> bool {
+        since_measurement > cfg.measurement_timeout * lit(0.2)
+    }
+
+    /// While [`Self::blind`], the relative height the terminal reference keeps at least
+    /// (`None` when the distance is measured):
+    ///
+    /// h_min = h_f + 3·σ_y + a_dev·t_b²,
+    ///
+    /// t_b the time since the last sample, σ_y the relative observer's (growing as it
+    /// extrapolates), and a_dev = `window.max_accel_fraction`·a_max the largest deck
+    /// acceleration a landing is started on: the observer extrapolates the deck's
+    /// acceleration as constant, and a deck that swings from +a_dev to −a_dev meanwhile
+    /// deviates from that by at most ½·2a_dev·t_b². Holding the height a burst began at
+    /// is not enough near the deck (a 0.34 s burst 0.12 m up met a deck that stopped
+    /// falling at 0.58 m/s); climbing to this margin is.
+    fn blind_floor(
+        cfg: &LanderConfig<T>,
+        rel: Option<RelativeState<T>>,
+        since_measurement: T,
+    ) -> Option<T> {
+        if !Self::blind(cfg, since_measurement) {
+            return None;
+        }
+        let a_dev = cfg.window.max_accel_fraction * cfg.limits.a_max;
+        let sigma = rel.map_or(T::zero(), |r| r.sigma_y);
+        Some(
+            cfg.flare_height
+                + lit::<T>(3.0) * sigma
+                + a_dev * since_measurement * since_measurement,
+        )
     }
 
     /// The terminal descent's profile (`None` when `terminal_decel` is 0): decelerating at
@@ -935,9 +976,10 @@ impl<T: Real> Lander<T> {
         p: &TerminalProfile<T>,
         rel: RelativeState<T>,
         dt: T,
+        hold: Option<T>,
     ) {
         let mut t = TerminalDescent::new(rel.y, rel.y_dot);
-        landing.reference = t.step(p, dt);
+        landing.reference = t.step_with(p, dt, hold);
         landing.approach = Approach::Terminal(t);
         landing.refused_for = T::zero();
     }
