@@ -237,7 +237,11 @@ fn a_range_burst_during_the_approach_never_descends_blind() {
             }
             let c = s.plant.touchdown().expect("contact");
             let t0 = blind_from.expect("the burst started");
-            assert!(c.t > t0 + burst, "contact at {} during the burst from {t0}", c.t);
+            assert!(
+                c.t > t0 + burst,
+                "contact at {} during the burst from {t0}",
+                c.t
+            );
             let (h0, v0) = at_start;
             println!(
                 "start {start_height} seed {seed}: burst from {h0:.3} m at {v0:.3} m/s, lowest {min_blind:.3} m, contact {:.3} m/s",

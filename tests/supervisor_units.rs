@@ -31,7 +31,7 @@ fn every_rule<T: Real>() {
         c.estimator.range_sigma = T::zero()
     });
     rejects::<T>("estimator.gate", |c| c.estimator.gate = Some(-T::one()));
-    rejects::<T>("trigger.window", |c| c.trigger.window = T::zero());
+    rejects::<T>("trigger.window", |c| c.trigger.window = -T::one());
     rejects::<T>("trigger.z_band", |c| c.trigger.z_band = nan);
     rejects::<T>("trigger.sigma_sc_max", |c| {
         c.trigger.sigma_sc_max = -T::one()

@@ -190,8 +190,8 @@ impl<T: Real> RelativeObserver<T> {
         self.nu_mean = (one - alpha) * self.nu_mean + alpha * nu;
         self.nu_power = (one - beta) * self.nu_power + beta * nu * nu;
         if self.nu_power > T::zero() && alpha > T::zero() {
-            let z2 = self.nu_mean * self.nu_mean * (lit::<T>(2.0) - alpha)
-                / (alpha * self.nu_power);
+            let z2 =
+                self.nu_mean * self.nu_mean * (lit::<T>(2.0) - alpha) / (alpha * self.nu_power);
             self.colour = (one - beta) * self.colour + beta * z2;
         }
         let rate = h / lit(RELATIVE_OBSERVER_ADAPT_TIME);
@@ -294,9 +294,10 @@ impl<T: Real> RelativeObserver<T> {
                 self.seed(y);
                 self.x.y = v;
                 self.x.z = a;
-                for (i, j) in [(1, 1), (1, 2), (2, 1), (2, 2)] {
-                    self.p[(i, j)] = p[(i, j)];
-                }
+                self.p.m22 = p.m22;
+                self.p.m23 = p.m23;
+                self.p.m32 = p.m32;
+                self.p.m33 = p.m33;
                 self.since_sample = T::zero();
                 self.nu_mean = T::zero();
                 return true;
@@ -435,7 +436,11 @@ mod tests {
                 let e = (s.y_dot + a * w * (w * t).cos()).abs();
                 worst = worst.max(e);
                 assert!(s.sigma_y_dot < 0.05);
-                assert!(e <= 4.0 * s.sigma_y_dot, "t {t}: error {e} σ {}", s.sigma_y_dot);
+                assert!(
+                    e <= 4.0 * s.sigma_y_dot,
+                    "t {t}: error {e} σ {}",
+                    s.sigma_y_dot
+                );
             }
         }
         // 5 mm at 100 Hz through a bandwidth of (q_j²/(σ²·dt))^⅙ ≈ 12.6 rad/s gives
@@ -444,11 +449,12 @@ mod tests {
         assert!(o.jerk_gain() < 4.0, "gain {}", o.jerk_gain());
     }
 
-    /// A deck whose jerk is 25 times what the configuration assumes (a broad sea: a 0.3 m
-    /// swell at 0.2 Hz plus 5 cm at 0.7 Hz and 2 cm at 1.1 Hz, jerk ≈ 0.3·1.26³ + 0.05·4.4³
-    /// + 0.02·6.9³ ≈ 11 m/s³ against q_j = 0.5): the innovations turn coloured, the gain
-    /// rises, and the covariance then covers the error it has. Without the whiteness test
-    /// the filter (q_j fixed) is off by several of its own σ for most of the run.
+    /// A deck far jerkier than the configuration assumes (a broad sea: a 0.3 m swell at
+    /// 0.2 Hz plus 5 cm at 0.7 Hz and 2 cm at 1.1 Hz, a jerk of up to
+    /// 0.3·1.26³ + 0.05·4.4³ + 0.02·6.9³ ≈ 11 m/s³, against q_j = 0.5): the innovations
+    /// turn coloured, the gain rises, and the covariance then covers the error it has.
+    /// Without the whiteness test the filter (q_j fixed) is off by more than 3σ of its own
+    /// for most of the run.
     #[test]
     fn a_deck_jerkier_than_configured_raises_the_gain_until_the_covariance_is_honest() {
         let comps = [(0.3, 0.2, 0.0), (0.05, 0.7, 1.0), (0.02, 1.1, 2.0)];
@@ -470,7 +476,8 @@ mod tests {
             for k in 0..4000 {
                 let t = k as f64 * dt;
                 let (zd, zd_dot) = deck(t);
-                o.step(dt, 0.0, Some(2.0 - zd + 0.005 * noise.normal())).unwrap();
+                o.step(dt, 0.0, Some(2.0 - zd + 0.005 * noise.normal()))
+                    .unwrap();
                 if !adapt {
                     o.jerk_gain = 1.0;
                 }
@@ -488,9 +495,15 @@ mod tests {
         let (adapted, gain) = run(true);
         // 3σ holds 99.7 % of a Gaussian error; allow the lag's non-Gaussian share to
         // bring it to 95 % for the adapted filter. The fixed one is far below.
-        assert!(adapted >= 0.95, "adapted: {adapted} inside 3σ (gain {gain})");
+        assert!(
+            adapted >= 0.95,
+            "adapted: {adapted} inside 3σ (gain {gain})"
+        );
         assert!(fixed < 0.6, "fixed q_j: {fixed} inside 3σ");
-        assert!(gain > 4.0 && gain < RELATIVE_OBSERVER_MAX_GAIN, "gain {gain}");
+        assert!(
+            gain > 4.0 && gain < RELATIVE_OBSERVER_MAX_GAIN,
+            "gain {gain}"
+        );
     }
 
     #[test]

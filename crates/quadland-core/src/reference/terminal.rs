@@ -264,7 +264,10 @@ mod tests {
             descending_after_turn |= turned && r.z < lowest - 1e-12;
         }
         // Braking 1 m/s at 8 m/s² takes 1/16 m: the turn is at 0.1 − 0.0625.
-        assert!((lowest - (0.1 - 1.0 / 16.0)).abs() < 2e-3, "lowest {lowest}");
+        assert!(
+            (lowest - (0.1 - 1.0 / 16.0)).abs() < 2e-3,
+            "lowest {lowest}"
+        );
         assert!(!descending_after_turn);
         // The velocity follows the mirrored profile one step late: at the profile's speeds
         // (≤ 2 m/s) that is at most 2 m/s · dt = 4 mm of height past the floor.

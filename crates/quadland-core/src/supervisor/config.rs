@@ -74,7 +74,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `arc` | [`ArcConfig::default`], mass ±20 % | – | a 0.5 kg quadrotor (the paper's KMel Nano+ class) whose payload/battery may change its mass by ±20 % |
 /// | `limits` | v 2, a ∈ [−4, 5.5], reserve 0.2 | m/s, m/s², – | a brisk descent: below half of g downwards; the planned deceleration 0.8·5.5 = 4.4 m/s² is ≫ A·ω² = 0.36 m/s² of the paper's platform and still 1.2× the 3.7 m/s² of a 0.4 m, 0.48 Hz heave, and needs 0.5·(9.81 + 5.5) = 7.7 N of the 9.81 N thrust; 20 % of a_max is held back in planning to absorb estimate changes during the final deceleration (see `generator`) |
 /// | `estimator` | [`EstimatorConfig::default`] | – | |
-/// | `trigger.window` | 1.0 | s | ẑ must stay in its band for one second (§VI-D) |
+/// | `trigger.window` | 1.0 | s | ẑ must stay in its band for one second (§VI-D); 0 turns the band test off (the sea scenarios, see `docs/deviations.md`) |
 /// | `trigger.z_band` | 0.05 | m | ±5 cm: hover holds height to a few cm |
 /// | `trigger.sigma_sc_max` | 0.02 | m | platform height known to 2 cm (1σ) |
 /// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s… |
@@ -223,7 +223,7 @@ impl<T: Real> LanderConfig<T> {
         if let Some(g) = self.estimator.gate {
             check_positive("estimator.gate", g)?;
         }
-        check_positive("trigger.window", self.trigger.window)?;
+        check_non_negative("trigger.window", self.trigger.window)?;
         check_positive("trigger.z_band", self.trigger.z_band)?;
         check_positive("trigger.sigma_sc_max", self.trigger.sigma_sc_max)?;
         check_positive("trigger.sigma_omega_max", self.trigger.sigma_omega_max)?;

@@ -39,7 +39,7 @@ impl NotConsistent {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TriggerConfig<T> {
-    /// Window over which ẑ must stay inside the band, s.
+    /// Window over which ẑ must stay inside the band, s (≥ 0; 0 turns the band test off).
     pub window: T,
     /// Half-width of the band for ẑ, m.
     pub z_band: T,
