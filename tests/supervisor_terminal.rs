@@ -1,8 +1,9 @@
 //! Issue 12d: a touchdown robust to prediction error and fast.
 //!
 //! STATUS (terminal descent): with the sea scenarios' terminal descent the deviating deck
-//! below is met at ≤ 0.158 m/s (12 landings; 0.34 without it), just above the 0.15 target:
-//! `terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction` is `#[ignore]`d too.
+//! below is met at ≤ 0.1498 m/s (12 landings; 0.34 without it; 0.158 before the relative
+//! observer's whiteness test), inside the 0.15 target by a hair:
+//! `terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction` runs in the suite.
 //!
 //! STATUS: the 1.05× target is NOT met by the current design (the generator lands on a
 //! flare point 1.5 cm above the deck and the flare closes it at 3 cm/s, ≈ 0.4 s): that test
@@ -153,7 +154,6 @@ fn soft_contact_on_a_deck_that_leaves_the_prediction() {
 /// longer reaches the contact. Bound: the soft class, 0.15 m/s; the flare's 0.06 m/s
 /// leaves 0.09 m/s for the relative observer's velocity error and the tracking error.
 #[test]
-#[ignore = "known failure: worst 0.158 m/s (the 0.5 Hz deviation rising at contact) against 0.15; without the terminal descent 0.34"]
 fn terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction() {
     let cfg = LanderConfig {
         terminal_decel: 4.4,
