@@ -824,8 +824,8 @@ impl<T: Real> Lander<T> {
         // descent takes over now, on what is measured. So it does when the relative
         // distance stops being measured: the plan would go on descending onto a deck that
         // is only predicted (every hard contact of the 10 000-run campaign at 521d556 had a
-        // 0.2–0.46 s range burst in its last second), while the terminal descent brakes to
-        // the relative height it has and holds it until the samples return.
+        // 0.2–0.46 s range burst in its last second), while the terminal descent never
+        // descends blind and keeps the margin of `blind_floor` until the samples return.
         if let (Some(p), Some(r), Approach::Generator(_)) = (terminal, rel, &landing.approach) {
             let hold = Self::blind_floor(cfg, rel, since_measurement);
             if hold.is_some() || p.exceeded(r.y, r.y_dot) {
