@@ -132,8 +132,17 @@ pub struct RelativeState<T> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RelativeObserver<T: Real> {
     config: RelativeObserverConfig<T>,
+    /// The flown filter (q_j as configured): its state is what [`Self::state`] reports.
     x: SVector<T, 3>,
     p: SMatrix<T, 3, 3>,
+    /// The whitened filter (q_j²·k): the reference the flown filter's error is measured
+    /// against.
+    xw: SVector<T, 3>,
+    pw: SMatrix<T, 3, 3>,
+    /// Running means (time constant T_D) of the squared differences of y and ẏ between
+    /// the two filters.
+    lag_y2: T,
+    lag_v2: T,
     initialized: bool,
     /// The last acceleration input, m/s² (the latency model's known part).
     last_accel: T,
@@ -155,6 +164,10 @@ impl<T: Real> RelativeObserver<T> {
             config,
             x: SVector::zeros(),
             p: SMatrix::identity(),
+            xw: SVector::zeros(),
+            pw: SMatrix::identity(),
+            lag_y2: T::zero(),
+            lag_v2: T::zero(),
             initialized: false,
             last_accel: T::zero(),
             since_sample: T::zero(),
@@ -215,6 +228,8 @@ impl<T: Real> RelativeObserver<T> {
         self.nu_power = T::zero();
         self.colour = T::one();
         self.jerk_gain = T::one();
+        self.lag_y2 = T::zero();
+        self.lag_v2 = T::zero();
     }
 
     /// The relative state now (`None` before the first sample).
@@ -227,8 +242,8 @@ impl<T: Real> RelativeObserver<T> {
             y: self.x.x,
             y_dot: self.x.y,
             deck_accel: self.x.z,
-            sigma_y: sd(self.p.m11),
-            sigma_y_dot: sd(self.p.m22),
+            sigma_y: sd(self.pw.m11 + self.lag_y2),
+            sigma_y_dot: sd(self.pw.m22 + self.lag_v2),
         })
     }
 
@@ -244,7 +259,14 @@ impl<T: Real> RelativeObserver<T> {
         }
         let before = *self;
         let accepted = self.step_unchecked(dt, accel, y);
-        if !(self.x.iter().all(|v| v.is_finite()) && self.p.iter().all(|v| v.is_finite())) {
+        let finite = |x: &SVector<T, 3>, p: &SMatrix<T, 3, 3>| {
+            x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())
+        };
+        if !(finite(&self.x, &self.p)
+            && finite(&self.xw, &self.pw)
+            && self.lag_y2.is_finite()
+            && self.lag_v2.is_finite())
+        {
             // Only an overflow of absurd (validated-finite) inputs gets here: keep the
             // state it would have corrupted.
             *self = before;
@@ -264,7 +286,17 @@ impl<T: Real> RelativeObserver<T> {
             }
             return false;
         }
-        self.predict(dt, accel);
+        let qj = self.config.deck_jerk * self.config.deck_jerk;
+        let qa = self.config.accel * self.config.accel;
+        predict(&mut self.x, &mut self.p, dt, accel, qj, qa);
+        predict(
+            &mut self.xw,
+            &mut self.pw,
+            dt,
+            accel,
+            qj * self.jerk_gain,
+            qa,
+        );
         self.since_sample += dt;
         let Some(y) = y else {
             return false;
@@ -273,7 +305,7 @@ impl<T: Real> RelativeObserver<T> {
         let tau = c.latency;
         let half: T = lit(0.5);
         let h = SVector::<T, 3>::new(T::one(), -tau, -half * tau * tau);
-        let y_pred = h.dot(&self.x) + half * tau * tau * accel;
+        let known = half * tau * tau * accel;
         let r = c.range_sigma * c.range_sigma;
         let ph = self.p * h;
         let s = h.dot(&ph) + r;
@@ -281,7 +313,7 @@ impl<T: Real> RelativeObserver<T> {
         if !s.is_finite() || s <= T::zero() {
             return false;
         }
-        let innovation = y - y_pred;
+        let innovation = y - (h.dot(&self.x) + known);
         let nis = innovation * innovation / s;
         if c.gate.is_some_and(|g| nis > g) {
             if self.since_sample > lit(RELATIVE_OBSERVER_RESEED) {
@@ -290,14 +322,9 @@ impl<T: Real> RelativeObserver<T> {
                 // disagrees): believe the sample. The height is re-seeded on it; ẏ and a_d
                 // keep their values with the covariance they have grown (large after a
                 // long gap, so that the next samples correct them at once).
-                let (v, a, p) = (self.x.y, self.x.z, self.p);
-                self.seed(y);
-                self.x.y = v;
-                self.x.z = a;
-                self.p.m22 = p.m22;
-                self.p.m23 = p.m23;
-                self.p.m32 = p.m32;
-                self.p.m33 = p.m33;
+                let r0 = c.range_sigma;
+                reseed_height(&mut self.x, &mut self.p, y, r0);
+                reseed_height(&mut self.xw, &mut self.pw, y, r0);
                 self.since_sample = T::zero();
                 self.nu_mean = T::zero();
                 return true;
@@ -306,12 +333,15 @@ impl<T: Real> RelativeObserver<T> {
         }
         let h_sample = self.since_sample;
         self.since_sample = T::zero();
-        self.adapt(innovation, h_sample);
-        let k = ph / s;
-        self.x += k * innovation;
-        // Joseph form: P stays symmetric positive semi-definite in f32 too.
-        let i_kh = SMatrix::<T, 3, 3>::identity() - k * h.transpose();
-        self.p = i_kh * self.p * i_kh.transpose() + k * k.transpose() * r;
+        update(&mut self.x, &mut self.p, &h, innovation, r);
+        let innovation_w = y - (h.dot(&self.xw) + known);
+        update(&mut self.xw, &mut self.pw, &h, innovation_w, r);
+        self.adapt(innovation_w, h_sample);
+        // The flown filter's error, measured against the whitened one.
+        let beta = (h_sample / lit(RELATIVE_OBSERVER_COLOUR_WINDOW)).min(T::one());
+        let (dy, dv) = (self.x.x - self.xw.x, self.x.y - self.xw.y);
+        self.lag_y2 = (T::one() - beta) * self.lag_y2 + beta * dy * dy;
+        self.lag_v2 = (T::one() - beta) * self.lag_v2 + beta * dv * dv;
         true
     }
 
@@ -322,42 +352,11 @@ impl<T: Real> RelativeObserver<T> {
         self.x = SVector::<T, 3>::new(y, T::zero(), T::zero());
         self.p =
             SMatrix::<T, 3, 3>::from_diagonal(&SVector::<T, 3>::new(r * r, T::one(), lit(25.0)));
+        self.xw = self.x;
+        self.pw = self.p;
+        self.lag_y2 = T::zero();
+        self.lag_v2 = T::zero();
         self.initialized = true;
-    }
-
-    fn predict(&mut self, dt: T, accel: T) {
-        let half: T = lit(0.5);
-        let dt2 = dt * dt;
-        let dt3 = dt2 * dt;
-        let f = SMatrix::<T, 3, 3>::new(
-            T::one(),
-            dt,
-            -half * dt2,
-            T::zero(),
-            T::one(),
-            -dt,
-            T::zero(),
-            T::zero(),
-            T::one(),
-        );
-        let b = SVector::<T, 3>::new(half * dt2, dt, T::zero());
-        let qj = self.config.deck_jerk * self.config.deck_jerk * self.jerk_gain;
-        let qa = self.config.accel * self.config.accel;
-        let q = SMatrix::<T, 3, 3>::new(
-            qj * dt3 * dt2 / lit(20.0) + qa * dt3 / lit(3.0),
-            qj * dt2 * dt2 / lit(8.0) + qa * dt2 * half,
-            -qj * dt3 / lit(6.0),
-            qj * dt2 * dt2 / lit(8.0) + qa * dt2 * half,
-            qj * dt3 / lit(3.0) + qa * dt,
-            -qj * dt2 * half,
-            -qj * dt3 / lit(6.0),
-            -qj * dt2 * half,
-            qj * dt,
-        );
-        self.x = f * self.x + b * accel;
-        self.p = f * self.p * f.transpose() + q;
-        // Keep P exactly symmetric (rounding in f32).
-        self.p = (self.p + self.p.transpose()) * half;
     }
 
     /// Sets the deck-jerk density q_j (> 0 and finite; otherwise nothing changes and
@@ -380,6 +379,80 @@ impl<T: Real> RelativeObserver<T> {
     pub fn last_accel(&self) -> T {
         self.last_accel
     }
+}
+
+/// One prediction of a filter over `dt` (exact for piecewise-constant `accel`, see the
+/// module docs), jerk density² `qj`, accelerometer density² `qa`.
+fn predict<T: Real>(
+    x: &mut SVector<T, 3>,
+    p: &mut SMatrix<T, 3, 3>,
+    dt: T,
+    accel: T,
+    qj: T,
+    qa: T,
+) {
+    let half: T = lit(0.5);
+    let dt2 = dt * dt;
+    let dt3 = dt2 * dt;
+    let f = SMatrix::<T, 3, 3>::new(
+        T::one(),
+        dt,
+        -half * dt2,
+        T::zero(),
+        T::one(),
+        -dt,
+        T::zero(),
+        T::zero(),
+        T::one(),
+    );
+    let b = SVector::<T, 3>::new(half * dt2, dt, T::zero());
+    let q = SMatrix::<T, 3, 3>::new(
+        qj * dt3 * dt2 / lit(20.0) + qa * dt3 / lit(3.0),
+        qj * dt2 * dt2 / lit(8.0) + qa * dt2 * half,
+        -qj * dt3 / lit(6.0),
+        qj * dt2 * dt2 / lit(8.0) + qa * dt2 * half,
+        qj * dt3 / lit(3.0) + qa * dt,
+        -qj * dt2 * half,
+        -qj * dt3 / lit(6.0),
+        -qj * dt2 * half,
+        qj * dt,
+    );
+    *x = f * *x + b * accel;
+    let pp = f * *p * f.transpose() + q;
+    // Keep P exactly symmetric (rounding in f32).
+    *p = (pp + pp.transpose()) * half;
+}
+
+/// The Kalman update of a filter with the innovation `nu` of a sample through `h`
+/// (measurement variance `r`), in Joseph form: P stays symmetric positive semi-definite
+/// in f32 too. A non-positive innovation variance changes nothing.
+fn update<T: Real>(
+    x: &mut SVector<T, 3>,
+    p: &mut SMatrix<T, 3, 3>,
+    h: &SVector<T, 3>,
+    nu: T,
+    r: T,
+) {
+    let ph = *p * h;
+    let s = h.dot(&ph) + r;
+    if !s.is_finite() || s <= T::zero() {
+        return;
+    }
+    let k = ph / s;
+    *x += k * nu;
+    let i_kh = SMatrix::<T, 3, 3>::identity() - k * h.transpose();
+    *p = i_kh * *p * i_kh.transpose() + k * k.transpose() * r;
+}
+
+/// Re-seeds the height on the sample `y` (σ `r`); ẏ and a_d keep their values and their
+/// own covariance block, their cross-covariance with y is cleared.
+fn reseed_height<T: Real>(x: &mut SVector<T, 3>, p: &mut SMatrix<T, 3, 3>, y: T, r: T) {
+    x.x = y;
+    p.m11 = r * r;
+    p.m12 = T::zero();
+    p.m13 = T::zero();
+    p.m21 = T::zero();
+    p.m31 = T::zero();
 }
 
 #[cfg(test)]
