@@ -37,8 +37,9 @@
 //! whose jerk lives in the spectral tail at 2–4 times the peak frequency) has several
 //! times that jerk, and a filter with too small a q_j lags the deck: its velocity was off
 //! by 0.15–0.2 m/s while its covariance claimed 0.045. A lag shows in the innovations as
-//! **colour** (a run of same-signed innovations), whatever the noise level, so the
-//! observer tests their whiteness and raises q_j until they are white again:
+//! **colour** (a run of same-signed innovations), whatever the noise level. The observer
+//! therefore runs a **whitened twin**: the same filter with q_j²·k, where a whiteness test
+//! on the twin's own innovations sets k until they are white again:
 //!
 //! ```text
 //! m ← (1−α)·m + α·ν,   v ← (1−β)·v + β·ν²,   α = h/T_w, β = h/T_D  (h: time since the last accepted sample)
@@ -51,9 +52,17 @@
 //! D → b²·(2−α)/(α·(b² + σ²)): at 100 Hz (α = 0.05) D > 2 once b > 0.23σ. While
 //! D > [`RELATIVE_OBSERVER_COLOUR_LIMIT`] the gain k on q_j² grows by a factor e per
 //! [`RELATIVE_OBSERVER_ADAPT_TIME`]; while D < 1 it relaxes back towards 1 (never below:
-//! the configured q_j is the floor), at most [`RELATIVE_OBSERVER_MAX_GAIN`]. A higher q_j
-//! means a wider bandwidth (ω_b ∝ q_j^⅓) and a larger covariance, so σ(ẏ), which decides
-//! whether a landing may start, tells the truth about a steep deck.
+//! the configured q_j is the floor), at most [`RELATIVE_OBSERVER_MAX_GAIN`].
+//!
+//! The twin is not what the vehicle flies on: its wider bandwidth (ω_b ∝ q_j^⅓) passes
+//! more range noise into ẏ, and the flare flown on it bounced on that noise (the 10 000-run
+//! campaign at `c1d13cf`, which flew the adapted filter, had 22 hard contacts inside the
+//! envelope; 27 of those 28 runs were soft or declined when replayed with the twin). The
+//! reported state is the configured filter's; its **uncertainty** is measured against the
+//! twin, σ² = P_twin + Δ̄², with Δ̄² the running mean (over T_D) of the squared difference
+//! between the two estimates (of y for σ_y, of ẏ for σ_ẏ): the twin's own error plus the
+//! lag the flown filter has behind it. So σ(ẏ), which decides whether a landing may
+//! start, tells the truth about a steep deck, and the estimate flown stays quiet.
 //!
 //! **Gate.** A sample whose normalised innovation exceeds `gate` is rejected; when no
 //! sample has been accepted for longer than [`RELATIVE_OBSERVER_RESEED`] (rejections in a
