@@ -258,3 +258,55 @@ fn a_range_burst_during_the_approach_never_descends_blind() {
     }
     assert!(worst <= 0.15, "worst contact {worst:.3} m/s");
 }
+
+/// The touchdown's land detector: a range sensor reading 3 cm short in the last 10 cm
+/// (an offset, a reflection off spray) makes the Lander declare contact 3 cm above the
+/// deck. Before the detector the thrust ramp then dropped the vehicle those 3 cm, ≈
+/// √(2·g·0.03) = 0.77 m/s at idle thrust; now the ramp sees the vehicle's acceleration
+/// follow the thrust, resumes the landing (`Reason::ContactNotConfirmed`), and the
+/// contact is soft. Bound: the soft class, 0.15 m/s.
+#[test]
+fn a_contact_declared_above_the_deck_is_caught_by_the_thrust_ramp() {
+    use quadland::core::Reason;
+    let cfg = LanderConfig {
+        terminal_decel: 4.4,
+        flare_height: 0.05,
+        flare_speed: 0.06,
+        ..LanderConfig::default()
+    };
+    for seed in 1..=3 {
+        let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, seed);
+        s.lander.request_landing();
+        for _ in 0..(60.0 / DT) as usize {
+            s.step_with(|_, _, y| {
+                if let Some(v) = y.as_mut() {
+                    if *v < 0.1 {
+                        *v -= 0.03;
+                    }
+                }
+            });
+            if s.plant.touchdown().is_some() && s.lander.mode() == Mode::Off {
+                break;
+            }
+        }
+        let c = s.plant.touchdown().expect("contact");
+        let resumed = s
+            .changes
+            .iter()
+            .any(|(_, c)| c.reason == Reason::ContactNotConfirmed);
+        println!(
+            "seed {seed}: contact {:.3} m/s, resumed {resumed}, {:?}",
+            c.rel_velocity,
+            s.changes
+                .iter()
+                .map(|(t, c)| (*t, c.to))
+                .collect::<Vec<_>>()
+        );
+        assert!(resumed, "seed {seed}: the false contact was not caught");
+        assert!(
+            c.rel_velocity.abs() <= 0.15,
+            "seed {seed}: contact at {:.3} m/s",
+            c.rel_velocity
+        );
+    }
+}

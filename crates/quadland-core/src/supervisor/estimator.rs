@@ -117,7 +117,14 @@ pub(super) struct EstimatorStage<T: Real> {
     /// The relative state (y, ẏ, deck acceleration) from y and the accelerometer alone,
     /// no deck model: what the terminal descent flies on. Runs all along.
     relative: RelativeObserver<T>,
+    /// The measured acceleration, bias removed, low-passed over [`ACCEL_FILTER_TIME`]
+    /// (the touchdown's land detector compares it with the thrust), m/s².
+    accel_lp: Option<T>,
 }
+
+/// Time constant of the acceleration low-pass the land detector reads, s: a few
+/// accelerometer samples at 100–500 Hz, short against the 0.1 s the test takes.
+pub(super) const ACCEL_FILTER_TIME: f64 = 0.02;
 
 /// Bandwidth of the relative-distance rate tracker, rad/s: a critically damped α-β on
 /// the measured y alone (no model, so it cannot be wrong about the deck). Its rate noise
@@ -157,7 +164,14 @@ impl<T: Real> EstimatorStage<T> {
             y_track: None,
             accepted_y: None,
             relative,
+            accel_lp: None,
         })
+    }
+
+    /// The measured acceleration, bias removed, low-passed over [`ACCEL_FILTER_TIME`]
+    /// (0 before the first step), m/s².
+    pub(super) fn filtered_accel(&self) -> T {
+        self.accel_lp.unwrap_or(T::zero())
     }
 
     /// One period: the hover observer, then the UKF (predict, update) or the hover window.
@@ -179,9 +193,10 @@ impl<T: Real> EstimatorStage<T> {
         let _ = self.relative.set_deck_jerk(q_deck.max(q_floor));
         // The vehicle's acceleration with the hover observer's bias removed (what is left
         // of the bias goes into the relative observer's deck acceleration).
-        let _ = self
-            .relative
-            .step(dt, accel - self.observer.accel_bias(), y); // finite inputs
+        let a = accel - self.observer.accel_bias();
+        let _ = self.relative.step(dt, a, y); // finite inputs
+        let w = (dt / lit(ACCEL_FILTER_TIME)).min(T::one());
+        self.accel_lp = Some(self.accel_lp.map_or(a, |f| f + (a - f) * w));
         self.since_measurement += dt;
         if let Some((_, age)) = self.accepted_y.as_mut() {
             *age += dt;

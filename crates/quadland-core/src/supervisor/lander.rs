@@ -82,6 +82,11 @@ pub const MAX_REL_DISTANCE: u32 = 10_000;
 /// The longest control period [`Lander::step`] accepts, s (a loop slower than this is not a
 /// control loop; the filters' process noise over such a step would swamp their state).
 pub const MAX_DT: u32 = 1;
+/// The land detector tests the touchdown once the thrust ramp has taken this much
+/// acceleration off, Δu/θ̂, m/s² (see `Lander::confirm_contact`).
+pub const CONTACT_CONFIRM_DROP: f64 = 1.0;
+/// Unconfirmed contacts per landing after which the thrust ramp runs on regardless.
+pub const CONTACT_CONFIRM_TRIES: u8 = 3;
 
 /// The landing request and its history (independent of the mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,6 +95,8 @@ struct Mission<T> {
     request: bool,
     /// Landings started so far.
     attempts: u8,
+    /// Contacts of the current landing that the thrust ramp did not confirm.
+    unconfirmed: u8,
     /// The current (or last) landing.
     landing: Option<LandingRecord<T>>,
 }
@@ -143,6 +150,7 @@ impl<T: Real> Lander<T> {
             mission: Mission {
                 request: false,
                 attempts: 0,
+                unconfirmed: 0,
                 landing: None,
             },
             window,
@@ -344,6 +352,7 @@ impl<T: Real> Lander<T> {
                     match self.try_start(dt, est) {
                         Ok(landing) => {
                             self.mission.attempts = self.mission.attempts.saturating_add(1);
+                            self.mission.unconfirmed = 0;
                             self.mission.request = false;
                             self.switch(State::Landing(landing), Reason::LandingStarted, change);
                             None
@@ -401,6 +410,8 @@ impl<T: Real> Lander<T> {
                 if *ramp_elapsed >= cfg.touchdown_ramp {
                     let reference = *reference;
                     self.switch(State::Off { reference }, Reason::MotorsOff, change);
+                } else if !self.confirm_contact() {
+                    self.resume_landing(change);
                 }
                 None
             }
@@ -443,6 +454,7 @@ impl<T: Real> Lander<T> {
                 ramp_from,
                 ramp_elapsed,
                 reference,
+                ..
             } => {
                 let frac = (*ramp_elapsed / cfg.touchdown_ramp).min(T::one());
                 *ramp_elapsed += dt;
@@ -568,9 +580,88 @@ impl<T: Real> Lander<T> {
         let to = State::Touchdown {
             ramp_from: self.controller.last_thrust,
             ramp_elapsed: T::zero(),
+            accel_at_contact: self.estimator.filtered_accel(),
+            confirmed: false,
             reference,
         };
         self.switch(to, Reason::Contact, change);
+    }
+
+    /// The touchdown's land detector: `false` when the thrust ramp shows the vehicle
+    /// airborne. Airborne, the vehicle's acceleration follows the thrust,
+    /// z̈ = u/θ − g; resting on the deck it is the deck's, whatever the thrust. So once the
+    /// ramp has taken Δu off the contact thrust with Δu/θ̂ ≥ [`CONTACT_CONFIRM_DROP`], the
+    /// filtered acceleration must not have dropped by half of that: a vehicle still
+    /// airborne drops by Δu/θ ≥ 0.8·Δu/θ̂ (θ within the ARC's ±20 % of θ̂), one on the deck
+    /// by the deck's acceleration change over the ≈ 0.05 s the test takes (a jerk of
+    /// 4 m/s³: 0.2 m/s²). A contact declared 2 cm above a deck (the observer 2 cm low)
+    /// cost a 0.4 m/s drop when the ramp ran to idle; caught at Δu/θ̂ = 1 m/s² (≈ 0.05 s
+    /// into the 0.5 s ramp) the vehicle has fallen about a millimetre. Only with the
+    /// terminal descent (the landing resumes on it), at most [`CONTACT_CONFIRM_TRIES`]
+    /// times per landing (then the ramp runs on).
+    fn confirm_contact(&mut self) -> bool {
+        let cfg = &self.config;
+        let State::Touchdown {
+            ramp_from,
+            ramp_elapsed,
+            accel_at_contact,
+            confirmed,
+            ..
+        } = &mut self.state
+        else {
+            return true;
+        };
+        if *confirmed
+            || Self::terminal_profile(cfg).is_none()
+            || self.estimator.relative_state().is_none()
+            || self.mission.unconfirmed >= CONTACT_CONFIRM_TRIES
+        {
+            return true;
+        }
+        let theta = self.controller.arc.theta_hat();
+        if theta <= T::zero() {
+            *confirmed = true;
+            return true;
+        }
+        let frac = (*ramp_elapsed / cfg.touchdown_ramp).min(T::one());
+        let du = (*ramp_from - cfg.idle_thrust) * frac;
+        let expected = du / theta;
+        if expected < lit(CONTACT_CONFIRM_DROP) {
+            return true;
+        }
+        let dropped = *accel_at_contact - self.estimator.filtered_accel();
+        if dropped >= expected * lit(0.5) {
+            return false;
+        }
+        *confirmed = true;
+        true
+    }
+
+    /// Back from an unconfirmed contact to the landing: the terminal descent restarts at
+    /// rest at the relative observer's height (the flare then closes it at `flare_speed`).
+    fn resume_landing(&mut self, change: &mut Option<ModeChange>) {
+        let Some(rel) = self.estimator.relative_state() else {
+            return;
+        };
+        self.mission.unconfirmed = self.mission.unconfirmed.saturating_add(1);
+        if let Some(l) = self.mission.landing.as_mut() {
+            l.contact_at = None;
+        }
+        let t = TerminalDescent::new(rel.y, T::zero());
+        // The terminal approach's reference is relative (see `enter_terminal`).
+        let landing = Landing {
+            approach: Approach::Terminal(t),
+            reference: Reference {
+                z: rel.y,
+                z_dot: T::zero(),
+                z_ddot: T::zero(),
+                phase: Phase::Flare,
+            },
+            contact_elapsed: T::zero(),
+            measured_contact_elapsed: T::zero(),
+            refused_for: T::zero(),
+        };
+        self.switch(State::Landing(landing), Reason::ContactNotConfirmed, change);
     }
 
     /// Go-around for `reason`: the climb starts from the hover observer's state

@@ -69,6 +69,9 @@ pub enum Reason {
     ClimbComplete,
     /// Outside a landing the measured relative distance fell below `clearance_floor`.
     ClearanceLow,
+    /// The touchdown's thrust ramp showed the vehicle airborne (its acceleration followed
+    /// the thrust): the contact was declared above the deck, and the landing resumes.
+    ContactNotConfirmed,
 }
 
 impl Reason {
@@ -84,6 +87,7 @@ impl Reason {
             Self::EstimatorFault => "estimator numerical fault",
             Self::ClimbComplete => "go-around complete, re-estimating",
             Self::ClearanceLow => "measured clearance below the floor outside a landing",
+            Self::ContactNotConfirmed => "contact not confirmed: airborne in the thrust ramp",
         }
     }
 }
@@ -319,6 +323,10 @@ pub(super) enum State<T> {
         ramp_from: T,
         /// Time since contact, s.
         ramp_elapsed: T,
+        /// The filtered acceleration at contact, m/s², and whether the contact is confirmed
+        /// yet (see `Lander::confirm_contact`).
+        accel_at_contact: T,
+        confirmed: bool,
         /// The landing reference at contact (reported, not tracked).
         reference: Reference<T>,
     },
