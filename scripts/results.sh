@@ -211,10 +211,10 @@ for a in no-terminal core-defaults; do
   case $a in
     no-terminal)
       sets=(--set lander.terminal_decel=0)
-      text="The proposed campaign without the terminal descent (terminal_decel = 0; the trigger's σ test stays at the sea settings' 15 cm): the whole landing flies on the UKF's deck prediction, and the contact speeds grow." ;;
+      text="The proposed campaign without the terminal descent (terminal_decel = 0; the trigger stays at the sea settings: the 15 cm σ test, no ẑ band): the whole landing flies on the UKF's deck prediction, and the contact speeds grow." ;;
     core-defaults)
-      sets=(--set lander.flare_height=0.015 --set lander.flare_speed=0.03 --set lander.estimator.noise.platform_bandwidth=0 --set lander.terminal_decel=0 --set lander.trigger.sigma_sc_max=0.02)
-      text="The proposed campaign with the core's defaults instead of the sea settings: the lab's 1.5 cm flare at 3 cm/s, the paper's sinusoid (β = 0), no terminal descent and the 2 cm σ test." ;;
+      sets=(--set lander.flare_height=0.015 --set lander.flare_speed=0.03 --set lander.estimator.noise.platform_bandwidth=0 --set lander.terminal_decel=0 --set lander.trigger.sigma_sc_max=0.02 --set lander.trigger.window=1.0)
+      text="The proposed campaign with the core's defaults instead of the sea settings: the lab's 1.5 cm flare at 3 cm/s, the paper's sinusoid (β = 0), no terminal descent, the 2 cm σ test and the ẑ band (±5 cm for 1 s)." ;;
   esac
   cmd="quadland sweep sea-campaign -n $campaign_n ${sets[*]}"
   title="Ablation: sea-campaign, $campaign_n runs, $a"
