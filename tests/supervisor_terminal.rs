@@ -28,6 +28,17 @@ use supervisor_common::{Sim, sine};
 
 const DT: f64 = 0.01;
 
+/// The sea scenarios' landing settings: the terminal descent (4.4 m/s²) and the 5 cm
+/// flare at 6 cm/s.
+fn sea_config() -> LanderConfig<f64> {
+    LanderConfig {
+        terminal_decel: 4.4,
+        flare_height: 0.05,
+        flare_speed: 0.06,
+        ..LanderConfig::default()
+    }
+}
+
 struct Landed {
     ratio: f64,
     v_rel: f64,
@@ -155,12 +166,7 @@ fn soft_contact_on_a_deck_that_leaves_the_prediction() {
 /// leaves 0.09 m/s for the relative observer's velocity error and the tracking error.
 #[test]
 fn terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction() {
-    let cfg = LanderConfig {
-        terminal_decel: 4.4,
-        flare_height: 0.05,
-        flare_speed: 0.06,
-        ..LanderConfig::default()
-    };
+    let cfg = sea_config();
     let mut worst: f64 = 0.0;
     for (f2, sign) in [(0.5, 1.0), (0.5, -1.0), (0.25, 1.0), (0.25, -1.0)] {
         for seed in 1..=3 {
@@ -198,12 +204,7 @@ fn terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction() {
 /// follows well).
 #[test]
 fn a_range_burst_during_the_approach_never_descends_blind() {
-    let cfg = LanderConfig {
-        terminal_decel: 4.4,
-        flare_height: 0.05,
-        flare_speed: 0.06,
-        ..LanderConfig::default()
-    };
+    let cfg = sea_config();
     let burst = 0.4;
     let mut worst: f64 = 0.0;
     for start_height in [1.0, 0.5, 0.25, 0.12] {
@@ -268,12 +269,7 @@ fn a_range_burst_during_the_approach_never_descends_blind() {
 #[test]
 fn a_contact_declared_above_the_deck_is_caught_by_the_thrust_ramp() {
     use quadland::core::Reason;
-    let cfg = LanderConfig {
-        terminal_decel: 4.4,
-        flare_height: 0.05,
-        flare_speed: 0.06,
-        ..LanderConfig::default()
-    };
+    let cfg = sea_config();
     for seed in 1..=3 {
         let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, seed);
         s.lander.request_landing();
