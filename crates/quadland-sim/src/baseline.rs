@@ -304,6 +304,8 @@ fn relative_record(
             state: Some(([y_hat, y_dot_hat, 0.0, 0.0, 0.0], [0.0; 5])),
             rel: y_hat,
             rel_dot: y_dot_hat,
+            rel_sigma_dot: f64::NAN,
+            rel_jerk_gain: f64::NAN,
         },
         reference: ReferenceRecord {
             frame: Frame::Relative,

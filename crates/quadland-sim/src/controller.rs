@@ -45,6 +45,11 @@ pub struct EstimateRecord {
     pub rel: f64,
     /// See `rel`.
     pub rel_dot: f64,
+    /// The relative observer's σ(ẏ), m/s (what the terminal descent's start rule tests), and
+    /// its whiteness gain k on q_j² (NaN when the controller has none).
+    pub rel_sigma_dot: f64,
+    /// See `rel_sigma_dot`.
+    pub rel_jerk_gain: f64,
 }
 
 /// Which height the reference is expressed in.
@@ -205,6 +210,8 @@ impl LandingController for Proposed {
                 state,
                 rel: d.relative.map_or(f64::NAN, |r| r.y),
                 rel_dot: d.relative.map_or(f64::NAN, |r| r.y_dot),
+                rel_sigma_dot: d.relative.map_or(f64::NAN, |r| r.sigma_y_dot),
+                rel_jerk_gain: d.relative.map_or(f64::NAN, |r| r.jerk_gain),
             },
             reference: ReferenceRecord {
                 frame: Frame::Absolute,

@@ -487,6 +487,8 @@ impl<'a> Recorder<'a> {
                 zd_ddot: e.zd_ddot,
                 rel: e.rel.is_finite().then_some(e.rel),
                 rel_dot: e.rel_dot.is_finite().then_some(e.rel_dot),
+                rel_sigma_dot: e.rel_sigma_dot.is_finite().then_some(e.rel_sigma_dot),
+                rel_jerk_gain: e.rel_jerk_gain.is_finite().then_some(e.rel_jerk_gain),
             })?;
             lg.write(&ReferenceMsg {
                 t,

@@ -54,6 +54,13 @@
 //! [`RELATIVE_OBSERVER_ADAPT_TIME`]; while D < 1 it relaxes back towards 1 (never below:
 //! the configured q_j is the floor), at most [`RELATIVE_OBSERVER_MAX_GAIN`].
 //!
+//! A **gap** (an interval between accepted samples longer than
+//! [`RELATIVE_OBSERVER_GAP`] typical intervals, or than T_w) restarts the running mean and
+//! holds the test for T_w: the filter's transient back from an extrapolation is a run of
+//! same-signed innovations too, but it says nothing about the deck's jerk (before this
+//! rule, range bursts of 0.17 s every few seconds raised k to 10–75 over a calm deck, and
+//! the σ(ẏ) start rule then declined it).
+//!
 //! The twin is not what the vehicle flies on: its wider bandwidth (ω_b ∝ q_j^⅓) passes
 //! more range noise into ẏ, and the flare flown on it bounced on that noise (the 10 000-run
 //! campaign at `c1d13cf`, which flew the adapted filter, had 22 hard contacts inside the
@@ -91,6 +98,10 @@ pub const RELATIVE_OBSERVER_ADAPT_TIME: f64 = 0.5;
 pub const RELATIVE_OBSERVER_COLOUR_LIMIT: f64 = 2.0;
 /// Largest deck-jerk gain k (q_j² is multiplied by k, q_j by √k ≤ 100).
 pub const RELATIVE_OBSERVER_MAX_GAIN: f64 = 1.0e4;
+/// An interval between accepted samples longer than this many typical intervals (or than
+/// T_w) is a gap: the whiteness test restarts and is held for T_w after it. 3: a single
+/// dropped sample (twice the interval) is not a gap.
+pub const RELATIVE_OBSERVER_GAP: f64 = 3.0;
 
 /// The relative observer's noise model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,6 +146,8 @@ pub struct RelativeState<T> {
     pub sigma_y: T,
     /// σ of ẏ, m/s.
     pub sigma_y_dot: T,
+    /// k: the gain on q_j² the whiteness test has set (1 while the innovations are white).
+    pub jerk_gain: T,
 }
 
 /// Three-state Kalman filter on (y, ẏ, a_d) (see the module docs).
@@ -163,6 +176,11 @@ pub struct RelativeObserver<T: Real> {
     colour: T,
     /// k ≥ 1: the gain on q_j² the whiteness test has set.
     jerk_gain: T,
+    /// The typical interval between accepted samples, s (0 before the second sample): what
+    /// a gap is measured against.
+    sample_interval: T,
+    /// Time left in which the whiteness test is held after a gap, s.
+    settling: T,
 }
 
 impl<T: Real> RelativeObserver<T> {
@@ -184,6 +202,8 @@ impl<T: Real> RelativeObserver<T> {
             nu_power: T::zero(),
             colour: T::one(),
             jerk_gain: T::one(),
+            sample_interval: T::zero(),
+            settling: T::zero(),
         })
     }
 
@@ -201,10 +221,29 @@ impl<T: Real> RelativeObserver<T> {
     /// and the gain (see the module docs).
     fn adapt(&mut self, nu: T, h: T) {
         let one = T::one();
-        if h > lit(RELATIVE_OBSERVER_MEAN_WINDOW) {
-            // After a gap the innovation carries the extrapolation's error, which is no
-            // evidence about the deck's jerk: the running mean restarts.
+        let window: T = lit(RELATIVE_OBSERVER_MEAN_WINDOW);
+        let typical = self.sample_interval;
+        let gap =
+            h > window || (typical > T::zero() && h > lit::<T>(RELATIVE_OBSERVER_GAP) * typical);
+        if !gap {
+            // The typical interval follows the sensor's rate (single dropouts included).
+            self.sample_interval = if typical > T::zero() {
+                typical + (h - typical) * lit(0.05)
+            } else {
+                h
+            };
+        }
+        if gap {
+            // After a gap the innovations carry the extrapolation's error and the filter's
+            // transient back from it: a run of same-signed innovations that is no evidence
+            // about the deck's jerk (a burst of 0.17 s every few seconds raised k to 10–75
+            // over a calm deck). The running mean restarts and the test is held for T_w.
             self.nu_mean = T::zero();
+            self.settling = window;
+            return;
+        }
+        if self.settling > T::zero() {
+            self.settling -= h;
             return;
         }
         let alpha = (h / lit(RELATIVE_OBSERVER_MEAN_WINDOW)).min(one);
@@ -239,6 +278,8 @@ impl<T: Real> RelativeObserver<T> {
         self.jerk_gain = T::one();
         self.lag_y2 = T::zero();
         self.lag_v2 = T::zero();
+        self.sample_interval = T::zero();
+        self.settling = T::zero();
     }
 
     /// The relative state now (`None` before the first sample).
@@ -253,6 +294,7 @@ impl<T: Real> RelativeObserver<T> {
             deck_accel: self.x.z,
             sigma_y: sd(self.pw.m11 + self.lag_y2),
             sigma_y_dot: sd(self.pw.m22 + self.lag_v2),
+            jerk_gain: self.jerk_gain,
         })
     }
 
@@ -336,6 +378,7 @@ impl<T: Real> RelativeObserver<T> {
                 reseed_height(&mut self.xw, &mut self.pw, y, r0);
                 self.since_sample = T::zero();
                 self.nu_mean = T::zero();
+                self.settling = lit(RELATIVE_OBSERVER_MEAN_WINDOW);
                 return true;
             }
             return false;
@@ -608,6 +651,45 @@ mod tests {
         let s = o.state().unwrap();
         assert!((s.y - 1.0).abs() < 1e-3, "{}", s.y);
         assert_eq!(o.jerk_gain(), gain);
+    }
+
+    /// Range bursts over a calm deck (0.05 m at 0.1 Hz, a jerk of 0.012 m/s³, far inside
+    /// q_j = 0.5), with a sensor quieter than configured (5 mm against 10 mm) and 45 ms old:
+    /// a burst of 0.17 s every 4 s. Each return is a transient of same-signed innovations,
+    /// but the deck's jerk is as modelled: the gain must stay near 1 (below 2: white
+    /// innovations relax it to 1 within T_k; without the gap rule it reaches 11 here and
+    /// 10–75 in the closed loop) and, away from the bursts, σ(ẏ) at its k = 1 value: below
+    /// 0.06 (the steady-state Riccati solution of this filter gives 0.05 m/s).
+    #[test]
+    fn bursts_over_a_calm_deck_are_not_colour() {
+        let mut o = RelativeObserver::new(RelativeObserverConfig {
+            deck_jerk: 0.5,
+            range_sigma: 0.01,
+            latency: 0.045,
+            ..cfg()
+        })
+        .unwrap();
+        let mut noise = Noise(3);
+        let (a, w) = (0.05, 2.0 * core::f64::consts::PI * 0.1);
+        let dt = 0.01;
+        let mut worst_gain: f64 = 0.0;
+        let mut worst_sigma: f64 = 0.0;
+        for k in 0..6000 {
+            let t = k as f64 * dt;
+            let in_burst = (t % 4.0) > 2.0 && (t % 4.0) < 2.17;
+            let y = (!in_burst).then(|| 2.0 - a * (w * (t - 0.045)).sin() + 0.005 * noise.normal());
+            o.step(dt, 0.0, y).unwrap();
+            if t > 10.0 {
+                worst_gain = worst_gain.max(o.jerk_gain());
+                // Right after a burst ẏ really is less known (P grew over it); 1.3 s later
+                // (T_D past T_w) the filter is back at its steady state.
+                if !(2.0..3.5).contains(&(t % 4.0)) {
+                    worst_sigma = worst_sigma.max(o.state().unwrap().sigma_y_dot);
+                }
+            }
+        }
+        assert!(worst_gain < 2.0, "gain {worst_gain}");
+        assert!(worst_sigma < 0.06, "σ(ẏ) {worst_sigma}");
     }
 
     #[test]

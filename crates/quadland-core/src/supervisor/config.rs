@@ -25,7 +25,7 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
 /// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
-/// | `deck_jerk` | 0.5 | m/s³/√Hz | the floor of the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j. A deck acceleration of σ_a correlated over 1/ω (Gauss–Markov) has q_j² = 2·σ_a²·ω; while the UKF runs q_j follows its deck, σ_a = Â·ω̂²/√2, so q_j = Â·ω̂^2.5, never below this floor (0.5: σ_a = 0.35 m/s² at ω = 1 rad/s, the lab deck's own value; a larger q_j follows a short chop better and a calm deck worse) |
+/// | `deck_jerk` | 0.5 | m/s³/√Hz | the floor of the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j. A deck acceleration of σ_a correlated over 1/ω (Gauss–Markov) has q_j² = 2·σ_a²·ω; while the UKF runs q_j follows its deck, σ_a = Â·ω̂²/√2, so q_j = Â·ω̂^2.5, never below this floor (0.2: σ_a = 0.14 m/s² at ω = 1 rad/s; a deck jerkier than the floor and the UKF's deck say shows in the observer's whiteness test, which raises its σ(ẏ), so the floor need not be pessimistic: 0.5, the earlier value, made σ(ẏ) itself exceed the start rule's 0.045 m/s at range latencies above 0.03 s, over any sea) |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EstimatorConfig<T> {
@@ -62,7 +62,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
             },
             gate: Some(lit(16.0)),
             range_latency: T::zero(),
-            deck_jerk: lit(0.5),
+            deck_jerk: lit(0.2),
         }
     }
 }

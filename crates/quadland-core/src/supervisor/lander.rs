@@ -508,6 +508,7 @@ impl<T: Real> Lander<T> {
                     deck_accel: T::zero(),
                     sigma_y: T::zero(),
                     sigma_y_dot: T::zero(),
+                    jerk_gain: T::one(),
                 });
                 let r = Reference {
                     z_ddot: reference.z_ddot + deck_accel,
@@ -827,14 +828,13 @@ impl<T: Real> Lander<T> {
         // observer's velocity error: start only if 2σ of that error keeps the contact
         // within the soft bound (`window.quiescent_speed`). The observer's deck-jerk density
         // follows the deck, so a short, steep sea shows here as a large σ(ẏ).
-        if Self::terminal_profile(&cfg).is_some() {
-            let two: T = lit(2.0);
-            let known = self.estimator.relative_state().is_some_and(|r| {
-                cfg.flare_speed + two * r.sigma_y_dot <= cfg.window.quiescent_speed
-            });
-            if !known {
-                return Err(Waiting::RelativeVelocityUncertain);
-            }
+        if Self::terminal_profile(&cfg).is_some()
+            && !self
+                .estimator
+                .relative_state()
+                .is_some_and(|r| Self::velocity_known(&cfg, &r))
+        {
+            return Err(Waiting::RelativeVelocityUncertain);
         }
         let infeasible = |e: GeneratorError| match e {
             GeneratorError::Infeasible { reason } => Waiting::Infeasible(reason),
@@ -1004,6 +1004,14 @@ impl<T: Real> Lander<T> {
             Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
             Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
         }
+    }
+
+    /// `true` when the relative observer knows ẏ well enough for a soft contact on the
+    /// terminal descent: the contact speed is `flare_speed` plus the velocity error, and
+    /// 2σ(ẏ) of that error must keep it within the soft bound (`window.quiescent_speed`).
+    /// The landing starts only then.
+    fn velocity_known(cfg: &LanderConfig<T>, r: &RelativeState<T>) -> bool {
+        cfg.flare_speed + lit::<T>(2.0) * r.sigma_y_dot <= cfg.window.quiescent_speed
     }
 
     /// `true` while the relative distance is not being measured: more than a fifth of
