@@ -43,14 +43,15 @@ value_class! {
 value_class! {
     /// The relative-state observer's estimate (`quadland_core::RelativeObserver`, the
     /// terminal descent's): relative distance y (m), its rate y_dot (m/s), the deck's
-    /// acceleration deck_accel (m/s², with any residual accelerometer error), and the σ of
-    /// y and y_dot.
+    /// acceleration deck_accel (m/s², with any residual accelerometer error), the σ of
+    /// y and y_dot, and the whiteness test's gain jerk_gain (k ≥ 1 on q_j²).
     RelativeState(RelativeState) {
         y: f64,
         y_dot: f64,
         deck_accel: f64,
         sigma_y: f64,
         sigma_y_dot: f64,
+        jerk_gain: f64,
     }
 }
 

@@ -215,7 +215,12 @@ def check_log_against_run(r, path):
     np.testing.assert_array_equal(sensors["accel"], r.accel_meas)
 
     est = log["/estimate"]
-    assert set(est) == {"t", "x", "p_diag", "nis", "z", "z_dot", "zd", "zd_dot", "zd_ddot", "rel", "rel_dot"}
+    assert set(est) == {"t", "x", "p_diag", "nis", "z", "z_dot", "zd", "zd_dot", "zd_ddot", "rel", "rel_dot",
+                        "rel_sigma_dot", "rel_jerk_gain"}
+    # σ(ẏ) and the whiteness gain k ≥ 1 exist exactly where the observer has a state
+    has_rel = np.isfinite(est["rel"])
+    assert (np.isfinite(est["rel_sigma_dot"]) == has_rel).all()
+    assert (est["rel_sigma_dot"][has_rel] >= 0).all() and (est["rel_jerk_gain"][has_rel] >= 1).all()
     # the relative-state observer's estimate (null ↔ NaN before its first range sample)
     np.testing.assert_array_equal(est["rel"], r.rel_hat)
     np.testing.assert_array_equal(est["rel_dot"], r.rel_dot_hat)

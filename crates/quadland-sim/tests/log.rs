@@ -47,6 +47,8 @@ fn estimate() -> EstimateMsg {
         zd_ddot: -0.18,
         rel: Some(0.95),
         rel_dot: Some(-0.65),
+        rel_sigma_dot: Some(0.03),
+        rel_jerk_gain: Some(1.0),
     }
 }
 
@@ -262,6 +264,8 @@ fn messages_match_their_schemas() {
         nis: None,
         rel: None,
         rel_dot: None,
+        rel_sigma_dot: None,
+        rel_jerk_gain: None,
         ..estimate()
     });
     check_against_schema(&reference());
@@ -519,6 +523,14 @@ fn expected(steps: &[Step]) -> Expected {
             ("zd_ddot", Num(e.zd_ddot)),
             ("rel", Opt(e.rel.is_finite().then_some(e.rel))),
             ("rel_dot", Opt(e.rel_dot.is_finite().then_some(e.rel_dot))),
+            (
+                "rel_sigma_dot",
+                Opt(e.rel_sigma_dot.is_finite().then_some(e.rel_sigma_dot)),
+            ),
+            (
+                "rel_jerk_gain",
+                Opt(e.rel_jerk_gain.is_finite().then_some(e.rel_jerk_gain)),
+            ),
         ]);
         out.entry("/estimate").or_default().push(est);
         out.entry("/reference").or_default().push(vec![
@@ -795,13 +807,14 @@ fn default_run_round_trips_every_field_of_every_topic() {
         "default run: {n} steps, {} values compared",
         counts.values().sum::<usize>()
     );
-    // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 19
-    // (t, x 5, p_diag 5, nis, z, z_dot, zd, zd_dot, zd_ddot, rel, rel_dot), /reference 5, /control 6 per
+    // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 21
+    // (t, x 5, p_diag 5, nis, z, z_dot, zd, zd_dot, zd_ddot, rel, rel_dot, rel_sigma_dot,
+    // rel_jerk_gain), /reference 5, /control 6 per
     // step; /mode 3 per change.
     let per_topic = fields_compared(&counts);
     let want_fields: BTreeMap<String, usize> = [
         ("/control", 6),
-        ("/estimate", 19),
+        ("/estimate", 21),
         ("/mode", 3),
         ("/reference", 5),
         ("/sensors", 3),
@@ -868,7 +881,7 @@ fn go_around_run_round_trips_every_field_and_every_mode() {
     let sc = go_around_scenario();
     let run = logged_run(&sc, 3, "rt-go-around");
     let counts = assert_round_trip(&run);
-    assert_eq!(fields_compared(&counts).values().sum::<usize>(), 42);
+    assert_eq!(fields_compared(&counts).values().sum::<usize>(), 44);
     eprintln!(
         "go-around run: {} steps, {} mode changes, {} values compared",
         run.steps.len(),
@@ -975,7 +988,7 @@ fn a_corrupted_field_fails_the_comparison() {
     }
     assert_eq!(
         tried,
-        3 + 11 + 6 + 5 + 3 + 6,
+        3 + 13 + 6 + 5 + 3 + 6,
         "every field of every topic corrupted once"
     );
     // A NaN of the run must read back as null, not as a number: an expected NaN against a
