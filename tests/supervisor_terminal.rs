@@ -29,12 +29,12 @@ use supervisor_common::{Sim, sine};
 const DT: f64 = 0.01;
 
 /// The sea scenarios' landing settings: the terminal descent (4.4 m/s²) and the 5 cm
-/// flare at 6 cm/s.
+/// flare at 4 cm/s.
 fn sea_config() -> LanderConfig<f64> {
     LanderConfig {
         terminal_decel: 4.4,
         flare_height: 0.05,
-        flare_speed: 0.06,
+        flare_speed: 0.04,
         ..LanderConfig::default()
     }
 }
@@ -160,10 +160,10 @@ fn soft_contact_on_a_deck_that_leaves_the_prediction() {
 }
 
 /// The same deviating deck with the terminal descent of the sea scenarios
-/// (`terminal_decel` = 4.4 m/s², the flare 5 cm at 6 cm/s): the end of the landing flies on
+/// (`terminal_decel` = 4.4 m/s², the flare 5 cm at 4 cm/s): the end of the landing flies on
 /// the measured relative state, so the deck's ±0.2 m/s departure from the prediction no
-/// longer reaches the contact. Bound: the soft class, 0.15 m/s; the flare's 0.06 m/s
-/// leaves 0.09 m/s for the relative observer's velocity error and the tracking error.
+/// longer reaches the contact. Bound: the soft class, 0.15 m/s; the flare's 0.04 m/s
+/// leaves 0.11 m/s for the relative observer's velocity error and the tracking error.
 #[test]
 fn terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction() {
     let cfg = sea_config();

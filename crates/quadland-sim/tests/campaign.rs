@@ -67,7 +67,7 @@ fn reduced_campaign_clearance_invariant() {
 
 /// No hard contact (> 0.3 m/s relative) in a landing either. This reduced campaign (200
 /// runs, seed 1) is a regression net, not the proof: the sea scenarios' settings (the
-/// narrow-band deck β = 0.05, the flare 5 cm at 6 cm/s, the terminal descent, the σ test
+/// narrow-band deck β = 0.05, the flare 5 cm at 4 cm/s, the terminal descent, the σ test
 /// at 15 cm) were developed on the first runs of seed 1. The proof is the 10 000-run
 /// campaign (docs/campaign-10k.md), which is not free of hard contacts (README, Known
 /// limitations).

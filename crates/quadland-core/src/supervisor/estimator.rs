@@ -180,17 +180,18 @@ impl<T: Real> EstimatorStage<T> {
         let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
         // The relative observer's deck-jerk density follows the deck the UKF estimates: a
         // deck acceleration of σ_a = Â·ω̂²/√2 correlated over 1/ω̂ (Gauss–Markov) has
-        // q_j² = 2·σ_a²·ω̂ = Â²·ω̂⁵; never below the configured `deck_jerk`.
-        let q_floor = self.config.deck_jerk;
-        let q_deck = match &self.filter {
-            Filter::Running(r) => {
-                let e = r.ukf.estimate();
-                let w = e.omega.abs();
-                e.amplitude * w * w * w.sqrt()
-            }
-            Filter::Collecting(_) => T::zero(),
-        };
-        let _ = self.relative.set_deck_jerk(q_deck.max(q_floor));
+        // q_j² = 2·σ_a²·ω̂ = Â²·ω̂⁵; never below the configured `deck_jerk`. While the UKF
+        // collects a new hover window the observer keeps the last q_j: the deck has not
+        // changed because its estimator restarted (dropping to the floor made the flown
+        // filter lag a steep sea by 0.14 m/s RMS after each restart).
+        if let Filter::Running(r) = &self.filter {
+            let e = r.ukf.estimate();
+            let w = e.omega.abs();
+            let q_deck = e.amplitude * w * w * w.sqrt();
+            let _ = self
+                .relative
+                .set_deck_jerk(q_deck.max(self.config.deck_jerk));
+        }
         // The vehicle's acceleration with the hover observer's bias removed (what is left
         // of the bias goes into the relative observer's deck acceleration).
         let a = accel - self.observer.accel_bias();
