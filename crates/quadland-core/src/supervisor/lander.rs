@@ -85,8 +85,6 @@ pub const MAX_DT: u32 = 1;
 /// The land detector tests the touchdown once the thrust ramp has taken this much
 /// acceleration off, Δu/θ̂, m/s² (see `Lander::confirm_contact`).
 pub const CONTACT_CONFIRM_DROP: f64 = 1.0;
-/// Unconfirmed contacts per landing after which the thrust ramp runs on regardless.
-pub const CONTACT_CONFIRM_TRIES: u8 = 3;
 
 /// The landing request and its history (independent of the mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,8 +93,8 @@ struct Mission<T> {
     request: bool,
     /// Landings started so far.
     attempts: u8,
-    /// Contacts of the current landing that the thrust ramp did not confirm.
-    unconfirmed: u8,
+    /// When the thrust ramp first did not confirm a contact of the current landing, s.
+    unconfirmed_since: Option<T>,
     /// The current (or last) landing.
     landing: Option<LandingRecord<T>>,
 }
@@ -150,7 +148,7 @@ impl<T: Real> Lander<T> {
             mission: Mission {
                 request: false,
                 attempts: 0,
-                unconfirmed: 0,
+                unconfirmed_since: None,
                 landing: None,
             },
             window,
@@ -352,7 +350,7 @@ impl<T: Real> Lander<T> {
                     match self.try_start(dt, est) {
                         Ok(landing) => {
                             self.mission.attempts = self.mission.attempts.saturating_add(1);
-                            self.mission.unconfirmed = 0;
+                            self.mission.unconfirmed_since = None;
                             self.mission.request = false;
                             self.switch(State::Landing(landing), Reason::LandingStarted, change);
                             None
@@ -598,8 +596,12 @@ impl<T: Real> Lander<T> {
     /// 4 m/s³: 0.2 m/s²). A contact declared 2 cm above a deck (the observer 2 cm low)
     /// cost a 0.4 m/s drop when the ramp ran to idle; caught at Δu/θ̂ = 1 m/s² (≈ 0.05 s
     /// into the 0.5 s ramp) the vehicle has fallen about a millimetre. Only with the
-    /// terminal descent (the landing resumes on it), at most [`CONTACT_CONFIRM_TRIES`]
-    /// times per landing (then the ramp runs on).
+    /// terminal descent (the landing resumes on it), for at most `flare_height` /
+    /// `flare_speed` from the first unconfirmed contact (then the ramp runs on): each
+    /// resumed flare closes the gap at `flare_speed`, so that budget catches a contact
+    /// declared up to `flare_height` above the deck, whatever the flare speed (a fixed
+    /// count of 3 tries closed only 2 cm at 4 cm/s, and a range reading 3 cm short then
+    /// dropped the vehicle at 0.26 m/s).
     fn confirm_contact(&mut self) -> bool {
         let cfg = &self.config;
         let State::Touchdown {
@@ -615,7 +617,10 @@ impl<T: Real> Lander<T> {
         if *confirmed
             || Self::terminal_profile(cfg).is_none()
             || self.estimator.relative_state().is_none()
-            || self.mission.unconfirmed >= CONTACT_CONFIRM_TRIES
+            || self
+                .mission
+                .unconfirmed_since
+                .is_some_and(|t0| (self.time - t0) * cfg.flare_speed >= cfg.flare_height)
         {
             return true;
         }
@@ -644,7 +649,9 @@ impl<T: Real> Lander<T> {
         let Some(rel) = self.estimator.relative_state() else {
             return;
         };
-        self.mission.unconfirmed = self.mission.unconfirmed.saturating_add(1);
+        if self.mission.unconfirmed_since.is_none() {
+            self.mission.unconfirmed_since = Some(self.time);
+        }
         if let Some(l) = self.mission.landing.as_mut() {
             l.contact_at = None;
         }
