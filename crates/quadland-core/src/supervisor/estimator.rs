@@ -120,7 +120,19 @@ pub(super) struct EstimatorStage<T: Real> {
     /// The measured acceleration, bias removed, low-passed over [`ACCEL_FILTER_TIME`]
     /// (the touchdown's land detector compares it with the thrust), m/s².
     accel_lp: Option<T>,
+    /// The largest σ(ẏ) of the relative observer in each of the last
+    /// [`SIGMA_HISTORY_BINS`] bins of [`SIGMA_HISTORY_BIN`] s (the newest first), m/s.
+    sigma_v_bins: [T; SIGMA_HISTORY_BINS],
+    /// Time into the newest bin, s.
+    sigma_v_bin_time: T,
 }
+
+/// The start rule tests σ(ẏ) over the last [`SIGMA_HISTORY_BINS`]·[`SIGMA_HISTORY_BIN`] =
+/// 3 s, about the length of a landing: a range that drops out in bursts every few seconds
+/// leaves ẏ poorly known after each, and the landing will meet the next one.
+pub(super) const SIGMA_HISTORY_BINS: usize = 6;
+/// Length of one bin of the σ(ẏ) history, s.
+pub(super) const SIGMA_HISTORY_BIN: f64 = 0.5;
 
 /// Time constant of the acceleration low-pass the land detector reads, s: a few
 /// accelerometer samples at 100–500 Hz, short against the 0.1 s the test takes.
@@ -165,6 +177,8 @@ impl<T: Real> EstimatorStage<T> {
             accepted_y: None,
             relative,
             accel_lp: None,
+            sigma_v_bins: [T::zero(); SIGMA_HISTORY_BINS],
+            sigma_v_bin_time: T::zero(),
         })
     }
 
@@ -196,6 +210,15 @@ impl<T: Real> EstimatorStage<T> {
         // of the bias goes into the relative observer's deck acceleration).
         let a = accel - self.observer.accel_bias();
         let _ = self.relative.step(dt, a, y); // finite inputs
+        if let Some(r) = self.relative.state() {
+            self.sigma_v_bin_time += dt;
+            if self.sigma_v_bin_time > lit(SIGMA_HISTORY_BIN) {
+                self.sigma_v_bins.copy_within(0..SIGMA_HISTORY_BINS - 1, 1);
+                self.sigma_v_bins[0] = T::zero();
+                self.sigma_v_bin_time = T::zero();
+            }
+            self.sigma_v_bins[0] = self.sigma_v_bins[0].max(r.sigma_y_dot);
+        }
         let w = (dt / lit(ACCEL_FILTER_TIME)).min(T::one());
         self.accel_lp = Some(self.accel_lp.map_or(a, |f| f + (a - f) * w));
         self.since_measurement += dt;
@@ -421,6 +444,13 @@ impl<T: Real> EstimatorStage<T> {
     /// The relative state from the relative observer (`None` before the first sample).
     pub(super) fn relative_state(&self) -> Option<RelativeState<T>> {
         self.relative.state()
+    }
+
+    /// The largest σ(ẏ) of the relative observer over the last 3 s (over what it has
+    /// seen of them), m/s; `None` before its first sample.
+    pub(super) fn recent_sigma_y_dot(&self) -> Option<T> {
+        self.relative.state()?;
+        Some(self.sigma_v_bins.iter().fold(T::zero(), |m, &v| m.max(v)))
     }
 
     /// The last relative distance the UKF accepted and its age, s (`None` before one).

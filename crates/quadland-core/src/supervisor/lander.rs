@@ -838,8 +838,8 @@ impl<T: Real> Lander<T> {
         if Self::terminal_profile(&cfg).is_some()
             && !self
                 .estimator
-                .relative_state()
-                .is_some_and(|r| Self::velocity_known(&cfg, &r))
+                .recent_sigma_y_dot()
+                .is_some_and(|s| Self::velocity_known(&cfg, s))
         {
             return Err(Waiting::RelativeVelocityUncertain);
         }
@@ -1016,9 +1016,12 @@ impl<T: Real> Lander<T> {
     /// `true` when the relative observer knows ẏ well enough for a soft contact on the
     /// terminal descent: the contact speed is `flare_speed` plus the velocity error, and
     /// 2σ(ẏ) of that error must keep it within the soft bound (`window.quiescent_speed`).
-    /// The landing starts only then.
-    fn velocity_known(cfg: &LanderConfig<T>, r: &RelativeState<T>) -> bool {
-        cfg.flare_speed + lit::<T>(2.0) * r.sigma_y_dot <= cfg.window.quiescent_speed
+    /// The landing starts only when the largest σ(ẏ) of the last 3 s passes (a landing
+    /// lasts about that long, and a range that drops out in bursts leaves ẏ poorly known
+    /// after each: in the 10 000-run campaign at `e3a4b19` four of the six hard contacts
+    /// had bursts of 0.28–0.47 s every few seconds on a steep sea).
+    fn velocity_known(cfg: &LanderConfig<T>, sigma_y_dot: T) -> bool {
+        cfg.flare_speed + lit::<T>(2.0) * sigma_y_dot <= cfg.window.quiescent_speed
     }
 
     /// `true` while the relative distance is not being measured: more than a fifth of
