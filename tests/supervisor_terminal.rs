@@ -306,3 +306,53 @@ fn a_contact_declared_above_the_deck_is_caught_by_the_thrust_ramp() {
         );
     }
 }
+
+/// The start rule tests the largest σ(ẏ) of the last 3 s, about a landing's length: a range
+/// that drops out in bursts leaves ẏ poorly known for a while after each, and a landing
+/// started between two bursts would meet the next one in its terminal descent (four of the
+/// six hard contacts of the 10 000-run campaign at `e3a4b19`). Bursts of 0.4 s every 4 s
+/// from t = 5 s: the landing still starts (3.6 s between bursts leaves a window), and at the
+/// trigger σ(ẏ) has been within the rule's bound, (`window.quiescent_speed` −
+/// `flare_speed`)/2, at every step of the 2.5 s before it. The bound is the rule itself;
+/// the history is six bins of 0.5 s, the newest partly filled, so it covers between 2.5 s
+/// and 3 s: the test looks back over the 2.5 s it always covers.
+#[test]
+fn a_landing_starts_only_after_3_s_of_a_known_relative_velocity() {
+    let cfg = sea_config();
+    let bound = (cfg.window.quiescent_speed - cfg.flare_speed) / 2.0;
+    let mut burst_raised_sigma = false;
+    for seed in 1..=3 {
+        let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, seed);
+        s.lander.request_landing();
+        let mut sigma: Vec<f64> = Vec::new();
+        let mut triggered = false;
+        for _ in 0..(60.0 / DT) as usize {
+            let cmd = s.step_with(|t, _, y| {
+                if t > 5.0 && (t % 4.0) < 0.4 {
+                    *y = None;
+                }
+            });
+            if cmd.change.is_some_and(|c| c.to == Mode::Landing) {
+                let n = (2.5 / DT) as usize - 1;
+                let worst = sigma.iter().rev().take(n).fold(0.0_f64, |m, &v| m.max(v));
+                println!("seed {seed}: trigger at {:.2} s", s.t());
+                assert!(
+                    worst <= bound,
+                    "seed {seed}: started with σ(ẏ) {worst:.4} in the last 2.5 s (bound {bound:.4})"
+                );
+                triggered = true;
+                break;
+            }
+            let v = s
+                .lander
+                .diagnostics()
+                .and_then(|d| d.relative)
+                .map_or(f64::INFINITY, |r| r.sigma_y_dot);
+            burst_raised_sigma |= v.is_finite() && v > bound;
+            sigma.push(v);
+        }
+        assert!(triggered, "seed {seed}: no landing started in 60 s");
+    }
+    // The bursts must matter, or the test shows nothing.
+    assert!(burst_raised_sigma, "no burst raised σ(ẏ) above the bound");
+}

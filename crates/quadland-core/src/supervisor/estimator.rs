@@ -128,7 +128,7 @@ pub(super) struct EstimatorStage<T: Real> {
 }
 
 /// The start rule tests σ(ẏ) over the last [`SIGMA_HISTORY_BINS`]·[`SIGMA_HISTORY_BIN`] =
-/// 3 s, about the length of a landing: a range that drops out in bursts every few seconds
+/// 3 s (2.5–3 s: the newest bin is partly filled), about the length of a landing: a range that drops out in bursts every few seconds
 /// leaves ẏ poorly known after each, and the landing will meet the next one.
 pub(super) const SIGMA_HISTORY_BINS: usize = 6;
 /// Length of one bin of the σ(ẏ) history, s.

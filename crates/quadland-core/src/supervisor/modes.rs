@@ -132,7 +132,8 @@ pub enum Waiting {
     Window(WindowRefusal),
     /// The terminal descent is on and its relative-state observer knows ẏ too poorly for a
     /// soft contact: `flare_speed` + 2·σ(ẏ) exceeds the soft bound
-    /// (`window.quiescent_speed`). A short, steep sea (a fast-changing deck acceleration).
+    /// (`window.quiescent_speed`) for the largest σ(ẏ) of the last 3 s. A short, steep sea
+    /// (a fast-changing deck acceleration), or range bursts on it.
     RelativeVelocityUncertain,
 }
 
