@@ -1,8 +1,9 @@
 //! Issue 12d: a touchdown robust to prediction error and fast.
 //!
 //! STATUS (terminal descent): with the sea scenarios' terminal descent the deviating deck
-//! below is met at ≤ 0.142 m/s (12 landings; 0.34 without it; 0.158 before the relative
-//! observer's whiteness test and the touchdown's land detector), inside the 0.15 target:
+//! below is met at ≤ 0.110 m/s with the 4 cm/s flare (12 landings; 0.142 with the earlier
+//! 6 cm/s; 0.34 without the terminal descent; 0.158 before the relative observer's
+//! whiteness test and the touchdown's land detector), inside the 0.15 target:
 //! `terminal_descent_is_soft_on_a_deck_that_leaves_the_prediction` runs in the suite.
 //!
 //! STATUS: the 1.05× target is NOT met by the current design (the generator lands on a

@@ -69,8 +69,8 @@ fn reduced_campaign_clearance_invariant() {
 /// runs, seed 1) is a regression net, not the proof: the sea scenarios' settings (the
 /// narrow-band deck β = 0.05, the flare 5 cm at 4 cm/s, the terminal descent, the σ test
 /// at 15 cm) were developed on the first runs of seed 1. The proof is the 10 000-run
-/// campaign (docs/campaign-10k.md), which is not free of hard contacts (README, Known
-/// limitations).
+/// campaign (docs/campaign-10k.md: 0 hard at `15a37a8`, but 6 at `e3a4b19`, whose first
+/// 1 000 runs had none).
 #[test]
 fn reduced_campaign_no_hard_contact() {
     let (_, rows) = reduced_rows();
