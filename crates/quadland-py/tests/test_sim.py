@@ -304,11 +304,13 @@ def test_read_log_roundtrip_saturating(logged_saturating):
 def test_read_log_check_fails_on_any_changed_field(logged, monkeypatch):
     # The round-trip check can fail: for every field of every topic, one changed element
     # (a float moved by one part in 10^6, a flag flipped, a name replaced) is caught. The
-    # one exception: the run's arrays carry no covariance, so /estimate p_diag is only
-    # checked for its sign (> 0 with the UKF, 0 before) and a small change passes.
+    # exceptions: the run's arrays carry no covariance, so /estimate p_diag is only
+    # checked for its sign (> 0 with the UKF, 0 before) and a small change passes; nor
+    # do they carry the relative observer's σ(ẏ) and whiteness gain, which the log test
+    # above checks for presence and range only.
     r, path = logged
     log = quadland.read_log(path)
-    unchecked = {("/estimate", "p_diag")}
+    unchecked = {("/estimate", "p_diag"), ("/estimate", "rel_sigma_dot"), ("/estimate", "rel_jerk_gain")}
     changed = 0
     for topic, fields in log.items():
         for field in fields:
