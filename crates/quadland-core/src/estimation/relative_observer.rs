@@ -225,14 +225,6 @@ impl<T: Real> RelativeObserver<T> {
         let typical = self.sample_interval;
         let gap =
             h > window || (typical > T::zero() && h > lit::<T>(RELATIVE_OBSERVER_GAP) * typical);
-        if !gap {
-            // The typical interval follows the sensor's rate (single dropouts included).
-            self.sample_interval = if typical > T::zero() {
-                typical + (h - typical) * lit(0.05)
-            } else {
-                h
-            };
-        }
         if gap {
             // After a gap the innovations carry the extrapolation's error and the filter's
             // transient back from it: a run of same-signed innovations that is no evidence
@@ -242,6 +234,12 @@ impl<T: Real> RelativeObserver<T> {
             self.settling = window;
             return;
         }
+        // The typical interval follows the sensor's rate (single dropouts included).
+        self.sample_interval = if typical > T::zero() {
+            typical + (h - typical) * lit(0.05)
+        } else {
+            h
+        };
         if self.settling > T::zero() {
             self.settling -= h;
             return;
