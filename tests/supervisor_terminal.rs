@@ -9,7 +9,7 @@
 //! STATUS: the 1.05× target is NOT met by the current design (the generator lands on a
 //! flare point 1.5 cm above the deck and the flare closes it at 3 cm/s, ≈ 0.4 s): that test
 //! is `#[ignore]`d and documents the target; run it with `--ignored` to see the ratio
-//! (≈ 1.2). A terminal braking-curve law that met the time target (1.02–1.04) but not the
+//! (1.34 at the sea settings). A terminal braking-curve law that met the time target (1.02–1.04) but not the
 //! contact-speed bound was tried and reverted (see the git history).
 //!
 //! * Fast: the trigger-to-contact time (the plant's physical contact) is at most 1.05× the
@@ -119,7 +119,7 @@ fn scenario_ratio(name: &str, seed: u64) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "known failure: the flare makes the landing 1.20–1.25× the time-optimal bound (target 1.05)"]
+#[ignore = "known failure: the flare makes the landing up to 1.34× the time-optimal bound (target 1.05)"]
 fn contact_within_5_percent_of_the_time_optimal_bound() {
     let mut worst: f64 = 0.0;
     for name in ["fig6-oscillating", "fig4-ground-effect"] {
@@ -134,7 +134,7 @@ fn contact_within_5_percent_of_the_time_optimal_bound() {
 }
 
 #[test]
-#[ignore = "known failure: the flare meets a deck 0.2 m/s off its prediction at up to ≈ 0.34 m/s (target 0.15)"]
+#[ignore = "known failure: the flare meets a deck 0.2 m/s off its prediction at up to 0.19 m/s (target 0.15)"]
 fn soft_contact_on_a_deck_that_leaves_the_prediction() {
     // ±0.2 m/s at the trigger; at 0.5 Hz the deviation's velocity is ±0.2 m/s again 2 s
     // later (≈ the landing time), at 0.25 Hz it is ∓0.2 m/s.
@@ -266,9 +266,10 @@ fn a_range_burst_during_the_approach_never_descends_blind() {
 /// deck. Before the detector the thrust ramp then dropped the vehicle those 3 cm, ≈
 /// √(2·g·0.03) = 0.77 m/s at idle thrust; now the ramp sees the vehicle's acceleration
 /// follow the thrust, resumes the landing (`Reason::ContactNotConfirmed`), and the
-/// contact is soft. Bound: the soft class, 0.15 m/s.
+/// contact is soft. Bound: the soft class, 0.15 m/s. (From 15a37a8 to the land
+/// detector's two-stage test, seed 3 confirmed a contact still ≈ 2 cm above the deck and
+/// dropped at 0.273 m/s: confirmed at a single instant of the ramp, Δu/θ̂ = 1 m/s².)
 #[test]
-#[ignore = "known failure since 15a37a8: seed 3 (trigger 1.5 s later under the 2.5-3 s start rule) confirms a contact still ≈ 2 cm above the deck on its third try and drops at 0.273 m/s"]
 fn a_contact_declared_above_the_deck_is_caught_by_the_thrust_ramp() {
     use quadland::core::Reason;
     let cfg = sea_config();

@@ -400,7 +400,7 @@ impl<'a> Recorder<'a> {
         if !touched {
             self.min_clear = self.min_clear.min(clearance);
         }
-        self.mode = Some(rec.mode);
+        let previous_mode = self.mode.replace(rec.mode);
         self.waiting = rec.waiting;
         self.reached_touchdown |= matches!(rec.mode, Mode::Touchdown | Mode::Off);
         let e = &rec.estimate;
@@ -409,7 +409,10 @@ impl<'a> Recorder<'a> {
             .iter()
             .all(|v| v.is_finite());
         if let Some(c) = &rec.change {
-            if c.to == Mode::Landing {
+            // A trigger is a landing started from the hover; a landing resumed after an
+            // unconfirmed contact (from the touchdown) is the same attempt, and its time
+            // is not a trigger (counting it gave "landing time: -2.1 s from the trigger").
+            if c.to == Mode::Landing && previous_mode != Some(Mode::Touchdown) {
                 self.trigger = Some(t);
                 self.planned = rec.planned_duration.unwrap_or(f64::NAN);
             }

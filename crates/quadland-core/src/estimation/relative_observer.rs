@@ -71,6 +71,18 @@
 //! lag the flown filter has behind it. So σ(ẏ), which decides whether a landing may
 //! start, tells the truth about a steep deck, and the estimate flown stays quiet.
 //!
+//! **The range noise is measured too.** A Kalman filter's gain depends only on the ratio of
+//! its process and measurement noise, and its covariance scales with both: if the real q
+//! and r are λ times the model's, the filter is the same and its real covariance is λ·P.
+//! The whiteness test sets the twin's ratio; λ is what is left, the measured power of the
+//! twin's innovations over their predicted variance h·P·hᵀ + r (running means over
+//! [`RELATIVE_OBSERVER_SCALE_WINDOW`]), and the twin's covariance is reported as λ·P_twin.
+//! A sensor quieter than `range_sigma` then no longer reads as an uncertain ẏ (5 mm against
+//! a configured 1 cm made σ(ẏ) 1.3 times the error in the unit test), and, what matters for
+//! safety, a noisier one no longer reads as a certain one (1 cm against a configured 5 mm:
+//! σ 0.029 against an error of 0.049 m/s RMS). λ is not taken below 1 until T_λ of samples
+//! are in.
+//!
 //! **Gate.** A sample whose normalised innovation exceeds `gate` is rejected; when no
 //! sample has been accepted for longer than [`RELATIVE_OBSERVER_RESEED`] (rejections in a
 //! row, or a dropout after which the extrapolated state disagrees), the height is re-seeded
@@ -98,6 +110,12 @@ pub const RELATIVE_OBSERVER_ADAPT_TIME: f64 = 0.5;
 pub const RELATIVE_OBSERVER_COLOUR_LIMIT: f64 = 2.0;
 /// Largest deck-jerk gain k (q_j² is multiplied by k, q_j by √k ≤ 100).
 pub const RELATIVE_OBSERVER_MAX_GAIN: f64 = 1.0e4;
+/// T_λ: time constant of the running means of the whitened filter's squared innovations
+/// and of their predicted variance, whose ratio λ scales its covariance, s. 3 s: about 300
+/// samples at 100 Hz (λ known to ≈ 8 %), the length of a landing.
+pub const RELATIVE_OBSERVER_SCALE_WINDOW: f64 = 3.0;
+/// Smallest noise scale λ reported (a range 10 times quieter than configured).
+pub const RELATIVE_OBSERVER_MIN_SCALE: f64 = 0.01;
 /// An interval between accepted samples longer than this many typical intervals (or than
 /// T_w) is a gap: the whiteness test restarts and is held for T_w after it. 3: a single
 /// dropped sample (twice the interval) is not a gap.
@@ -181,6 +199,12 @@ pub struct RelativeObserver<T: Real> {
     sample_interval: T,
     /// Time left in which the whiteness test is held after a gap, s.
     settling: T,
+    /// Running means (T_λ) of the whitened filter's squared innovations and of their
+    /// predicted variance h·P·hᵀ + r: their ratio is the noise scale λ.
+    nu2_scale: T,
+    s_scale: T,
+    /// Time of accepted samples in the noise-scale statistics, s.
+    scale_time: T,
 }
 
 impl<T: Real> RelativeObserver<T> {
@@ -204,12 +228,38 @@ impl<T: Real> RelativeObserver<T> {
             jerk_gain: T::one(),
             sample_interval: T::zero(),
             settling: T::zero(),
+            nu2_scale: T::zero(),
+            s_scale: T::zero(),
+            scale_time: T::zero(),
         })
+    }
+
+    /// λ: the measured power of the whitened filter's innovations over their predicted
+    /// variance (running means over T_λ), the factor its covariance is scaled by (see the
+    /// module docs). Never below 1 until T_λ of samples are in (an unproven sensor is not
+    /// taken to be quieter than configured), never below [`RELATIVE_OBSERVER_MIN_SCALE`].
+    pub fn noise_scale(&self) -> T {
+        let one = T::one();
+        if self.s_scale <= T::zero() {
+            return one;
+        }
+        let l = (self.nu2_scale / self.s_scale).max(lit(RELATIVE_OBSERVER_MIN_SCALE));
+        if self.scale_time < lit(RELATIVE_OBSERVER_SCALE_WINDOW) {
+            l.max(one)
+        } else {
+            l
+        }
     }
 
     /// k: the gain on q_j² set by the whiteness test (1 while the innovations are white).
     pub fn jerk_gain(&self) -> T {
         self.jerk_gain
+    }
+
+    /// The typical interval between accepted samples (a running mean of the intervals that
+    /// were not gaps), s; 0 before the second sample.
+    pub fn sample_interval(&self) -> T {
+        self.sample_interval
     }
 
     /// D: the whiteness statistic (about 1 for white innovations).
@@ -278,6 +328,9 @@ impl<T: Real> RelativeObserver<T> {
         self.lag_v2 = T::zero();
         self.sample_interval = T::zero();
         self.settling = T::zero();
+        self.nu2_scale = T::zero();
+        self.s_scale = T::zero();
+        self.scale_time = T::zero();
     }
 
     /// The relative state now (`None` before the first sample).
@@ -286,12 +339,13 @@ impl<T: Real> RelativeObserver<T> {
             return None;
         }
         let sd = |v: T| v.max(T::zero()).sqrt();
+        let l = self.noise_scale();
         Some(RelativeState {
             y: self.x.x,
             y_dot: self.x.y,
             deck_accel: self.x.z,
-            sigma_y: sd(self.pw.m11 + self.lag_y2),
-            sigma_y_dot: sd(self.pw.m22 + self.lag_v2),
+            sigma_y: sd(l * self.pw.m11 + self.lag_y2),
+            sigma_y_dot: sd(l * self.pw.m22 + self.lag_v2),
             jerk_gain: self.jerk_gain,
         })
     }
@@ -314,7 +368,9 @@ impl<T: Real> RelativeObserver<T> {
         if !(finite(&self.x, &self.p)
             && finite(&self.xw, &self.pw)
             && self.lag_y2.is_finite()
-            && self.lag_v2.is_finite())
+            && self.lag_v2.is_finite()
+            && self.nu2_scale.is_finite()
+            && self.s_scale.is_finite())
         {
             // Only an overflow of absurd (validated-finite) inputs gets here: keep the
             // state it would have corrupted.
@@ -385,6 +441,11 @@ impl<T: Real> RelativeObserver<T> {
         self.since_sample = T::zero();
         update(&mut self.x, &mut self.p, &h, innovation, r);
         let innovation_w = y - (h.dot(&self.xw) + known);
+        let s_w = h.dot(&(self.pw * h)) + r;
+        let g = (h_sample / lit(RELATIVE_OBSERVER_SCALE_WINDOW)).min(T::one());
+        self.nu2_scale = (T::one() - g) * self.nu2_scale + g * innovation_w * innovation_w;
+        self.s_scale = (T::one() - g) * self.s_scale + g * s_w;
+        self.scale_time += h_sample;
         update(&mut self.xw, &mut self.pw, &h, innovation_w, r);
         self.adapt(innovation_w, h_sample);
         // The flown filter's error, measured against the whitened one.
@@ -617,16 +678,62 @@ mod tests {
         let (fixed, _) = run(false);
         let (adapted, gain) = run(true);
         // 3σ holds 99.7 % of a Gaussian error; allow the lag's non-Gaussian share to
-        // bring it to 95 % for the adapted filter. The fixed one is far below.
+        // bring it to 95 % for the adapted filter. The fixed one is far below: the noise
+        // scale λ sees its lag as extra innovation power and widens σ, but a lag is not
+        // noise (it is there at every sample), so that alone covers ≈ 65 %.
         assert!(
             adapted >= 0.95,
             "adapted: {adapted} inside 3σ (gain {gain})"
         );
-        assert!(fixed < 0.6, "fixed q_j: {fixed} inside 3σ");
+        assert!(fixed < 0.8, "fixed q_j: {fixed} inside 3σ");
         assert!(
             gain > 4.0 && gain < RELATIVE_OBSERVER_MAX_GAIN,
             "gain {gain}"
         );
+    }
+
+    /// A range sensor quieter or noisier than configured (5 mm against 1 cm, and the
+    /// reverse): the covariance is scaled by the measured innovation power (λ), so σ(ẏ)
+    /// is the error the filter has, not the one the configuration implies. Without λ
+    /// (measured on this test) σ was 1.30 times the error's RMS for the quieter sensor and
+    /// 0.59 times for the noisier one: a covariance that claimed to know ẏ to 2.9 cm/s
+    /// while it was off by 4.9 cm/s RMS. With λ: 0.91 and 1.03.
+    #[test]
+    fn the_covariance_follows_the_measured_range_noise() {
+        let (a, w) = (0.3, 2.0 * core::f64::consts::PI * 0.3);
+        for (configured, actual) in [(0.01, 0.005), (0.005, 0.01)] {
+            let mut o = RelativeObserver::new(RelativeObserverConfig {
+                range_sigma: configured,
+                deck_jerk: 0.3,
+                ..cfg()
+            })
+            .unwrap();
+            let mut noise = Noise(5);
+            let dt = 0.01;
+            let (mut e2, mut s_sum, mut n) = (0.0, 0.0, 0.0);
+            for k in 0..8000 {
+                let t = k as f64 * dt;
+                let y = 2.0 - a * (w * t).sin() + actual * noise.normal();
+                o.step(dt, 0.0, Some(y)).unwrap();
+                if t > 20.0 {
+                    let s = o.state().unwrap();
+                    let e = s.y_dot + a * w * (w * t).cos();
+                    e2 += e * e;
+                    s_sum += s.sigma_y_dot;
+                    n += 1.0;
+                }
+            }
+            let rms = (e2 / n).sqrt();
+            let sigma = s_sum / n;
+            // λ from ≈ 300 samples is known to ≈ 8 % (σ to 4 %), and the RMS of 6 000
+            // samples correlated over ≈ 1/ω_b ≈ 0.1 s (≈ 600 independent ones) to 3 %:
+            // the ratio is within ±25 % with a wide margin, against ×2 or ×½ without λ.
+            assert!(
+                (0.8..=1.25).contains(&(sigma / rms)),
+                "configured {configured}, actual {actual}: σ {sigma} against the error's RMS {rms} (λ {})",
+                o.noise_scale()
+            );
+        }
     }
 
     #[test]

@@ -6,8 +6,8 @@
 use crate::error::ConfigError;
 use crate::estimation::{
     HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverInitConfig, HoverInitError, HoverInitializer,
-    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, RelativeObserver,
-    RelativeObserverConfig, RelativeState, ScalarInnovation,
+    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, RELATIVE_OBSERVER_GAP,
+    RelativeObserver, RelativeObserverConfig, RelativeState, ScalarInnovation,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{
@@ -444,6 +444,14 @@ impl<T: Real> EstimatorStage<T> {
     /// The relative state from the relative observer (`None` before the first sample).
     pub(super) fn relative_state(&self) -> Option<RelativeState<T>> {
         self.relative.state()
+    }
+
+    /// `true` while the range samples arrive at their usual rate: the time since the last
+    /// one is at most [`RELATIVE_OBSERVER_GAP`] typical intervals (what the relative
+    /// observer calls a gap), and the typical interval is known.
+    pub(super) fn range_continuous(&self) -> bool {
+        let typical = self.relative.sample_interval();
+        typical > T::zero() && self.since_measurement <= lit::<T>(RELATIVE_OBSERVER_GAP) * typical
     }
 
     /// The largest σ(ẏ) of the relative observer over the last 3 s (over what it has

@@ -85,6 +85,10 @@ pub const MAX_DT: u32 = 1;
 /// The land detector tests the touchdown once the thrust ramp has taken this much
 /// acceleration off, Δu/θ̂, m/s² (see `Lander::confirm_contact`).
 pub const CONTACT_CONFIRM_DROP: f64 = 1.0;
+/// The land detector confirms the touchdown once the ramp has taken this much acceleration
+/// off, Δu/θ̂, m/s², with no sign of the vehicle airborne on the way (see
+/// `Lander::confirm_contact`).
+pub const CONTACT_CONFIRM_SURE: f64 = 2.0;
 
 /// The landing request and its history (independent of the mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -379,7 +383,8 @@ impl<T: Real> Lander<T> {
                 // extrapolating through a dropout is not evidence of a deck (a contact
                 // declared 4 cm up in a burst of dropouts dropped the vehicle at 0.57 m/s).
                 let fresh = !Self::blind(&cfg, self.estimator.since_measurement());
-                if Self::contact(&cfg, landing, dt, est, rel, y, distrust, fresh) {
+                let continuous = self.estimator.range_continuous();
+                if Self::contact(&cfg, landing, dt, est, rel, y, distrust, fresh, continuous) {
                     let reference = landing.reference;
                     self.touch_down(reference, change);
                     return None;
@@ -589,13 +594,17 @@ impl<T: Real> Lander<T> {
     /// The touchdown's land detector: `false` when the thrust ramp shows the vehicle
     /// airborne. Airborne, the vehicle's acceleration follows the thrust,
     /// z̈ = u/θ − g; resting on the deck it is the deck's, whatever the thrust. So once the
-    /// ramp has taken Δu off the contact thrust with Δu/θ̂ ≥ [`CONTACT_CONFIRM_DROP`], the
-    /// filtered acceleration must not have dropped by half of that: a vehicle still
-    /// airborne drops by Δu/θ ≥ 0.8·Δu/θ̂ (θ within the ARC's ±20 % of θ̂), one on the deck
-    /// by the deck's acceleration change over the ≈ 0.05 s the test takes (a jerk of
-    /// 4 m/s³: 0.2 m/s²). A contact declared 2 cm above a deck (the observer 2 cm low)
-    /// cost a 0.4 m/s drop when the ramp ran to idle; caught at Δu/θ̂ = 1 m/s² (≈ 0.05 s
-    /// into the 0.5 s ramp) the vehicle has fallen about a millimetre. Only with the
+    /// ramp has taken Δu off the contact thrust with Δu/θ̂ ≥ [`CONTACT_CONFIRM_DROP`], and
+    /// until it has taken [`CONTACT_CONFIRM_SURE`], the filtered acceleration must not have
+    /// dropped by half of that: a vehicle still airborne drops by Δu/θ ≥ 0.8·Δu/θ̂ (θ
+    /// within the ARC's ±20 % of θ̂) less the filter's lag, one on the deck by the deck's
+    /// acceleration change over the ≈ 0.1 s the test takes (a jerk of 4 m/s³: 0.4 m/s²,
+    /// against the 1 m/s² it would need at the end). Tested at a single instant
+    /// (Δu/θ̂ = 1 m/s²) an airborne vehicle 7 mm above a heaving deck, whose θ̂ was 30 %
+    /// low, showed a drop of 0.41 against the 0.52 the test asked: the ramp ran on and it
+    /// met the deck at 0.36 m/s (campaign run 847). A contact declared 2 cm above a deck
+    /// cost a 0.4 m/s drop when the ramp ran to idle; caught by Δu/θ̂ = 2 m/s² (≈ 0.1 s into
+    /// the 0.5 s ramp) the vehicle has fallen about 3 mm. Only with the
     /// terminal descent (the landing resumes on it), for at most `flare_height` /
     /// `flare_speed` from the first unconfirmed contact (then the ramp runs on): each
     /// resumed flare closes the gap at `flare_speed`, so that budget catches a contact
@@ -639,7 +648,9 @@ impl<T: Real> Lander<T> {
         if dropped >= expected * lit(0.5) {
             return false;
         }
-        *confirmed = true;
+        if expected >= lit(CONTACT_CONFIRM_SURE) {
+            *confirmed = true;
+        }
         true
     }
 
@@ -1116,6 +1127,12 @@ impl<T: Real> Lander<T> {
     /// once it is in the flare (h_r ≤ `flare_height`) with `fresh` range data, the resting
     /// test uses the relative observer's ŷ, ẏ̂, and the measured band is never widened (a
     /// distrusted UKF says nothing about the relative observer).
+    ///
+    /// Both tests count only while the range arrives at its usual rate (`continuous`: no
+    /// gap of more than three typical intervals): an estimate extrapolated through a
+    /// dropout, or the last sample held over it, is not evidence of a deck (a contact
+    /// declared 50 ms into a 0.2 s burst, on an observer 1 cm low, started the ramp 7 mm
+    /// above a deck falling away: campaign run 847).
     #[allow(clippy::too_many_arguments)]
     fn contact(
         cfg: &LanderConfig<T>,
@@ -1126,6 +1143,7 @@ impl<T: Real> Lander<T> {
         y: Option<T>,
         distrust: bool,
         fresh: bool,
+        continuous: bool,
     ) -> bool {
         let approach_done = match &landing.approach {
             Approach::Flare { h } => *h <= T::zero(),
@@ -1137,8 +1155,10 @@ impl<T: Real> Lander<T> {
             (Approach::Terminal(_), Some(r)) => (r.y, r.y_dot),
             _ => (est.relative_distance(), est.z_dot - est.zd_dot),
         };
-        let resting =
-            approach_done && distance <= cfg.contact_distance && rel_v >= -cfg.contact_speed;
+        let resting = approach_done
+            && continuous
+            && distance <= cfg.contact_distance
+            && rel_v >= -cfg.contact_speed;
         if resting {
             landing.contact_elapsed += dt;
         } else {
@@ -1152,7 +1172,7 @@ impl<T: Real> Lander<T> {
         } else {
             cfg.contact_distance
         };
-        if approach_done && y.is_some_and(|y| y <= y_max) {
+        if approach_done && continuous && y.is_some_and(|y| y <= y_max) {
             landing.measured_contact_elapsed += dt;
         } else {
             landing.measured_contact_elapsed = T::zero();
