@@ -6,8 +6,9 @@
 use crate::error::ConfigError;
 use crate::estimation::{
     HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverInitConfig, HoverInitError, HoverInitializer,
-    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, RELATIVE_OBSERVER_GAP,
-    RelativeObserver, RelativeObserverConfig, RelativeState, ScalarInnovation,
+    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector,
+    RELATIVE_OBSERVER_GAP, RelativeObserver, RelativeObserverConfig, RelativeState,
+    ScalarInnovation,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{

@@ -611,6 +611,14 @@ impl<T: Real> Lander<T> {
     /// declared up to `flare_height` above the deck, whatever the flare speed (a fixed
     /// count of 3 tries closed only 2 cm at 4 cm/s, and a range reading 3 cm short then
     /// dropped the vehicle at 0.26 m/s).
+    ///
+    /// The range decides too, through the whole ramp: the relative observer and the last
+    /// sample both more than `contact_distance` + 3σ_y above the deck, on continuous
+    /// range, is a vehicle in the air. A contact declared 1 mm above a deck that then fell
+    /// away opened a 5 cm gap during the ramp, which the thrust test (its reference point
+    /// taken in a thrust that oscillated by ±3 N) did not see, and the vehicle met the deck
+    /// at 0.79 m/s (a development variant that flew the whitened observer, campaign
+    /// run 215).
     fn confirm_contact(&mut self) -> bool {
         let cfg = &self.config;
         let State::Touchdown {
@@ -623,14 +631,29 @@ impl<T: Real> Lander<T> {
         else {
             return true;
         };
-        if *confirmed
-            || Self::terminal_profile(cfg).is_none()
-            || self.estimator.relative_state().is_none()
+        if Self::terminal_profile(cfg).is_none()
             || self
                 .mission
                 .unconfirmed_since
                 .is_some_and(|t0| (self.time - t0) * cfg.flare_speed >= cfg.flare_height)
         {
+            return true;
+        }
+        let Some(rel) = self.estimator.relative_state() else {
+            return true;
+        };
+        // The measured gap, through the whole ramp: on the deck y reads ≈ 0. Both the
+        // relative observer and the last sample more than `contact_distance` + 3σ_y above
+        // it, on continuous range, is a vehicle in the air (the observer alone can read a
+        // rise for a moment after an impact; the sample alone is noisier).
+        let gap = cfg.contact_distance + lit::<T>(3.0) * rel.sigma_y;
+        if self.estimator.range_continuous()
+            && rel.y > gap
+            && self.estimator.last_y().is_some_and(|y| y > gap)
+        {
+            return false;
+        }
+        if *confirmed {
             return true;
         }
         let theta = self.controller.arc.theta_hat();
@@ -1128,11 +1151,13 @@ impl<T: Real> Lander<T> {
     /// test uses the relative observer's ŷ, ẏ̂, and the measured band is never widened (a
     /// distrusted UKF says nothing about the relative observer).
     ///
-    /// Both tests count only while the range arrives at its usual rate (`continuous`: no
-    /// gap of more than three typical intervals): an estimate extrapolated through a
-    /// dropout, or the last sample held over it, is not evidence of a deck (a contact
-    /// declared 50 ms into a 0.2 s burst, on an observer 1 cm low, started the ramp 7 mm
-    /// above a deck falling away: campaign run 847).
+    /// The measured test counts only while the range arrives at its usual rate
+    /// (`continuous`: no gap of more than three typical intervals; a sample held over a
+    /// dropout is not a measurement), and so does the terminal descent's resting test: the
+    /// relative observer extrapolated through a dropout is not evidence of a deck (a
+    /// contact declared 50 ms into a 0.2 s burst, on an observer 1 cm low, started the ramp
+    /// 7 mm above a deck falling away: campaign run 847). The generator's approach keeps
+    /// the paper's rule: its UKF predicts the deck through a dropout with a model.
     #[allow(clippy::too_many_arguments)]
     fn contact(
         cfg: &LanderConfig<T>,
@@ -1155,8 +1180,9 @@ impl<T: Real> Lander<T> {
             (Approach::Terminal(_), Some(r)) => (r.y, r.y_dot),
             _ => (est.relative_distance(), est.z_dot - est.zd_dot),
         };
+        let terminal = matches!(landing.approach, Approach::Terminal(_));
         let resting = approach_done
-            && continuous
+            && (continuous || !terminal)
             && distance <= cfg.contact_distance
             && rel_v >= -cfg.contact_speed;
         if resting {
@@ -1166,7 +1192,6 @@ impl<T: Real> Lander<T> {
         }
         // The wider band is for a distrusted UKF; the terminal descent does not fly on it
         // (a 4 cm band declared a contact 3 cm up over a deck the UKF had lost).
-        let terminal = matches!(landing.approach, Approach::Terminal(_));
         let y_max = if distrust && !terminal {
             cfg.contact_distance + lit::<T>(3.0) * cfg.estimator.range_sigma
         } else {
