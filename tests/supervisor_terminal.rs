@@ -359,3 +359,70 @@ fn a_landing_starts_only_after_3_s_of_a_known_relative_velocity() {
     // The bursts must matter, or the test shows nothing.
     assert!(burst_raised_sigma, "no burst raised σ(ẏ) above the bound");
 }
+
+/// The landing re-checks what its start rule checked: a landing started over a known deck
+/// that meets, below 1 m, a faster-changing deck (a 1.5 cm ripple at 1.5 Hz: 12.6 m/s³ of
+/// jerk where the start saw 0.67, as when a wave group arrives; too small for the UKF's
+/// NIS test) seen through a range that now drops out for 0.35 s in every 0.5 s, has no
+/// relative velocity to land on: the
+/// observer's σ(ẏ) grows past the landing's bound, (2·`window.quiescent_speed` −
+/// `flare_speed`)/2, and the Lander goes around (`Reason::RelativeVelocityLost`) while
+/// the climb can still stop above the deck. Checked: the go-around happens for that
+/// reason, no contact is made during the landing or the climb, and the climb's lowest
+/// clearance is above 0 (both hard contacts of the 10 000-run campaign at `743dc20` flew
+/// on σ(ẏ) of 0.1–0.3 m/s into the deck instead).
+#[test]
+fn a_landing_whose_relative_velocity_becomes_unknown_goes_around() {
+    use quadland::core::Reason;
+    let cfg = sea_config();
+    for seed in 1..=3 {
+        let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.1, 0.3, 0.0), DT, seed);
+        s.lander.request_landing();
+        let mut from: Option<f64> = None;
+        let mut lowest = f64::INFINITY;
+        for _ in 0..(30.0 / DT) as usize {
+            let t = s.t();
+            if from.is_none() && s.lander.mode() == Mode::Landing && s.clearance() <= 1.0 {
+                from = Some(t);
+                let mut comps = s.platform.components().to_vec();
+                comps.push(Sinusoid {
+                    amplitude: 0.015,
+                    freq_hz: 1.5,
+                    phase: 0.0,
+                });
+                s.platform = Platform::from_components(comps).unwrap();
+            }
+            let burst = from.is_some_and(|t0| t > t0 && ((t - t0) % 0.5) < 0.35);
+            if from.is_some() {
+                lowest = lowest.min(s.clearance());
+            }
+            s.step_with(|_, _, y| {
+                if burst {
+                    *y = None;
+                }
+            });
+            if s.plant.touchdown().is_some() || s.lander.mode() == Mode::Hover && from.is_some() {
+                break;
+            }
+        }
+        println!(
+            "seed {seed}: from {from:?}, lowest {lowest:.3} m, contact {:?}, {:?}",
+            s.plant.touchdown().map(|c| c.rel_velocity),
+            s.changes
+                .iter()
+                .map(|(t, c)| (*t, c.to, c.reason))
+                .collect::<Vec<_>>()
+        );
+        assert!(from.is_some(), "seed {seed}: no landing started");
+        let lost = s
+            .changes
+            .iter()
+            .any(|(_, c)| c.to == Mode::Abort && c.reason == Reason::RelativeVelocityLost);
+        assert!(
+            lost,
+            "seed {seed}: no go-around for the lost relative velocity"
+        );
+        assert!(s.plant.touchdown().is_none(), "seed {seed}: contact");
+        assert!(lowest > 0.0, "seed {seed}: lowest clearance {lowest:.3} m");
+    }
+}

@@ -395,6 +395,10 @@ impl<T: Real> Lander<T> {
                     Some(Reason::MeasurementTimeout)
                 } else if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
                     Some(Reason::NisInconsistent)
+                } else if Self::terminal_profile(&cfg).is_some()
+                    && rel.is_some_and(|r| !Self::velocity_kept(&cfg, r.sigma_y_dot))
+                {
+                    Some(Reason::RelativeVelocityLost)
                 } else {
                     None
                 };
@@ -727,9 +731,12 @@ impl<T: Real> Lander<T> {
         // A suspect estimate is re-estimated from a fresh hover window, the climb then runs
         // on the hover observer (corrected by the measured y at its own bandwidth). Lost
         // clearance makes the estimate suspect too: the hold on it let the measured
-        // distance fall (e.g. an unmodelled range latency drove the bias state off).
-        if !matches!(reason, Reason::Infeasible(_) | Reason::MeasurementTimeout)
-            && self.estimator.running().is_some()
+        // distance fall (e.g. an unmodelled range latency drove the bias state off). An
+        // uncertain relative velocity is the deck's doing, not the UKF's: it keeps running.
+        if !matches!(
+            reason,
+            Reason::Infeasible(_) | Reason::MeasurementTimeout | Reason::RelativeVelocityLost
+        ) && self.estimator.running().is_some()
         {
             self.restart_estimator();
         }
@@ -1056,6 +1063,20 @@ impl<T: Real> Lander<T> {
     /// had bursts of 0.28–0.47 s every few seconds on a steep sea).
     fn velocity_known(cfg: &LanderConfig<T>, sigma_y_dot: T) -> bool {
         cfg.flare_speed + lit::<T>(2.0) * sigma_y_dot <= cfg.window.quiescent_speed
+    }
+
+    /// `true` while a started landing may go on with the relative observer's ẏ: a contact
+    /// at 2σ of its error stays within twice the soft bound, `flare_speed` + 2·σ(ẏ) ≤
+    /// 2·`window.quiescent_speed` (a NaN σ fails). The start rule ([`Self::velocity_known`])
+    /// asks for the soft bound itself, so the two are a hysteresis of a factor of about 2.4
+    /// in σ(ẏ) (0.055 and 0.13 m/s with the sea settings). The test acts whenever an abort
+    /// can (not once [`Self::committed`]), blind or not: a wave group that arrives after
+    /// the start raises the deck's jerk, and a range burst over it leaves ẏ unknown; in
+    /// the 10 000-run campaign at `743dc20` both hard contacts flew on σ(ẏ) of 0.1–0.3 m/s
+    /// into the deck (0.303 and 0.480 m/s), from a state a climb could still stop above
+    /// it.
+    fn velocity_kept(cfg: &LanderConfig<T>, sigma_y_dot: T) -> bool {
+        cfg.flare_speed + lit::<T>(2.0) * sigma_y_dot <= lit::<T>(2.0) * cfg.window.quiescent_speed
     }
 
     /// `true` while the relative distance is not being measured: more than a fifth of

@@ -72,6 +72,11 @@ pub enum Reason {
     /// The touchdown's thrust ramp showed the vehicle airborne (its acceleration followed
     /// the thrust): the contact was declared above the deck, and the landing resumes.
     ContactNotConfirmed,
+    /// During a landing with the terminal descent on, the relative-state observer's σ(ẏ)
+    /// grew until `flare_speed` + 2·σ(ẏ) exceeds twice the soft bound
+    /// (2·`window.quiescent_speed`): a contact at 2σ would be hard. A wave group, or a
+    /// range burst over a steep deck, after the landing started.
+    RelativeVelocityLost,
 }
 
 impl Reason {
@@ -88,6 +93,9 @@ impl Reason {
             Self::ClimbComplete => "go-around complete, re-estimating",
             Self::ClearanceLow => "measured clearance below the floor outside a landing",
             Self::ContactNotConfirmed => "contact not confirmed: airborne in the thrust ramp",
+            Self::RelativeVelocityLost => {
+                "relative velocity became too uncertain to continue the landing"
+            }
         }
     }
 }

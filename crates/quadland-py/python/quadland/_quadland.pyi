@@ -75,6 +75,7 @@ class Reason(str, Enum):
     CLIMB_COMPLETE = "go-around complete, re-estimating"
     CLEARANCE_LOW = "measured clearance below the floor outside a landing"
     CONTACT_NOT_CONFIRMED = "contact not confirmed: airborne in the thrust ramp"
+    RELATIVE_VELOCITY_LOST = "relative velocity became too uncertain to continue the landing"
     INFEASIBLE_DECELERATION_TOO_LOW = "a_max <= accel_margin * A * omega^2"
     INFEASIBLE_PLATFORM_TOO_FAST = "platform peak speed A * omega >= v_max"
     INFEASIBLE_BELOW_PLATFORM = "UAV below the predicted platform"
