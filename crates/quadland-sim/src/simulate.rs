@@ -137,11 +137,14 @@ pub fn phase_code(p: Phase) -> f64 {
 pub struct Summary {
     /// The plant touched the platform and the controller reached Touchdown/Off.
     pub landed: bool,
-    /// From the (last) landing trigger to the plant's first contact, s (NaN if none).
+    /// From the trigger of the attempt that made the first contact to that contact, s (NaN
+    /// if none).
     pub landing_time: f64,
-    /// The generator's planned duration at the (last) trigger, s (NaN for the baseline).
+    /// The generator's planned duration at that trigger (without a contact: at the last
+    /// trigger), s (NaN for the baseline).
     pub planned_landing_time: f64,
-    /// Time of the landing trigger, s (NaN if it never triggered).
+    /// Time of that trigger (without a contact: of the last), s (NaN if it never
+    /// triggered).
     pub trigger_time: f64,
     /// Relative velocity ż − ż_d at first contact, m/s (NaN if none).
     pub touchdown_velocity: f64,
@@ -332,6 +335,8 @@ struct Recorder<'a> {
     request_time: Option<f64>,
     trigger: Option<f64>,
     planned: f64,
+    /// The trigger and plan of the attempt that made the first contact.
+    contact_attempt: Option<(f64, f64)>,
     aborts: u32,
     abort_reasons: Vec<String>,
     last_reason: String,
@@ -363,6 +368,7 @@ impl<'a> Recorder<'a> {
             log,
             request_time: None,
             trigger: None,
+            contact_attempt: None,
             planned: f64::NAN,
             aborts: 0,
             abort_reasons: Vec::new(),
@@ -530,6 +536,9 @@ impl<'a> Recorder<'a> {
         self.contacts += 1;
         if self.contacts == 1 {
             self.contact_mode = mode.as_str().to_string();
+            // A go-around and a retry later, the last trigger is not this attempt's
+            // (counting it gave "landing time: -24.35 s from the trigger").
+            self.contact_attempt = self.trigger.map(|tg| (tg, self.planned));
         }
         if !matches!(mode, Mode::Landing | Mode::Touchdown | Mode::Off) {
             self.contacts_outside += 1;
@@ -542,6 +551,15 @@ impl<'a> Recorder<'a> {
         };
     }
 
+    /// The trigger time and planned duration a run is judged by: those of the attempt
+    /// that made the first contact, or, without a contact, of the last attempt.
+    fn attempt(&self, contact: bool) -> (Option<f64>, f64) {
+        match self.contact_attempt {
+            Some((tg, p)) if contact => (Some(tg), p),
+            _ => (self.trigger, self.planned),
+        }
+    }
+
     fn summary(
         self,
         plant: &Plant,
@@ -551,7 +569,8 @@ impl<'a> Recorder<'a> {
         interrupted: bool,
     ) -> (Trace, Summary) {
         let contact = plant.touchdown();
-        let lt = match (contact, self.trigger) {
+        let (trigger, planned) = self.attempt(contact.is_some());
+        let lt = match (contact, trigger) {
             (Some(c), Some(tg)) => c.t - tg,
             _ => f64::NAN,
         };
@@ -560,8 +579,8 @@ impl<'a> Recorder<'a> {
         let summary = Summary {
             landed: contact.is_some() && self.reached_touchdown,
             landing_time: lt,
-            planned_landing_time: self.planned,
-            trigger_time: self.trigger.unwrap_or(f64::NAN),
+            planned_landing_time: planned,
+            trigger_time: trigger.unwrap_or(f64::NAN),
             touchdown_velocity: contact.map_or(f64::NAN, |c| c.rel_velocity),
             min_clearance: self.min_clear,
             max_tracking_error: self.max_err,
@@ -639,4 +658,35 @@ fn run_loop(
     }
     let (trace, summary) = rec.summary(plant, platform, t, ctl.attempts(), interrupted);
     Ok(SimResult { trace, summary })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A contact, a go-around and a retry: the landing time is the contacting attempt's
+    /// (the summary took the last trigger: "landing time: -24.35 s from the trigger" on
+    /// campaign run 5172 at `dfaff91`, whose first contact was at 29.40 s in the attempt
+    /// triggered at 25.77 s, and the last trigger at 53.75 s).
+    #[test]
+    fn the_landing_time_is_the_contacting_attempts() {
+        let mut r = Recorder::new(None);
+        assert_eq!(r.attempt(false).0, None);
+        r.trigger = Some(25.77);
+        r.planned = 2.8;
+        let c = Contact {
+            t: 29.40,
+            rel_velocity: -0.3,
+            zd_dot: 0.0,
+        };
+        r.contact(&c, Mode::Landing);
+        // The go-around and the retry.
+        r.trigger = Some(53.75);
+        r.planned = 2.6;
+        // A second contact (the retry's touchdown) leaves the first contact's attempt.
+        r.contact(&Contact { t: 56.9, ..c }, Mode::Landing);
+        assert_eq!(r.attempt(true), (Some(25.77), 2.8));
+        // Without a contact the last attempt is the one reported.
+        assert_eq!(r.attempt(false), (Some(53.75), 2.6));
+    }
 }

@@ -16,12 +16,16 @@ fn reduced() -> Scenario {
     s
 }
 
-/// The reduced campaign's 200 runs (seed 1), shared by the two safety tests.
-fn reduced_rows() -> (Scenario, Vec<quadland_sim::SweepRow>) {
-    let base = reduced();
-    let rows = sweep(&base, 200, 1, None, false).unwrap();
-    print!("{}", quadland_sim::sweep::report(&rows, base.controller));
-    (base, rows)
+/// The reduced campaign's 200 runs (seed 1), run once and shared by the tests that read
+/// it (the first to ask runs it; the others wait for it).
+fn reduced_rows() -> &'static [quadland_sim::SweepRow] {
+    static ROWS: std::sync::OnceLock<Vec<quadland_sim::SweepRow>> = std::sync::OnceLock::new();
+    ROWS.get_or_init(|| {
+        let base = reduced();
+        let rows = sweep(&base, 200, 1, None, false).unwrap();
+        print!("{}", quadland_sim::sweep::report(&rows, base.controller));
+        rows
+    })
 }
 
 /// The CLEARANCE invariant, whatever the sea and the sensors do:
@@ -31,7 +35,7 @@ fn reduced_rows() -> (Scenario, Vec<quadland_sim::SweepRow>) {
 ///   with the lander's reason.
 #[test]
 fn reduced_campaign_clearance_invariant() {
-    let (_, rows) = reduced_rows();
+    let rows = reduced_rows();
     let outside: Vec<(usize, u32)> = rows
         .iter()
         .filter(|r| r.summary.contacts_outside_landing > 0)
@@ -42,7 +46,7 @@ fn reduced_campaign_clearance_invariant() {
         .filter(|r| r.outcome == Outcome::NonFinite)
         .count();
     let mut unsafe_ends = Vec::new();
-    for r in &rows {
+    for r in rows {
         // A run the simulation cut off while it was still landing (`unfinished`) is not
         // an end state; it must still be clear of the deck.
         if r.summary.contacts == 0 {
@@ -73,7 +77,7 @@ fn reduced_campaign_clearance_invariant() {
 /// 1 000 runs had none).
 #[test]
 fn reduced_campaign_no_hard_contact() {
-    let (_, rows) = reduced_rows();
+    let rows = reduced_rows();
     let hard = rows.iter().filter(|r| r.outcome == Outcome::Hard).count();
     assert_eq!(hard, 0, "hard contacts");
 }
