@@ -448,8 +448,16 @@ impl<T: Real> EstimatorStage<T> {
     }
 
     /// `true` while the range samples arrive at their usual rate: the time since the last
-    /// one is at most [`RELATIVE_OBSERVER_GAP`] typical intervals (what the relative
-    /// observer calls a gap), and the typical interval is known.
+    /// one is at most [`RELATIVE_OBSERVER_GAP`] typical intervals, and the typical interval
+    /// is known (before the observer's second sample nothing is continuous).
+    ///
+    /// This is the sensor half of the relative observer's gap rule only, on purpose. The
+    /// observer also counts an interval longer than its whiteness window T_w (0.2 s) as a
+    /// gap, because its test's running mean spans T_w and cannot use a longer step; that
+    /// says nothing about whether the sensor is delivering. For a range faster than
+    /// 1/(T_w/3) ≈ 15 Hz the two agree; for a 10 Hz range one dropped sample (0.2 s) is
+    /// still continuous here, where the T_w half would put the contact tests at the edge
+    /// of refusing on every such interval.
     pub(super) fn range_continuous(&self) -> bool {
         let typical = self.relative.sample_interval();
         typical > T::zero() && self.since_measurement <= lit::<T>(RELATIVE_OBSERVER_GAP) * typical
