@@ -44,7 +44,8 @@ value_class! {
     /// The relative-state observer's estimate (`quadland_core::RelativeObserver`, the
     /// terminal descent's): relative distance y (m), its rate y_dot (m/s), the deck's
     /// acceleration deck_accel (m/s², with any residual accelerometer error), the σ of
-    /// y and y_dot, and the whiteness test's gain jerk_gain (k ≥ 1 on q_j²).
+    /// y and y_dot, the whiteness test's gain jerk_gain (k ≥ 1 on q_j²), and the measured
+    /// range-noise scale noise_scale (λ) of its covariance.
     RelativeState(RelativeState) {
         y: f64,
         y_dot: f64,
@@ -52,6 +53,7 @@ value_class! {
         sigma_y: f64,
         sigma_y_dot: f64,
         jerk_gain: f64,
+        noise_scale: f64,
     }
 }
 

@@ -216,11 +216,14 @@ def check_log_against_run(r, path):
 
     est = log["/estimate"]
     assert set(est) == {"t", "x", "p_diag", "nis", "z", "z_dot", "zd", "zd_dot", "zd_ddot", "rel", "rel_dot",
-                        "rel_sigma_dot", "rel_jerk_gain"}
-    # σ(ẏ) and the whiteness gain k ≥ 1 exist exactly where the observer has a state
+                        "rel_sigma_dot", "rel_jerk_gain", "rel_noise_scale"}
+    # σ(ẏ), the whiteness gain k ≥ 1 and the noise scale λ ≥ 0.01 (RELATIVE_OBSERVER_MIN_SCALE)
+    # exist exactly where the observer has a state
     has_rel = np.isfinite(est["rel"])
     assert (np.isfinite(est["rel_sigma_dot"]) == has_rel).all()
+    assert (np.isfinite(est["rel_noise_scale"]) == has_rel).all()
     assert (est["rel_sigma_dot"][has_rel] >= 0).all() and (est["rel_jerk_gain"][has_rel] >= 1).all()
+    assert (est["rel_noise_scale"][has_rel] >= 0.01).all()
     # the relative-state observer's estimate (null ↔ NaN before its first range sample)
     np.testing.assert_array_equal(est["rel"], r.rel_hat)
     np.testing.assert_array_equal(est["rel_dot"], r.rel_dot_hat)
@@ -306,11 +309,12 @@ def test_read_log_check_fails_on_any_changed_field(logged, monkeypatch):
     # (a float moved by one part in 10^6, a flag flipped, a name replaced) is caught. The
     # exceptions: the run's arrays carry no covariance, so /estimate p_diag is only
     # checked for its sign (> 0 with the UKF, 0 before) and a small change passes; nor
-    # do they carry the relative observer's σ(ẏ) and whiteness gain, which the log test
-    # above checks for presence and range only.
+    # do they carry the relative observer's σ(ẏ), whiteness gain and noise scale, which the
+    # log test above checks for presence and range only.
     r, path = logged
     log = quadland.read_log(path)
-    unchecked = {("/estimate", "p_diag"), ("/estimate", "rel_sigma_dot"), ("/estimate", "rel_jerk_gain")}
+    unchecked = {("/estimate", "p_diag"), ("/estimate", "rel_sigma_dot"), ("/estimate", "rel_jerk_gain"),
+                 ("/estimate", "rel_noise_scale")}
     changed = 0
     for topic, fields in log.items():
         for field in fields:

@@ -306,6 +306,7 @@ fn relative_record(
             rel_dot: y_dot_hat,
             rel_sigma_dot: f64::NAN,
             rel_jerk_gain: f64::NAN,
+            rel_noise_scale: f64::NAN,
         },
         reference: ReferenceRecord {
             frame: Frame::Relative,

@@ -50,6 +50,9 @@ pub struct EstimateRecord {
     pub rel_sigma_dot: f64,
     /// See `rel_sigma_dot`.
     pub rel_jerk_gain: f64,
+    /// The relative observer's measured range-noise scale λ (NaN when the controller has
+    /// none).
+    pub rel_noise_scale: f64,
 }
 
 /// Which height the reference is expressed in.
@@ -212,6 +215,7 @@ impl LandingController for Proposed {
                 rel_dot: d.relative.map_or(f64::NAN, |r| r.y_dot),
                 rel_sigma_dot: d.relative.map_or(f64::NAN, |r| r.sigma_y_dot),
                 rel_jerk_gain: d.relative.map_or(f64::NAN, |r| r.jerk_gain),
+                rel_noise_scale: d.relative.map_or(f64::NAN, |r| r.noise_scale),
             },
             reference: ReferenceRecord {
                 frame: Frame::Absolute,

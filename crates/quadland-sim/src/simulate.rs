@@ -498,6 +498,7 @@ impl<'a> Recorder<'a> {
                 rel_dot: e.rel_dot.is_finite().then_some(e.rel_dot),
                 rel_sigma_dot: e.rel_sigma_dot.is_finite().then_some(e.rel_sigma_dot),
                 rel_jerk_gain: e.rel_jerk_gain.is_finite().then_some(e.rel_jerk_gain),
+                rel_noise_scale: e.rel_noise_scale.is_finite().then_some(e.rel_noise_scale),
             })?;
             lg.write(&ReferenceMsg {
                 t,

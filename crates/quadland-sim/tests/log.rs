@@ -49,6 +49,7 @@ fn estimate() -> EstimateMsg {
         rel_dot: Some(-0.65),
         rel_sigma_dot: Some(0.03),
         rel_jerk_gain: Some(1.0),
+        rel_noise_scale: Some(0.4),
     }
 }
 
@@ -266,6 +267,7 @@ fn messages_match_their_schemas() {
         rel_dot: None,
         rel_sigma_dot: None,
         rel_jerk_gain: None,
+        rel_noise_scale: None,
         ..estimate()
     });
     check_against_schema(&reference());
@@ -530,6 +532,10 @@ fn expected(steps: &[Step]) -> Expected {
             (
                 "rel_jerk_gain",
                 Opt(e.rel_jerk_gain.is_finite().then_some(e.rel_jerk_gain)),
+            ),
+            (
+                "rel_noise_scale",
+                Opt(e.rel_noise_scale.is_finite().then_some(e.rel_noise_scale)),
             ),
         ]);
         out.entry("/estimate").or_default().push(est);
@@ -807,14 +813,14 @@ fn default_run_round_trips_every_field_of_every_topic() {
         "default run: {n} steps, {} values compared",
         counts.values().sum::<usize>()
     );
-    // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 21
+    // Every topic, every field (arrays per element): /truth 6, /sensors 3, /estimate 22
     // (t, x 5, p_diag 5, nis, z, z_dot, zd, zd_dot, zd_ddot, rel, rel_dot, rel_sigma_dot,
-    // rel_jerk_gain), /reference 5, /control 6 per
+    // rel_jerk_gain, rel_noise_scale), /reference 5, /control 6 per
     // step; /mode 3 per change.
     let per_topic = fields_compared(&counts);
     let want_fields: BTreeMap<String, usize> = [
         ("/control", 6),
-        ("/estimate", 21),
+        ("/estimate", 22),
         ("/mode", 3),
         ("/reference", 5),
         ("/sensors", 3),
@@ -881,7 +887,7 @@ fn go_around_run_round_trips_every_field_and_every_mode() {
     let sc = go_around_scenario();
     let run = logged_run(&sc, 3, "rt-go-around");
     let counts = assert_round_trip(&run);
-    assert_eq!(fields_compared(&counts).values().sum::<usize>(), 44);
+    assert_eq!(fields_compared(&counts).values().sum::<usize>(), 45);
     eprintln!(
         "go-around run: {} steps, {} mode changes, {} values compared",
         run.steps.len(),
@@ -988,7 +994,7 @@ fn a_corrupted_field_fails_the_comparison() {
     }
     assert_eq!(
         tried,
-        3 + 13 + 6 + 5 + 3 + 6,
+        3 + 14 + 6 + 5 + 3 + 6,
         "every field of every topic corrupted once"
     );
     // A NaN of the run must read back as null, not as a number: an expected NaN against a

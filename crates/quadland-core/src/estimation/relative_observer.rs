@@ -166,6 +166,9 @@ pub struct RelativeState<T> {
     pub sigma_y_dot: T,
     /// k: the gain on q_j² the whiteness test has set (1 while the innovations are white).
     pub jerk_gain: T,
+    /// λ: the measured range-noise scale of the whitened filter's covariance
+    /// ([`RelativeObserver::noise_scale`]).
+    pub noise_scale: T,
 }
 
 /// Three-state Kalman filter on (y, ẏ, a_d) (see the module docs).
@@ -347,6 +350,7 @@ impl<T: Real> RelativeObserver<T> {
             sigma_y: sd(l * self.pw.m11 + self.lag_y2),
             sigma_y_dot: sd(l * self.pw.m22 + self.lag_v2),
             jerk_gain: self.jerk_gain,
+            noise_scale: l,
         })
     }
 

@@ -516,6 +516,7 @@ impl<T: Real> Lander<T> {
                     sigma_y: T::zero(),
                     sigma_y_dot: T::zero(),
                     jerk_gain: T::one(),
+                    noise_scale: T::one(),
                 });
                 let r = Reference {
                     z_ddot: reference.z_ddot + deck_accel,
