@@ -1063,7 +1063,13 @@ impl<T: Real> Lander<T> {
     /// after each: in the 10 000-run campaign at `e3a4b19` four of the six hard contacts
     /// had bursts of 0.28–0.47 s every few seconds on a steep sea).
     fn velocity_known(cfg: &LanderConfig<T>, sigma_y_dot: T) -> bool {
-        cfg.flare_speed + lit::<T>(2.0) * sigma_y_dot <= cfg.window.quiescent_speed
+        Self::contact_speed_at_2_sigma(cfg, sigma_y_dot) <= cfg.window.quiescent_speed
+    }
+
+    /// The terminal descent's contact speed with a 2σ error of the relative observer's ẏ:
+    /// `flare_speed` + 2·σ(ẏ), what the start rule and the landing's re-check bound.
+    fn contact_speed_at_2_sigma(cfg: &LanderConfig<T>, sigma_y_dot: T) -> T {
+        cfg.flare_speed + lit::<T>(2.0) * sigma_y_dot
     }
 
     /// `true` while a started landing may go on with the relative observer's ẏ: a contact
@@ -1077,7 +1083,8 @@ impl<T: Real> Lander<T> {
     /// into the deck (0.303 and 0.480 m/s), from a state a climb could still stop above
     /// it.
     fn velocity_kept(cfg: &LanderConfig<T>, sigma_y_dot: T) -> bool {
-        cfg.flare_speed + lit::<T>(2.0) * sigma_y_dot <= lit::<T>(2.0) * cfg.window.quiescent_speed
+        Self::contact_speed_at_2_sigma(cfg, sigma_y_dot)
+            <= lit::<T>(2.0) * cfg.window.quiescent_speed
     }
 
     /// `true` while the relative distance is not being measured: more than a fifth of
