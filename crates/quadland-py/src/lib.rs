@@ -32,7 +32,10 @@ mod _quadland {
     #[pymodule_export]
     use super::lander::{Command, Diagnostics, Lander, LanderConfig};
     #[pymodule_export]
-    use super::sim::{SimResult, log_info, read_log, scenario_toml, scenarios, simulate, sweep};
+    use super::sim::{
+        _sweep_chunk, _sweep_plan, SimResult, log_info, read_log, scenario_toml, scenarios,
+        simulate, sweep,
+    };
     #[pymodule_export]
     use super::ukf::{Innovation, MotionEstimate, PlatformState, PlatformUkf, RelativeState};
 

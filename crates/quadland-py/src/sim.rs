@@ -7,7 +7,7 @@
 
 use crate::conversions::to_py;
 use crate::conversions::type_name;
-use crate::errors::{run_detached, scenario_err};
+use crate::errors::{run_detached, run_interruptible, scenario_err, sim_err};
 use crate::overrides::{self, Patch};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyAttributeError, PyImportError, PyKeyError, PyTypeError, PyValueError};
@@ -288,7 +288,8 @@ impl SimResult {
 /// {"dotted.key": value} applied like the CLI's `--set` (e.g. {"lander.limits.v_max": 1.0});
 /// values may be bool, int, float, str or lists or dicts of them (None clears an optional
 /// key). `log` is a path where an MCAP log of the run is written (None: no log). The run
-/// releases the GIL.
+/// releases the GIL. Ctrl-C raises `KeyboardInterrupt` within half a second; a log being
+/// written is then finished first, so the file is a complete MCAP of the run so far.
 ///
 /// Raises ValueError for an unknown scenario, an unknown override key or a value out of
 /// its bound (the message names the key), TypeError for arguments of the wrong type,
@@ -319,8 +320,8 @@ pub fn simulate(
         _ => None,
     };
     let sc2 = sc.clone();
-    let res = run_detached(py, "simulate", move || {
-        quadland_sim::simulate(&sc2, seed, log.as_deref())
+    let res = run_interruptible(py, "simulate", None, move |stop, _| {
+        quadland_sim::simulate_with(&sc2, seed, log.as_deref(), Some(stop))
     })?;
     let columns = res
         .trace
@@ -351,9 +352,14 @@ pub fn simulate(
 /// "unfinished", "non_finite"), `reason` ("" for a landing), then the summary's fields
 /// (landed, landing_time, ..., final_mode, sim_time, ...). Floats are float64, counters
 /// int64, `seed` uint64, flags bool, strings and lists object arrays.
+///
+/// `progress`, when given, is called from the calling thread with the number of finished
+/// runs (at most every 50 ms, and once at the end). Ctrl-C raises `KeyboardInterrupt`
+/// within half a second and returns nothing. `quadland.sweep` wraps this function with
+/// `executor=` (chunks on any `concurrent.futures.Executor`) and `progress=True` (tqdm).
 #[pyfunction]
 #[pyo3(
-    signature = (scenario, n, *, seed = None, threads = None, overrides = None)
+    signature = (scenario, n, *, seed = None, threads = None, overrides = None, progress = None)
 )]
 pub fn sweep<'py>(
     py: Python<'py>,
@@ -362,18 +368,60 @@ pub fn sweep<'py>(
     seed: Option<&Bound<'py, PyAny>>,
     threads: Option<&Bound<'py, PyAny>>,
     overrides: Option<&Bound<'py, PyAny>>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let a = sweep_args(scenario, n, seed, threads, overrides)?;
+    run_sweep(py, a.sc, 0, a.n, a.seed, a.threads, progress)
+}
+
+/// A campaign's arguments, checked as `sweep` checks them.
+struct SweepArgs {
+    sc: Scenario,
+    n: usize,
+    seed: u64,
+    threads: Option<usize>,
+}
+
+fn sweep_args(
+    scenario: &Bound<'_, PyAny>,
+    n: &Bound<'_, PyAny>,
+    seed: Option<&Bound<'_, PyAny>>,
+    threads: Option<&Bound<'_, PyAny>>,
+    overrides: Option<&Bound<'_, PyAny>>,
+) -> PyResult<SweepArgs> {
     let sc = with_overrides(load_scenario(scenario)?, &overrides::from_flat(overrides)?)?;
-    let n = u64_arg("n", n)?;
-    if n == 0 {
-        return Err(PyValueError::new_err("`n` must be >= 1 (got 0)"));
-    }
-    let n = usize::try_from(n).map_err(|_| PyValueError::new_err("`n` is too large"))?;
+    let n = count_arg("n", n)?;
     let seed = match seed {
-        Some(s) => u64_arg("seed", s)?,
-        None => 0,
+        Some(s) if !s.is_none() => u64_arg("seed", s)?,
+        _ => 0,
     };
-    let threads = match threads {
+    let threads = threads_arg(threads)?;
+    // What the sweep itself checks first, here too, so that a campaign handed to an
+    // executor fails on the client, before anything is submitted.
+    sc.validate().map_err(|e| sim_err(e.into()))?;
+    sc.sweep.validate().map_err(sim_err)?;
+    Ok(SweepArgs {
+        sc,
+        n,
+        seed,
+        threads,
+    })
+}
+
+/// A run count: an int >= 1.
+fn count_arg(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let n = u64_arg(name, obj)?;
+    if n == 0 {
+        return Err(PyValueError::new_err(format!(
+            "`{name}` must be >= 1 (got 0)"
+        )));
+    }
+    usize::try_from(n).map_err(|_| PyValueError::new_err(format!("`{name}` is too large")))
+}
+
+/// `threads`: None (one per core) or an int in 1..=4096.
+fn threads_arg(threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    match threads {
         Some(t) if !t.is_none() => {
             let t = u64_arg("threads", t)?;
             if t == 0 || t > 4096 {
@@ -381,14 +429,84 @@ pub fn sweep<'py>(
                     "`threads` must be in 1..=4096 or None (got {t})"
                 )));
             }
-            Some(t as usize)
+            Ok(Some(t as usize))
         }
-        _ => None,
-    };
-    let rows = run_detached(py, "sweep", move || {
-        quadland_sim::sweep(&sc, n, seed, threads, false)
+        _ => Ok(None),
+    }
+}
+
+/// Runs `start..start + n` of the campaign, interruptible, as columns.
+fn run_sweep<'py>(
+    py: Python<'py>,
+    sc: Scenario,
+    start: usize,
+    n: usize,
+    seed: u64,
+    threads: Option<usize>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let progress = progress.filter(|p| !p.is_none());
+    if let Some(p) = progress {
+        if !p.is_callable() {
+            return Err(PyTypeError::new_err(format!(
+                "`progress` must be a callable or None (got {})",
+                type_name(p)
+            )));
+        }
+    }
+    let end = start
+        .checked_add(n)
+        .ok_or_else(|| PyValueError::new_err("`start` + `n` is too large"))?;
+    let rows = run_interruptible(py, "sweep", progress, move |stop, done| {
+        let tick = || {
+            done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        };
+        quadland_sim::sweep_range(&sc, start..end, seed, threads, &tick, Some(stop))
     })?;
     rows_to_columns(py, &rows)
+}
+
+/// The campaign `sweep(scenario, n, seed=..., threads=..., overrides=...)` would run, checked
+/// as it checks it, as plain data for an executor's workers: (the scenario's complete TOML
+/// text after the overrides, n, seed). Used by `quadland.sweep(..., executor=...)`.
+#[pyfunction]
+#[pyo3(
+    signature = (scenario, n, *, seed = None, threads = None, overrides = None)
+)]
+pub fn _sweep_plan(
+    scenario: &Bound<'_, PyAny>,
+    n: &Bound<'_, PyAny>,
+    seed: Option<&Bound<'_, PyAny>>,
+    threads: Option<&Bound<'_, PyAny>>,
+    overrides: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(String, usize, u64)> {
+    let a = sweep_args(scenario, n, seed, threads, overrides)?;
+    let text = a.sc.to_toml_string().map_err(scenario_err)?;
+    Ok((text, a.n, a.seed))
+}
+
+/// A worker's share of a campaign: runs `start..start + n` of the campaign of the scenario
+/// given as TOML text (from `_sweep_plan`) and `seed`, on `threads` threads (None: one per
+/// core), as the same columns as `sweep`. Its rows are those of `sweep` at those indices.
+#[pyfunction]
+#[pyo3(signature = (scenario_toml, start, n, seed, *, threads = None, progress = None))]
+pub fn _sweep_chunk<'py>(
+    py: Python<'py>,
+    scenario_toml: &str,
+    start: &Bound<'py, PyAny>,
+    n: &Bound<'py, PyAny>,
+    seed: &Bound<'py, PyAny>,
+    threads: Option<&Bound<'py, PyAny>>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let sc = Scenario::from_toml_str(scenario_toml)
+        .map_err(|e| PyValueError::new_err(format!("scenario TOML: {e}")))?;
+    let start = usize::try_from(u64_arg("start", start)?)
+        .map_err(|_| PyValueError::new_err("`start` is too large"))?;
+    let n = count_arg("n", n)?;
+    let seed = u64_arg("seed", seed)?;
+    let threads = threads_arg(threads)?;
+    run_sweep(py, sc, start, n, seed, threads, progress)
 }
 
 /// A serialised row as (name, value) leaves: nested structs (the summary, the inputs) are

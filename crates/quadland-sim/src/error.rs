@@ -26,6 +26,14 @@ pub enum SimError {
     /// The core's Lander refused its configuration or an input.
     #[error("lander: {0}")]
     Lander(String),
+    /// Run `index` of a campaign failed to set up (its drawn scenario is not valid).
+    #[error("run {index}: {source}")]
+    Run {
+        /// The run's index in the campaign.
+        index: usize,
+        /// What failed.
+        source: Box<SimError>,
+    },
     /// The run was interrupted (Ctrl-C); the log was finished.
     #[error("interrupted")]
     Interrupted,

@@ -76,4 +76,4 @@ pub use simulate::{
     MODE_NAMES, MODES, PHASE_NAMES, PHASES, SimResult, Summary, Trace, mode_code, phase_code,
     simulate, simulate_with,
 };
-pub use sweep::{Envelope, Outcome, SweepConfig, SweepRow, sweep};
+pub use sweep::{Envelope, Outcome, SweepConfig, SweepRow, sweep, sweep_range};

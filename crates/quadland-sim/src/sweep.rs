@@ -34,7 +34,7 @@
 //! within → inside; both within twice that → up to twice; else outside.
 
 use crate::scenario::{Controller, Scenario};
-use crate::simulate::{Summary, simulate};
+use crate::simulate::{Summary, simulate_with};
 use crate::{Platform, PlatformSpec, Result, SimError};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::rngs::ChaCha8Rng;
@@ -42,6 +42,7 @@ use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Soft landing: relative touchdown speed at most this, m/s.
 pub const SOFT: f64 = 0.15;
@@ -115,8 +116,14 @@ fn check_range(key: &str, r: [f64; 2], lo: f64) -> std::result::Result<(), SimEr
     if r.iter().all(|x| x.is_finite() && *x >= lo) && r[0] <= r[1] {
         Ok(())
     } else {
+        // `lo` = f64::MIN_POSITIVE stands for "> 0".
+        let bound = if lo == f64::MIN_POSITIVE {
+            "> 0".to_string()
+        } else {
+            format!(">= {lo}")
+        };
         Err(SimError::Scenario(format!(
-            "sweep.{key} = [{}, {}]: must be finite, >= {lo}, and lo <= hi",
+            "sweep.{key} = [{}, {}]: must be finite, {bound}, and lo <= hi",
             r[0], r[1]
         )))
     }
@@ -130,6 +137,13 @@ impl SweepConfig {
             ("tp", self.tp, f64::MIN_POSITIVE),
             ("gamma", self.gamma, 1.0),
             ("control_rate_hz", self.control_rate_hz, 10.0),
+            // A vehicle of zero mass or rotor radius is not a vehicle.
+            ("mass_scale", Some(self.mass_scale), f64::MIN_POSITIVE),
+            (
+                "rotor_radius_scale",
+                Some(self.rotor_radius_scale),
+                f64::MIN_POSITIVE,
+            ),
         ] {
             if let Some(r) = r {
                 check_range(k, r, lo)?;
@@ -139,8 +153,6 @@ impl SweepConfig {
             ("amplitude_scale", self.amplitude_scale),
             ("freq_scale", self.freq_scale),
             ("latency", self.latency),
-            ("mass_scale", self.mass_scale),
-            ("rotor_radius_scale", self.rotor_radius_scale),
         ] {
             check_range(k, r, 0.0)?;
         }
@@ -542,13 +554,25 @@ pub fn significant_deck_motion(p: &Platform) -> (f64, f64) {
 /// as [`Outcome::NonFinite`] with the error as the reason (one bad run does not end the
 /// campaign).
 pub fn run_case(base: &Scenario, index: usize, seed: u64) -> Result<SweepRow> {
+    run_case_with(base, index, seed, None)
+}
+
+/// [`run_case`] with a stop flag (see [`simulate_with`]); a stopped run is
+/// [`SimError::Interrupted`], not a row.
+fn run_case_with(
+    base: &Scenario,
+    index: usize,
+    seed: u64,
+    stop: Option<&AtomicBool>,
+) -> Result<SweepRow> {
     let (sc, run_seed, inputs) = sweep_case(base, index, seed);
     sc.validate()?;
     let platform = Platform::new(&sc.platform, run_seed)?;
     let (sv, sa) = significant_deck_motion(&platform);
     let lim = sc.lander.limits;
     let envelope = Envelope::classify(sv, sa, lim.v_max, lim.a_max);
-    let (summary, outcome, reason) = match simulate(&sc, run_seed, None) {
+    let (summary, outcome, reason) = match simulate_with(&sc, run_seed, None, stop) {
+        Ok(r) if r.summary.interrupted => return Err(SimError::Interrupted),
         Ok(r) => {
             let s = r.summary;
             let o = Outcome::classify(&s);
@@ -588,12 +612,6 @@ pub fn sweep(
     threads: Option<usize>,
     progress: bool,
 ) -> Result<Vec<SweepRow>> {
-    scenario.validate()?;
-    scenario.sweep.validate()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| SimError::Scenario(format!("thread pool: {e}")))?;
     let bar = if progress {
         let b = ProgressBar::new(n as u64);
         if let Ok(st) =
@@ -605,18 +623,55 @@ pub fn sweep(
     } else {
         ProgressBar::hidden()
     };
-    let rows: Result<Vec<SweepRow>> = pool.install(|| {
-        (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let row = run_case(scenario, i, seed);
-                bar.inc(1);
-                row
-            })
-            .collect()
-    });
+    let rows = sweep_range(scenario, 0..n, seed, threads, &|| bar.inc(1), None);
     bar.finish_and_clear();
     rows
+}
+
+/// Runs `indices` of the campaign of `scenario` and `seed` (run i is [`run_case`]`(scenario,
+/// i, seed)`, so any split of `0..n` into ranges gives, concatenated, exactly the rows of
+/// [`sweep`]`(scenario, n, seed, ..)`: this is what a distributed campaign sends to each
+/// worker). `done` is called once per finished run (from the worker threads). When `stop`
+/// becomes true the runs in flight end at their next step and the call returns
+/// [`SimError::Interrupted`]. A run that cannot be set up (its drawn scenario is invalid)
+/// fails the call with [`SimError::Run`], which names its index.
+pub fn sweep_range(
+    scenario: &Scenario,
+    indices: std::ops::Range<usize>,
+    seed: u64,
+    threads: Option<usize>,
+    done: &(dyn Fn() + Sync),
+    stop: Option<&AtomicBool>,
+) -> Result<Vec<SweepRow>> {
+    scenario.validate()?;
+    scenario.sweep.validate()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| SimError::Scenario(format!("thread pool: {e}")))?;
+    let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+    pool.install(|| {
+        indices
+            .into_par_iter()
+            .map(|i| {
+                if stopped() {
+                    return Err(SimError::Interrupted);
+                }
+                let row = run_case_with(scenario, i, seed, stop).map_err(|e| match e {
+                    SimError::Interrupted => e,
+                    e => SimError::Run {
+                        index: i,
+                        source: Box::new(e),
+                    },
+                })?;
+                if stopped() {
+                    return Err(SimError::Interrupted);
+                }
+                done();
+                Ok(row)
+            })
+            .collect()
+    })
 }
 
 /// Percentile (nearest rank) of the finite values; NaN when there are none.

@@ -5,7 +5,7 @@
 //! classification).
 
 use quadland_sim::sweep::{Envelope, Outcome, run_case, sweep_case};
-use quadland_sim::{PlatformSpec, Scenario, Summary, sweep};
+use quadland_sim::{PlatformSpec, Scenario, SimError, Summary, sweep, sweep_range};
 
 /// The campaign scenario made cheaper for a test: 45 s per run (the request at 5 s leaves
 /// 40 s, more than the hover window and a landing need) and 32 components per sea.
@@ -151,6 +151,60 @@ fn run_inputs_depend_only_on_seed_and_index() {
         assert_eq!(x.csv_line(), y.csv_line());
     }
     assert_eq!(r6[3].csv_line(), run_case(&short, 3, 9).unwrap().csv_line());
+}
+
+/// What a distributed campaign relies on: any split of 0..n into ranges, run anywhere,
+/// concatenates to the rows of the whole sweep.
+#[test]
+fn ranges_of_a_campaign_concatenate_to_the_whole() {
+    let mut short = reduced();
+    short.set("duration", "6").unwrap();
+    let whole = sweep(&short, 7, 9, Some(2), false).unwrap();
+    let none = || {};
+    let mut parts = Vec::new();
+    for r in [0..3, 3..4, 4..7] {
+        parts.extend(sweep_range(&short, r, 9, Some(1), &none, None).unwrap());
+    }
+    let lines = |rows: &[quadland_sim::SweepRow]| -> Vec<String> {
+        rows.iter().map(|r| r.csv_line()).collect()
+    };
+    assert_eq!(lines(&whole), lines(&parts));
+    assert_eq!(
+        parts.iter().map(|r| r.index).collect::<Vec<_>>(),
+        (0..7).collect::<Vec<_>>()
+    );
+}
+
+/// A set stop flag ends the campaign with `Interrupted` (no partial rows), and `done` counts
+/// finished runs only.
+#[test]
+fn a_stopped_campaign_is_interrupted() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let short = reduced();
+    let stop = AtomicBool::new(true);
+    let done = AtomicUsize::new(0);
+    let tick = || {
+        done.fetch_add(1, Ordering::Relaxed);
+    };
+    let r = sweep_range(&short, 0..50, 1, Some(2), &tick, Some(&stop));
+    assert!(matches!(r, Err(SimError::Interrupted)), "{r:?}");
+    assert_eq!(done.load(Ordering::Relaxed), 0);
+}
+
+/// A run whose drawn scenario cannot be set up fails the campaign naming its index: a
+/// latency drawn above what the sensor's buffer holds passes the campaign's checks.
+#[test]
+fn a_run_that_cannot_be_set_up_is_named() {
+    let mut s = reduced();
+    s.set("sweep.latency", "[0.0, 20.0]").unwrap();
+    let none = || {};
+    match sweep_range(&s, 0..8, 1, Some(1), &none, None) {
+        Err(SimError::Run { index, source }) => {
+            assert!(index < 8);
+            assert!(source.to_string().contains("latency"), "{source}");
+        }
+        r => panic!("expected a run error, got {:?}", r.map(|v| v.len())),
+    }
 }
 
 #[test]

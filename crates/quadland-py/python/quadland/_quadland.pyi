@@ -2,7 +2,7 @@
 
 import os
 from enum import Enum
-from typing import Any, Dict, List, Mapping, Optional, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -29,6 +29,8 @@ __all__ = [
     "TrajectoryGenerator",
     "Waiting",
     "__version__",
+    "_sweep_chunk",
+    "_sweep_plan",
     "log_info",
     "read_log",
     "scenario_toml",
@@ -493,6 +495,27 @@ def sweep(
     seed: Optional[int] = None,
     threads: Optional[int] = None,
     overrides: Optional[Mapping[str, _OverrideValue]] = None,
+    progress: Optional[Callable[[int], object]] = None,
+) -> Dict[str, npt.NDArray[Any]]: ...
+
+# The executor path of quadland.sweep: the checked campaign as (TOML text, n, seed), and a
+# worker's chunk (runs start .. start + n of it).
+def _sweep_plan(
+    scenario: _Scenario,
+    n: int,
+    *,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    overrides: Optional[Mapping[str, _OverrideValue]] = None,
+) -> Tuple[str, int, int]: ...
+def _sweep_chunk(
+    scenario_toml: str,
+    start: int,
+    n: int,
+    seed: int,
+    *,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int], object]] = None,
 ) -> Dict[str, npt.NDArray[Any]]: ...
 def scenarios() -> List[str]: ...
 def scenario_toml(scenario: _Scenario) -> str: ...
