@@ -124,3 +124,68 @@ fn watchdog_climbs_away_below_the_floor() {
     }
     assert!(saw, "no ClearanceLow; changes {:?}", sim.changes);
 }
+
+/// A control loop slower than the landing is validated for (50 Hz, `MAX_LANDING_DT`) does
+/// not land: the request waits with `ControlRateTooSlow`, and the vehicle keeps its
+/// clearance (the same floor, under the same faults, as above). Without this check the
+/// paper's scenario at 10 Hz touched down at 0.83 m/s. A 50 Hz loop whose period jitters
+/// by ±10 % about 20 ms still lands: the check is on the mean period.
+#[test]
+fn a_control_loop_slower_than_50_hz_declines_and_keeps_its_clearance() {
+    use quadland::core::{MAX_LANDING_DT, Waiting};
+    for (dt, bias) in [(0.1, 0.3), (0.05, -0.3), (0.025, 0.3)] {
+        assert!(dt > MAX_LANDING_DT);
+        check(bias, dt, true, 5);
+        let cfg = LanderConfig::<f64>::default();
+        let mut sim = Sim::new(cfg, faulty_sensors(bias, dt), sine(0.1, 0.3, 0.0), dt, 5);
+        sim.lander.request_landing();
+        sim.run_until(60.0, |_| false);
+        assert_eq!(
+            sim.mode(),
+            Mode::Hover,
+            "dt {dt}: changes {:?}",
+            sim.changes
+        );
+        assert!(sim.changes.iter().all(|(_, c)| c.to != Mode::Landing));
+        let waiting = sim.lander.diagnostics().and_then(|d| d.waiting);
+        assert_eq!(waiting, Some(Waiting::ControlRateTooSlow), "dt {dt}");
+        assert!(sim.plant.touchdown().is_none());
+    }
+}
+
+/// The mean period decides, not one long tick: a 50 Hz loop with ±10 % jitter (periods
+/// alternating 18 and 22 ms) lands softly on the paper's deck.
+#[test]
+fn a_jittery_50_hz_loop_lands() {
+    let cfg = LanderConfig::<f64>::default();
+    let mut sensors = SensorConfig::default();
+    sensors.accel.rate_hz = 100.0;
+    let mut sim = Sim::new(cfg, sensors, sine(0.1, 0.3, 0.0), 0.02, 2);
+    sim.lander.request_landing();
+    let mut t = 0.0;
+    let mut k = 0u32;
+    while t < 90.0 && sim.plant.touchdown().is_none() {
+        let dt = if k % 2 == 0 { 0.018 } else { 0.022 };
+        sim.dt = dt;
+        // `Sim::t` is k·dt; keep the plant clock right by stepping the lander directly.
+        let s = sim.plant.state();
+        let zd = sim.platform.zd(t);
+        let rd = sim
+            .sensors
+            .update(t, s.z - zd, sim.plant.acceleration())
+            .unwrap();
+        let cmd = sim.lander.step(dt, rd.accel, rd.rel_distance).unwrap();
+        sim.plant.step(dt, cmd.thrust, &sim.platform, t).unwrap();
+        t += dt;
+        k += 1;
+    }
+    let c = sim
+        .plant
+        .touchdown()
+        .expect("a 50 Hz loop with jitter lands");
+    assert!(
+        c.rel_velocity.abs() <= 0.15,
+        "touchdown {:.3} m/s",
+        c.rel_velocity
+    );
+}

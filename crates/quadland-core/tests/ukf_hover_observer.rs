@@ -143,3 +143,51 @@ fn steady_state_in_f32() {
     assert!((o.z() - 2.0).abs() < 1e-4, "{}", o.z());
     assert!((o.accel_bias() - 0.3).abs() < 1e-4);
 }
+
+/// Start-up under a bias: the observer starts at 2^HOVER_OBSERVER_BOOST_STAGES·ω_c, so the
+/// height error a bias step makes is that of the boosted filter. For this error system
+/// (bias in as a step of acceleration, error polynomial s³ + 2ωs² + 2ω²s + ω³) the peak
+/// height error is P·b/ω², with P a constant of the normalised polynomial, computed here by
+/// integrating the normalised system (ω = 1) finely. Each later stage starts with e^−4 of
+/// the bias error left (the slowest pole, −ω, over the stage's 4/ω), which at half the
+/// bandwidth adds at most 4·e^−4 ≈ 7 % of the first stage's peak: the bound is 1.1× the
+/// first stage's. Without the boost the peak was P·b/ω_c², 64 times more (1.7 m at
+/// b = 0.3 m/s² in closed loop).
+#[test]
+fn a_bias_at_start_up_moves_the_height_estimate_little() {
+    use quadland_core::HOVER_OBSERVER_BOOST_STAGES;
+    // P: the observer's equations at omega = 1, unboosted, integrated directly (explicit
+    // Euler at h = 1e-4 s, far finer than the 1 s time constant) for a unit bias step.
+    let p = {
+        let (mut z, mut v, mut bh) = (0.0f64, 0.0f64, 0.0f64);
+        let (b, y, h) = (1.0, 0.0, 1e-4);
+        let mut peak = 0.0f64;
+        for _ in 0..(40.0 / h) as usize {
+            let e = y - z;
+            let dz = v + 2.0 * e;
+            let dv = b - bh + 2.0 * e;
+            let db = -e;
+            z += dz * h;
+            v += dv * h;
+            bh += db * h;
+            peak = peak.max((z - y).abs());
+        }
+        peak
+    };
+    let omega_c = 0.3;
+    let w0 = omega_c * f64::from(1u32 << HOVER_OBSERVER_BOOST_STAGES);
+    for dt in [0.002, 0.01, 0.02] {
+        for b in [0.3, -0.3] {
+            let mut o = HoverObserver::<f64>::new(omega_c);
+            let mut peak = 0.0f64;
+            for _ in 0..(60.0 / dt) as usize {
+                o.step(dt, b, Some(2.0)).unwrap();
+                peak = peak.max((o.z() - 2.0).abs());
+            }
+            let bound = 1.1 * p * b.abs() / (w0 * w0);
+            eprintln!("dt {dt} b {b}: peak {peak:.4} m, bound {bound:.4} m (P = {p:.4})");
+            assert!(peak <= bound, "dt {dt} b {b}: peak {peak} > {bound}");
+            assert!((o.accel_bias() - b).abs() < 1e-3, "the bias is learnt");
+        }
+    }
+}

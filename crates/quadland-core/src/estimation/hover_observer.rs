@@ -27,6 +27,19 @@
 //! The platform's motion, which is in y, reaches ẑ through (l1s² + l2s + l3)/(s³ + …):
 //! ≈ 2ω_c/ω for ω ≫ ω_c (a 0.1 m, 0.3 Hz heave through ω_c = 0.3 rad/s moves ẑ by ≈ 3 cm),
 //! and b̂ by ≈ A·ω_c³/ω² (1 mm/s² there).
+//!
+//! **Start-up: a bandwidth that steps down.** At ω_c the bias takes tens of seconds to
+//! learn, and the height error a bias b makes on the way peaks near b/(2ω_c²): with
+//! b = 0.3 m/s² and ω_c = 0.3 rad/s the hover held ẑ while the vehicle sank 1.7 m in the
+//! first 8 s (at 10 Hz control, with range faults, to the deck). The error scales as
+//! 1/ω², so the observer starts at 2^[`HOVER_OBSERVER_BOOST_STAGES`]·ω_c and halves its
+//! bandwidth after [`HOVER_OBSERVER_STAGE_LENGTH`] time constants (1/ω) of each stage,
+//! down to ω_c (with the defaults: 2.4, 1.2, 0.6 rad/s for 1.7, 3.3 and 6.7 s, then 0.3
+//! from 11.7 s on, inside the 12.5 s hover window the UKF starts from). At each switch the
+//! bias is learnt and ẑ = y, so the switch itself makes no transient. While boosted, more
+//! of the heave reaches ẑ (the hold follows the deck more closely: it holds the measured
+//! distance, which is what it is for). This is the gain schedule of a Kalman filter started
+//! with a large bias variance, in four steps, so that each has its exact discretisation.
 
 use crate::error::{InputError, check_dt, check_input};
 use crate::scalar::{Real, lit};
@@ -36,9 +49,15 @@ use nalgebra::{SMatrix, SVector};
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Discrete<T: Real> {
     dt: T,
+    stage: u8,
     phi: SMatrix<T, 3, 3>,
     gamma: SMatrix<T, 3, 2>,
 }
+
+/// Bandwidth doublings the observer starts with (module docs): it starts at 2^this·ω_c.
+pub const HOVER_OBSERVER_BOOST_STAGES: u8 = 3;
+/// Length of each start-up stage, in time constants 1/ω of its bandwidth ω.
+pub const HOVER_OBSERVER_STAGE_LENGTH: f64 = 4.0;
 
 /// Third-order complementary filter on (y, a): the hover height and bias observer.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,6 +66,10 @@ pub struct HoverObserver<T: Real> {
     z_dot: T,
     bias: T,
     omega_c: T,
+    /// Start-up stage: the bandwidth is 2^stage·ω_c (0: ω_c itself).
+    stage: u8,
+    /// Time spent in the current stage, s.
+    stage_time: T,
     initialized: bool,
     cache: Option<Discrete<T>>,
     /// The last relative distance and its age, s: held between samples (see `step`).
@@ -90,6 +113,8 @@ impl<T: Real> HoverObserver<T> {
             z_dot: T::zero(),
             bias: T::zero(),
             omega_c,
+            stage: 0,
+            stage_time: T::zero(),
             initialized: false,
             cache: None,
             held: None,
@@ -123,9 +148,39 @@ impl<T: Real> HoverObserver<T> {
         self.initialized = true;
     }
 
+    /// The bandwidth now, rad/s: 2^stage·ω_c.
+    pub fn bandwidth(&self) -> T {
+        self.omega_c * lit::<T>(f64::from(1u32 << self.stage))
+    }
+
+    /// The length of the current start-up stage, s (module docs).
+    fn stage_length(&self) -> T {
+        lit::<T>(HOVER_OBSERVER_STAGE_LENGTH) / self.bandwidth()
+    }
+
+    /// Advances the state over `h` (part or all of a step) at the current bandwidth, with
+    /// the held y if there is one, else on the uncorrected kinematics.
+    fn propagate(&mut self, h: T, accel: T) {
+        match self.held {
+            Some((y, _)) => {
+                let d = self.discrete(h);
+                let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
+                let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);
+                if n.iter().all(|v| v.is_finite()) {
+                    (self.z, self.z_dot, self.bias) = (n.x, n.y, n.z);
+                }
+            }
+            None => {
+                let a = accel - self.bias;
+                self.z += self.z_dot * h + lit::<T>(0.5) * a * h * h;
+                self.z_dot += a * h;
+            }
+        }
+    }
+
     /// The continuous system ξ' = A ξ + B [a, y] (see the module docs).
     fn continuous(&self) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
-        let w = self.omega_c;
+        let w = self.bandwidth();
         let two: T = lit(2.0);
         let (l1, l2, l3) = (two * w, two * w * w, w * w * w);
         let (o, z) = (T::one(), T::zero());
@@ -145,7 +200,7 @@ impl<T: Real> HoverObserver<T> {
     }
 
     fn discrete(&mut self, dt: T) -> Discrete<T> {
-        if let Some(d) = self.cache.filter(|d| d.dt == dt) {
+        if let Some(d) = self.cache.filter(|d| d.dt == dt && d.stage == self.stage) {
             return d;
         }
         let (a, b) = self.continuous();
@@ -155,6 +210,7 @@ impl<T: Real> HoverObserver<T> {
         let e = expm(&m);
         let d = Discrete {
             dt,
+            stage: self.stage,
             phi: e.fixed_view::<3, 3>(0, 0).into_owned(),
             gamma: e.fixed_view::<3, 2>(0, 3).into_owned(),
         };
@@ -172,7 +228,11 @@ impl<T: Real> HoverObserver<T> {
         }
         if !self.initialized {
             match y {
-                Some(y) => self.reset_to(y, T::zero()),
+                Some(y) => {
+                    self.reset_to(y, T::zero());
+                    self.stage = HOVER_OBSERVER_BOOST_STAGES;
+                    self.stage_time = T::zero();
+                }
                 None => return Ok(()),
             }
         }
@@ -188,19 +248,27 @@ impl<T: Real> HoverObserver<T> {
             (None, Some((y, age))) if age + dt <= lit(HOVER_OBSERVER_HOLD) => Some((y, age + dt)),
             (None, _) => None,
         };
-        match self.held {
-            Some((y, _)) => {
-                let d = self.discrete(dt);
-                let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
-                let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);
-                if n.iter().all(|v| v.is_finite()) {
-                    (self.z, self.z_dot, self.bias) = (n.x, n.y, n.z);
-                }
+        // A stage boundary inside the step splits it, so that the switch happens at the
+        // same instant at every control rate (the rate invariance above).
+        let mut left = dt;
+        for _ in 0..=HOVER_OBSERVER_BOOST_STAGES {
+            let span = if self.stage > 0 {
+                (self.stage_length() - self.stage_time).max(T::zero())
+            } else {
+                left
+            };
+            let h = left.min(span);
+            if h > T::zero() {
+                self.propagate(h, accel);
             }
-            None => {
-                let a = accel - self.bias;
-                self.z += self.z_dot * dt + lit::<T>(0.5) * a * dt * dt;
-                self.z_dot += a * dt;
+            left -= h;
+            self.stage_time += h;
+            if self.stage > 0 && self.stage_time >= self.stage_length() {
+                self.stage -= 1;
+                self.stage_time = T::zero();
+            }
+            if left <= T::zero() {
+                break;
             }
         }
         Ok(())

@@ -81,7 +81,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
 /// | `window` | [`LandingWindowConfig::default`] | – | the trigger's look-ahead: the deck prediction `window.horizon` ahead validated against later measurements, the predicted deck motion over the planned landing inside the envelope (see [`crate::supervisor::LandingWindow`]) |
 /// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
-/// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter the hover and the go-around fly on (the measured relative distance below ω_c, the accelerometer above); the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c, and the hover subtracts that part using the UKF's ẑ_d (capped at half the margin to `clearance_floor`) |
+/// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter the hover and the go-around fly on (the measured relative distance below ω_c, the accelerometer above; it starts at 8·ω_c and steps down to ω_c over 11.7 s so that an unknown bias does not sink the hover, see `HoverObserver`); the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c, and the hover subtracts that part using the UKF's ẑ_d (capped at half the margin to `clearance_floor`) |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
 /// | `flare_height` | 0.015 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |

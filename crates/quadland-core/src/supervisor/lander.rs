@@ -82,6 +82,18 @@ pub const MAX_REL_DISTANCE: u32 = 10_000;
 /// The longest control period [`Lander::step`] accepts, s (a loop slower than this is not a
 /// control loop; the filters' process noise over such a step would swamp their state).
 pub const MAX_DT: u32 = 1;
+/// The longest control period a landing starts at, s (50 Hz). The landing (the discrete
+/// ARC behind the motor lag, the flare and the terminal descent on the measured relative
+/// state) is validated by the campaign at 50–500 Hz; at 10 Hz the paper's scenario touches
+/// down at 0.83 m/s. A request waits ([`Waiting::ControlRateTooSlow`]) while the mean
+/// control period (exponential average over [`DT_MEAN_TIME`]) exceeds this by more than
+/// [`DT_JITTER`].
+pub const MAX_LANDING_DT: f64 = 0.02;
+/// The relative allowance on [`MAX_LANDING_DT`] for the timing jitter of a nominal 50 Hz
+/// loop (and for f32 rounding of its period).
+pub const DT_JITTER: f64 = 0.05;
+/// Time constant of the mean control period the landing's rate check uses, s.
+pub const DT_MEAN_TIME: f64 = 1.0;
 /// The land detector tests the touchdown once the thrust ramp has taken this much
 /// acceleration off, Δu/θ̂, m/s² (see `Lander::confirm_contact`).
 pub const CONTACT_CONFIRM_DROP: f64 = 1.0;
@@ -126,6 +138,8 @@ pub struct Lander<T: Real> {
     /// `window` holds the predictions of the UKF running now (false after a restart: the
     /// next running step resets it).
     window_live: bool,
+    /// The control period averaged over about [`DT_MEAN_TIME`] (0 before the first step).
+    dt_mean: T,
     diagnostics: Option<Diagnostics<T>>,
 }
 
@@ -157,6 +171,7 @@ impl<T: Real> Lander<T> {
             },
             window,
             window_live: false,
+            dt_mean: T::zero(),
             diagnostics: None,
         })
     }
@@ -283,6 +298,12 @@ impl<T: Real> Lander<T> {
             return Err(InputError::NonPositiveDt.into());
         }
         self.time += dt;
+        self.dt_mean = if self.dt_mean > T::zero() {
+            let k = (dt / lit(DT_MEAN_TIME)).min(T::one());
+            self.dt_mean + (dt - self.dt_mean) * k
+        } else {
+            dt
+        };
 
         let EstimateOutcome {
             estimate,
@@ -870,6 +891,9 @@ impl<T: Real> Lander<T> {
     /// consistent innovations, then a feasible plan.
     fn try_start(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<Landing<T>, Waiting> {
         let cfg = self.config;
+        if self.dt_mean > lit::<T>(MAX_LANDING_DT * (1.0 + DT_JITTER)) {
+            return Err(Waiting::ControlRateTooSlow);
+        }
         self.estimator
             .consistency_check(&cfg.trigger, cfg.measurement_timeout, dt, est)?;
         self.estimator.nis_settled(cfg.nis_abort_threshold)?;

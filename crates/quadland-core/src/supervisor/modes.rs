@@ -143,6 +143,10 @@ pub enum Waiting {
     /// (`window.quiescent_speed`) for the largest σ(ẏ) of the last 3 s. A short, steep sea
     /// (a fast-changing deck acceleration), or range bursts on it.
     RelativeVelocityUncertain,
+    /// The control period, averaged over about a second, is longer than
+    /// [`crate::supervisor::MAX_LANDING_DT`] (the slowest rate the landing is validated at,
+    /// 50 Hz). The vehicle hovers on the measured distance, which a slow loop still holds.
+    ControlRateTooSlow,
 }
 
 /// The initializer's failure, without its numbers (kept `Eq`-free and small).
@@ -185,6 +189,7 @@ impl Waiting {
             Self::Infeasible(r) => r.as_str(),
             Self::Window(r) => r.as_str(),
             Self::RelativeVelocityUncertain => "relative velocity too uncertain for a soft contact",
+            Self::ControlRateTooSlow => "control rate too slow to land (below 50 Hz)",
         }
     }
 }

@@ -105,6 +105,7 @@ class Waiting(str, Enum):
     WINDOW_DECK_ACCELERATION_TOO_HIGH = "predicted deck acceleration over the landing too high"
     WINDOW_DECK_NOT_QUIESCENT = "deck predicted to move fast at touchdown"
     RELATIVE_VELOCITY_UNCERTAIN = "relative velocity too uncertain for a soft contact"
+    CONTROL_RATE_TOO_SLOW = "control rate too slow to land (below 50 Hz)"
 
 @final
 class PlatformState:
