@@ -145,24 +145,33 @@ pub(crate) fn run_interruptible<T: Send>(
     if let Some(e) = raised {
         return Err(e);
     }
-    match outcome {
-        Some(Ok(Ok(v))) => {
-            if let Some(cb) = progress {
-                let d = done.load(Ordering::Relaxed);
-                if d != reported {
-                    cb.call1((d,))?;
-                }
-            }
-            Ok(v)
+    let v = match outcome {
+        Some(r) => from_caught(what, r)?,
+        None => {
+            return Err(internal(what, "the worker thread ended without a result"));
         }
-        Some(Ok(Err(e))) => Err(sim_err(e)),
-        Some(Err(p)) => Err(PyRuntimeError::new_err(format!(
-            "internal error in {what} (please report): {}",
-            panic_text(p.as_ref())
-        ))),
-        None => Err(PyRuntimeError::new_err(format!(
-            "internal error in {what} (please report): the worker thread ended without a result"
-        ))),
+    };
+    if let Some(cb) = progress {
+        let d = done.load(Ordering::Relaxed);
+        if d != reported {
+            cb.call1((d,))?;
+        }
+    }
+    Ok(v)
+}
+
+/// A `RuntimeError` for a bug in `what`.
+fn internal(what: &str, msg: &str) -> PyErr {
+    PyRuntimeError::new_err(format!("internal error in {what} (please report): {msg}"))
+}
+
+/// The result of a native call run under `catch_unwind`: its value, its simulator error
+/// as a Python exception, or its panic as a `RuntimeError`.
+fn from_caught<T>(what: &str, r: std::thread::Result<Result<T, SimError>>) -> PyResult<T> {
+    match r {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(sim_err(e)),
+        Err(p) => Err(internal(what, &panic_text(p.as_ref()))),
     }
 }
 
@@ -173,12 +182,5 @@ pub(crate) fn run_detached<T: Send>(
     f: impl FnOnce() -> Result<T, SimError> + Send,
 ) -> PyResult<T> {
     let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
-    match r {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) => Err(sim_err(e)),
-        Err(p) => Err(PyRuntimeError::new_err(format!(
-            "internal error in {what} (please report): {}",
-            panic_text(p.as_ref())
-        ))),
-    }
+    from_caught(what, r)
 }

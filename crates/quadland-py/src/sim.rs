@@ -489,7 +489,7 @@ pub fn _sweep_plan(
 /// given as TOML text (from `_sweep_plan`) and `seed`, on `threads` threads (None: one per
 /// core), as the same columns as `sweep`. Its rows are those of `sweep` at those indices.
 #[pyfunction]
-#[pyo3(signature = (scenario_toml, start, n, seed, *, threads = None, progress = None))]
+#[pyo3(signature = (scenario_toml, start, n, seed, *, threads = None))]
 pub fn _sweep_chunk<'py>(
     py: Python<'py>,
     scenario_toml: &str,
@@ -497,7 +497,6 @@ pub fn _sweep_chunk<'py>(
     n: &Bound<'py, PyAny>,
     seed: &Bound<'py, PyAny>,
     threads: Option<&Bound<'py, PyAny>>,
-    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sc = Scenario::from_toml_str(scenario_toml)
         .map_err(|e| PyValueError::new_err(format!("scenario TOML: {e}")))?;
@@ -506,7 +505,7 @@ pub fn _sweep_chunk<'py>(
     let n = count_arg("n", n)?;
     let seed = u64_arg("seed", seed)?;
     let threads = threads_arg(threads)?;
-    run_sweep(py, sc, start, n, seed, threads, progress)
+    run_sweep(py, sc, start, n, seed, threads, None)
 }
 
 /// A serialised row as (name, value) leaves: nested structs (the summary, the inputs) are

@@ -85,11 +85,7 @@ def _chunks(n: int, chunk_size: Optional[int]) -> List[Tuple[int, int]]:
 
 
 def _concat(parts: List[Dict[str, npt.NDArray[Any]]]) -> Dict[str, npt.NDArray[Any]]:
-    first = parts[0]
-    out: Dict[str, npt.NDArray[Any]] = {}
-    for key, col in first.items():
-        out[key] = np.concatenate([p[key] for p in parts]).astype(col.dtype, copy=False)
-    return out
+    return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
 
 
 def sweep(
