@@ -126,6 +126,9 @@ pub(super) struct EstimatorStage<T: Real> {
     sigma_v_bins: [T; SIGMA_HISTORY_BINS],
     /// Time into the newest bin, s.
     sigma_v_bin_time: T,
+    /// Time the hover window's ring has been fed, s, up to `init_window` (the ring is
+    /// never reset after `new`).
+    ring_time: T,
 }
 
 /// The start rule tests σ(ẏ) over the last [`SIGMA_HISTORY_BINS`]·[`SIGMA_HISTORY_BIN`] =
@@ -180,6 +183,7 @@ impl<T: Real> EstimatorStage<T> {
             accel_lp: None,
             sigma_v_bins: [T::zero(); SIGMA_HISTORY_BINS],
             sigma_v_bin_time: T::zero(),
+            ring_time: T::zero(),
         })
     }
 
@@ -260,11 +264,14 @@ impl<T: Real> EstimatorStage<T> {
                     }
                 }
             }
-            Filter::Collecting(_) => {
-                self.collect_hover(dt, accel, y);
-                (None, false)
-            }
+            Filter::Collecting(_) => (None, false),
         };
+        // The hover window is a ring fed all along, whatever the filter does: a restart
+        // then fits the newest `init_window` of data at once instead of waiting for a new
+        // window (see `restart`).
+        let _ = self.init.push_timed(dt, accel, y); // finite by construction
+        self.ring_time = (self.ring_time + dt).min(self.init_window);
+        self.collect_hover(dt);
         let estimate = self.estimate();
         // Same filter, no accelerometer, ẑ_d as its "range": its height is H_y·ẑ_d.
         let zd = match &self.filter {
@@ -279,14 +286,13 @@ impl<T: Real> EstimatorStage<T> {
         }
     }
 
-    /// Feeds the hover window (the initializer bins the control-rate samples by real time,
-    /// [`HoverInitializer::push_timed`]) and, once `init_window` of data is in, fits the
-    /// initial state and starts the UKF.
-    fn collect_hover(&mut self, dt: T, accel: T, y: Option<T>) {
+    /// Counts the hover window while collecting (the initializer, fed every step, bins the
+    /// control-rate samples by real time, [`HoverInitializer::push_timed`]) and, once
+    /// `init_window` of data is in, fits the initial state and starts the UKF.
+    fn collect_hover(&mut self, dt: T) {
         let Filter::Collecting(w) = &mut self.filter else {
             return;
         };
-        let _ = self.init.push_timed(dt, accel, y); // finite by construction
         w.collected += dt;
         if w.collected < self.init_window {
             return;
@@ -361,11 +367,18 @@ impl<T: Real> EstimatorStage<T> {
         }
     }
 
-    /// Back to collecting a fresh hover window; the hover observer, which has run all
-    /// along, takes over the height hold.
+    /// Back to collecting; the hover observer, which has run all along, takes over the
+    /// height hold. The ring has been fed while the UKF ran, so the window counts as
+    /// holding what the ring holds (up to `init_window`): a full ring is fitted in this
+    /// step, on the newest data, instead of waiting `init_window` for a fresh one. Its
+    /// samples are measurements (y and the accelerometer), valid whatever the filter made
+    /// of them; a platform that changed its motion fails the fit's F test or, later, the
+    /// NIS monitor again, each time on newer data.
     pub(super) fn restart(&mut self) {
-        self.init.reset();
-        self.filter = Filter::Collecting(HoverWindow::new());
+        self.filter = Filter::Collecting(HoverWindow {
+            collected: self.ring_time,
+            failure: None,
+        });
     }
 
     /// The motion estimate now: the UKF's, or before it runs the hover observer's height

@@ -101,6 +101,10 @@ pub const CONTACT_CONFIRM_DROP: f64 = 1.0;
 /// off, Δu/θ̂, m/s², with no sign of the vehicle airborne on the way (see
 /// `Lander::confirm_contact`).
 pub const CONTACT_CONFIRM_SURE: f64 = 2.0;
+/// The deck jerk the land detector allows for, m/s³: a deck inside the envelope moves at
+/// ω·a ≈ 1–4 m/s³ (see `RelativeObserver`). The thrust test runs only on a ramp faster
+/// than twice this (see `Lander::confirm_contact`).
+pub const CONTACT_DECK_JERK: f64 = 4.0;
 
 /// The landing request and its history (independent of the mode).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -367,7 +371,8 @@ impl<T: Real> Lander<T> {
                 }
                 // An inconsistent filter while hovering (the platform changed its motion, or
                 // the NIS gate locked the filter out by rejecting every sample) is
-                // restarted from a fresh hover window.
+                // restarted from the hover window (the newest `init_window` of data, see
+                // `EstimatorStage::restart`).
                 if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
                     self.restart_estimator();
                 }
@@ -687,6 +692,19 @@ impl<T: Real> Lander<T> {
             *confirmed = true;
             return true;
         }
+        // The test compares the drop of the acceleration with the drop of the thrust, both
+        // linear in the time since the contact: airborne the acceleration falls at ≥ 0.8
+        // of the ramp's rate r, resting it changes at the deck's jerk j. So it tells the
+        // two apart only when ½·r > j, whatever its duration; a ramp slower than that
+        // (the thrust already low at the contact, the ARC pressing on the deck) abstains.
+        // It judged a vehicle resting on a deck whose acceleration fell by 1.5 m/s² during
+        // a ramp of 1.2 m/s³ airborne, resumed the landing, lifted it off and met the deck
+        // again at 0.36 m/s (sea campaign, seed 1, run 219, with the rolling hover window).
+        let rate = (*ramp_from - cfg.idle_thrust) / (theta * cfg.touchdown_ramp);
+        if rate < lit::<T>(2.0 * CONTACT_DECK_JERK) {
+            *confirmed = true;
+            return true;
+        }
         let frac = (*ramp_elapsed / cfg.touchdown_ramp).min(T::one());
         let du = (*ramp_from - cfg.idle_thrust) * frac;
         let expected = du / theta;
@@ -750,7 +768,7 @@ impl<T: Real> Lander<T> {
         };
         let wanted = self.mission.request || self.state.mode() == Mode::Landing;
         self.mission.request = wanted && self.mission.attempts < self.config.max_attempts;
-        // A suspect estimate is re-estimated from a fresh hover window, the climb then runs
+        // A suspect estimate is re-estimated from the hover window, the climb then runs
         // on the hover observer (corrected by the measured y at its own bandwidth). Lost
         // clearance makes the estimate suspect too: the hold on it let the measured
         // distance fall (e.g. an unmodelled range latency drove the bias state off). An
@@ -816,7 +834,8 @@ impl<T: Real> Lander<T> {
             .max(cfg.climb_accel)
     }
 
-    /// Back to a fresh hover window; the look-ahead's predictions belong to the old filter.
+    /// Back to the hover window (refitted on its newest data); the look-ahead's
+    /// predictions belong to the old filter.
     fn restart_estimator(&mut self) {
         self.estimator.restart();
         self.window_live = false;
