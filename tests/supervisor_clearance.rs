@@ -14,7 +14,7 @@
 mod supervisor_common;
 
 use quadland::core::{LanderConfig, Mode, Reason};
-use quadland_sim::SensorConfig;
+use quadland_sim::{Plant, PlantConfig, PlatformSpec, SensorConfig};
 use supervisor_common::{Sim, sine};
 
 fn faulty_sensors(bias: f64, dt: f64) -> SensorConfig {
@@ -188,4 +188,63 @@ fn a_jittery_50_hz_loop_lands() {
         "touchdown {:.3} m/s",
         c.rel_velocity
     );
+}
+
+/// Steep short seas under the hover at start-up: JONSWAP H_s = 1.8 m, T_p = 4.8 s (a
+/// significant deck speed of about 1.5 m/s, beyond the default envelope), from 4 m as the
+/// sea scenarios start, 44 ms of range latency, a bias of ±0.25 m/s², no landing
+/// requested, six sea seeds: the hover observer runs boosted (2.4, 1.2, 0.6 rad/s over the
+/// first 11.7 s) around this deck's 1.3 rad/s. Bound: the invariant itself (true clearance
+/// ≥ `clearance_floor`, no contact) over the first 30 s. These six seas keep 0.65 m or more
+/// with and without the bias projection of `HoverObserver`; the campaign run that met the
+/// deck without it (sweep seed 5, H_s 1–2 m, T_p 4–7 s, run 294) had its own sea and
+/// faults, and the projection is tested on the observer (`ukf_hover_observer.rs`).
+#[test]
+fn a_steep_sea_at_start_up_does_not_swing_the_hover_into_it() {
+    let dt = 0.005;
+    for seed in 1..=6u64 {
+        let bias = if seed % 2 == 0 { 0.25 } else { -0.25 };
+        let cfg = LanderConfig::<f64>::default();
+        let floor = cfg.clearance_floor;
+        let mut sensors = SensorConfig::default();
+        sensors.accel.bias = bias;
+        sensors.accel.rate_hz = 200.0;
+        sensors.distance.latency = 0.044;
+        let sea = PlatformSpec::Jonswap {
+            hs: 1.8,
+            tp: 4.8,
+            gamma: 3.3,
+            n_components: 64,
+            f_min: None,
+            f_max: None,
+            seed: Some(seed),
+        };
+        let mut sim = Sim::new(cfg, sensors, sea, dt, seed);
+        // From 4 m, as the sea scenarios start (above the crests they draw).
+        sim.plant = Plant::new(PlantConfig {
+            mass: cfg.arc.mass,
+            u_min: cfg.arc.u_min,
+            u_max: cfg.arc.u_max,
+            z0: 4.0,
+            ..PlantConfig::default()
+        })
+        .unwrap();
+        for _ in 0..(30.0 / dt) as usize {
+            sim.step();
+        }
+        println!(
+            "seed {seed} bias {bias:+}: min clearance {:.3} m",
+            sim.min_clearance_outside_landing
+        );
+        assert!(
+            sim.min_clearance_outside_landing >= floor,
+            "seed {seed} bias {bias}: true clearance {:.3} m < floor {floor} m; changes {:?}",
+            sim.min_clearance_outside_landing,
+            sim.changes
+        );
+        assert!(
+            sim.plant.touchdown().is_none(),
+            "seed {seed} bias {bias}: contact"
+        );
+    }
 }

@@ -45,6 +45,7 @@ fn every_rule<T: Real>() {
     rejects::<T>("init_window", |c| c.init_window = lit(0.5));
     rejects::<T>("init_window", |c| c.init_window = lit(61.0)); // > HOVER_INIT_MAX_WINDOW = 60 s
     rejects::<T>("hover_bandwidth", |c| c.hover_bandwidth = T::zero());
+    rejects::<T>("hover_max_bias", |c| c.hover_max_bias = T::zero());
     rejects::<T>("nis_abort_threshold", |c| c.nis_abort_threshold = T::one());
     rejects::<T>("measurement_timeout", |c| c.measurement_timeout = T::zero());
     rejects::<T>("flare_height", |c| c.flare_height = -T::one());

@@ -191,3 +191,42 @@ fn a_bias_at_start_up_moves_the_height_estimate_little() {
         }
     }
 }
+
+/// A steep deck under a still vehicle during the start-up boost: y = 4 − A·sin ωt with
+/// A = 1 m, ω = 1.3 rad/s (a 4.8 s sea's peak, deck acceleration 1.7 m/s²), a = b = 0.25
+/// m/s² (the vehicle still, the accelerometer biased). At the boosted bandwidths (2.4 and
+/// 1.2 rad/s, at and above ω) an unbounded bias state follows the deck's acceleration:
+/// replaying the range and accelerometer of sea campaign run 294 (sweep seed 5, H_s 1–2 m,
+/// T_p 4–7 s) through these equations gave b̂ between −1.6 and +1.2 m/s² against a true
+/// −0.26, and that hold swung the vehicle into the deck. The projection keeps |b̂| ≤
+/// `HOVER_OBSERVER_MAX_BIAS` at every step and every rate; once the deck is still the
+/// bias is learnt as before (the projection does not bias the steady state).
+#[test]
+fn a_steep_deck_during_the_boost_does_not_become_a_bias() {
+    use quadland_core::HOVER_OBSERVER_MAX_BIAS;
+    let (amp, w, b) = (1.0f64, 1.3f64, 0.25f64);
+    for dt in [0.002, 0.01, 0.02] {
+        let mut o = HoverObserver::<f64>::new(0.3).with_max_bias(HOVER_OBSERVER_MAX_BIAS);
+        let mut worst = 0.0f64;
+        let n = (12.0 / dt) as usize;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            o.step(dt, b, Some(4.0 - amp * (w * t).sin())).unwrap();
+            worst = worst.max(o.accel_bias().abs());
+        }
+        assert!(
+            worst <= HOVER_OBSERVER_MAX_BIAS,
+            "dt {dt}: |b̂| reached {worst} > {HOVER_OBSERVER_MAX_BIAS}"
+        );
+        // The deck stops: the bias is learnt.
+        for _ in 0..(120.0 / dt) as usize {
+            o.step(dt, b, Some(4.0)).unwrap();
+        }
+        assert!(
+            (o.accel_bias() - b).abs() < 1e-3,
+            "dt {dt}: b̂ {}",
+            o.accel_bias()
+        );
+        eprintln!("dt {dt}: largest |b̂| under the deck {worst:.3} m/s²");
+    }
+}

@@ -40,6 +40,15 @@
 //! of the heave reaches ẑ (the hold follows the deck more closely: it holds the measured
 //! distance, which is what it is for). This is the gain schedule of a Kalman filter started
 //! with a large bias variance, in four steps, so that each has its exact discretisation.
+//!
+//! **The bias stays a bias.** At a boosted bandwidth near or above the deck's frequency the
+//! bias state follows the deck's acceleration, not the accelerometer's offset: y and a
+//! disagree by the deck's motion, and a fast third-order loop attributes part of it to b.
+//! Replaying a steep sea (H_s 1.8 m, T_p 4.8 s) through the filter gave b̂ from −1.6 to
+//! +1.2 m/s² against a true −0.26, and the hold that flew on it swung the vehicle between
+//! 0.2 and 6.5 m, into the deck. So b̂ is projected onto ±[`HOVER_OBSERVER_MAX_BIAS`] after
+//! every step (the residual offset of a calibrated MEMS accelerometer is a few 0.1 m/s²).
+//! Inside the bound the filter is the linear one above, and its fixed point is unchanged.
 
 use crate::error::{InputError, check_dt, check_input};
 use crate::scalar::{Real, lit};
@@ -59,6 +68,13 @@ pub const HOVER_OBSERVER_BOOST_STAGES: u8 = 3;
 /// Length of each start-up stage, in time constants 1/ω of its bandwidth ω.
 pub const HOVER_OBSERVER_STAGE_LENGTH: f64 = 4.0;
 
+/// The default of `LanderConfig::hover_max_bias`, m/s²: the largest accelerometer bias the
+/// Lander's hover observer estimates (|b̂| is projected onto it after every step, see
+/// [`HoverObserver::with_max_bias`]). A calibrated MEMS accelerometer's residual offset is
+/// a few 0.1 m/s²; a bias state free to go further absorbs a steep deck's acceleration
+/// instead (module docs, *The bias stays a bias*).
+pub const HOVER_OBSERVER_MAX_BIAS: f64 = 0.5;
+
 /// Third-order complementary filter on (y, a): the hover height and bias observer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoverObserver<T: Real> {
@@ -74,6 +90,8 @@ pub struct HoverObserver<T: Real> {
     cache: Option<Discrete<T>>,
     /// The last relative distance and its age, s: held between samples (see `step`).
     held: Option<(T, T)>,
+    /// |b̂| is projected onto this, m/s² (`None`: the linear filter, unbounded).
+    max_bias: Option<T>,
 }
 
 /// How long a relative distance is held between samples, s: longer than any sample
@@ -118,7 +136,16 @@ impl<T: Real> HoverObserver<T> {
             initialized: false,
             cache: None,
             held: None,
+            max_bias: None,
         }
+    }
+
+    /// The same observer with its bias estimate projected onto ±`max_bias` after every
+    /// step (module docs, *The bias stays a bias*); a `max_bias` that is not > 0 leaves it
+    /// unbounded.
+    pub fn with_max_bias(mut self, max_bias: T) -> Self {
+        self.max_bias = (max_bias > T::zero()).then_some(max_bias);
+        self
     }
 
     /// Height estimate ẑ, m.
@@ -167,7 +194,8 @@ impl<T: Real> HoverObserver<T> {
                 let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
                 let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);
                 if n.iter().all(|v| v.is_finite()) {
-                    (self.z, self.z_dot, self.bias) = (n.x, n.y, n.z);
+                    let bias = self.max_bias.map_or(n.z, |m| n.z.max(-m).min(m));
+                    (self.z, self.z_dot, self.bias) = (n.x, n.y, bias);
                 }
             }
             None => {

@@ -3,8 +3,8 @@
 
 use crate::control::ArcConfig;
 use crate::error::{ConfigError, check_non_negative, check_positive};
-use crate::estimation::NoiseDensities;
 use crate::estimation::SigmaConfig;
+use crate::estimation::{HOVER_OBSERVER_MAX_BIAS, NoiseDensities};
 use crate::reference::GeneratorConfig;
 use crate::scalar::{GRAVITY, Real, lit};
 use crate::supervisor::NIS_MEAN_THRESHOLD_999;
@@ -82,6 +82,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `window` | [`LandingWindowConfig::default`] | – | the trigger's look-ahead: the deck prediction `window.horizon` ahead validated against later measurements, the predicted deck motion over the planned landing inside the envelope (see [`crate::supervisor::LandingWindow`]) |
 /// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
 /// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter the hover and the go-around fly on (the measured relative distance below ω_c, the accelerometer above; it starts at 8·ω_c and steps down to ω_c over 11.7 s so that an unknown bias does not sink the hover, see `HoverObserver`); the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c, and the hover subtracts that part using the UKF's ẑ_d (capped at half the margin to `clearance_floor`) |
+/// | `hover_max_bias` | 0.5 | m/s² | the hover observer's bias estimate is projected onto ±this after every step: a calibrated MEMS accelerometer's residual offset is a few 0.1 m/s², and a free bias state absorbs a steep deck's acceleration during the start-up boost (see `HoverObserver`); raise it for a sensor with a larger offset |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
 /// | `measurement_timeout` | 0.5 | s | 25 missed 50 Hz samples |
 /// | `flare_height` | 0.015 | m | the generator lands on a point this far above the platform; 0 = the paper's generator straight to the deck |
@@ -120,6 +121,8 @@ pub struct LanderConfig<T> {
     pub init_window: T,
     /// Bandwidth of the hover observer used before the UKF runs, rad/s.
     pub hover_bandwidth: T,
+    /// Largest accelerometer bias the hover observer estimates, m/s² (> 0).
+    pub hover_max_bias: T,
     /// Abort when the mean NIS over the last 32 innovations exceeds this.
     pub nis_abort_threshold: T,
     /// Abort a landing when no relative distance arrived for this long, s.
@@ -186,6 +189,7 @@ impl<T: Real> Default for LanderConfig<T> {
             window: LandingWindowConfig::default(),
             init_window: lit(12.5),
             hover_bandwidth: lit(0.3),
+            hover_max_bias: lit(HOVER_OBSERVER_MAX_BIAS),
             nis_abort_threshold: lit(NIS_MEAN_THRESHOLD_999),
             measurement_timeout: lit(0.5),
             flare_height: lit(0.015),
@@ -241,6 +245,7 @@ impl<T: Real> LanderConfig<T> {
             ));
         }
         check_positive("hover_bandwidth", self.hover_bandwidth)?;
+        check_positive("hover_max_bias", self.hover_max_bias)?;
         if !(self.nis_abort_threshold.is_finite() && self.nis_abort_threshold > T::one()) {
             return Err(ConfigError::new(
                 "nis_abort_threshold",

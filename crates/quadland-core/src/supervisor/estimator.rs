@@ -171,7 +171,8 @@ impl<T: Real> EstimatorStage<T> {
         Ok(Self {
             config: config.estimator,
             init_window: config.init_window,
-            observer: HoverObserver::new(config.hover_bandwidth),
+            observer: HoverObserver::new(config.hover_bandwidth)
+                .with_max_bias(config.hover_max_bias),
             deck_follower: HoverObserver::new(config.hover_bandwidth),
             init: HoverInitializer::new(init_cfg)?,
             filter: Filter::Collecting(HoverWindow::new()),
