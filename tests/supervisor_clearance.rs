@@ -14,7 +14,7 @@
 mod supervisor_common;
 
 use quadland::core::{LanderConfig, Mode, Reason};
-use quadland_sim::{Plant, PlantConfig, PlatformSpec, SensorConfig};
+use quadland_sim::{PlatformSpec, SensorConfig};
 use supervisor_common::{Sim, sine};
 
 fn faulty_sensors(bias: f64, dt: f64) -> SensorConfig {
@@ -219,16 +219,8 @@ fn a_steep_sea_at_start_up_does_not_swing_the_hover_into_it() {
             f_max: None,
             seed: Some(seed),
         };
-        let mut sim = Sim::new(cfg, sensors, sea, dt, seed);
         // From 4 m, as the sea scenarios start (above the crests they draw).
-        sim.plant = Plant::new(PlantConfig {
-            mass: cfg.arc.mass,
-            u_min: cfg.arc.u_min,
-            u_max: cfg.arc.u_max,
-            z0: 4.0,
-            ..PlantConfig::default()
-        })
-        .unwrap();
+        let mut sim = Sim::new_at(cfg, sensors, sea, dt, seed, 4.0);
         for _ in 0..(30.0 / dt) as usize {
             sim.step();
         }

@@ -44,10 +44,23 @@ impl Sim {
         dt: f64,
         seed: u64,
     ) -> Self {
+        Self::new_at(cfg, sensors, platform, dt, seed, PlantConfig::default().z0)
+    }
+
+    /// [`Sim::new`] with the vehicle starting at height `z0`, m.
+    pub fn new_at(
+        cfg: LanderConfig<f64>,
+        sensors: SensorConfig,
+        platform: PlatformSpec,
+        dt: f64,
+        seed: u64,
+        z0: f64,
+    ) -> Self {
         let plant = Plant::new(PlantConfig {
             mass: cfg.arc.mass,
             u_min: cfg.arc.u_min,
             u_max: cfg.arc.u_max,
+            z0,
             ..PlantConfig::default()
         })
         .unwrap();
