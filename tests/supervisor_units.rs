@@ -31,6 +31,12 @@ fn every_rule<T: Real>() {
         c.estimator.range_sigma = T::zero()
     });
     rejects::<T>("estimator.gate", |c| c.estimator.gate = Some(-T::one()));
+    rejects::<T>("estimator.deck_jerk_factor", |c| {
+        c.estimator.deck_jerk_factor = T::zero()
+    });
+    rejects::<T>("estimator.deck_jerk_factor", |c| {
+        c.estimator.deck_jerk_factor = lit(f64::NAN)
+    });
     rejects::<T>("trigger.window", |c| c.trigger.window = -T::one());
     rejects::<T>("trigger.z_band", |c| c.trigger.z_band = nan);
     rejects::<T>("trigger.sigma_sc_max", |c| {

@@ -19,6 +19,9 @@
 //! - [`RelativeObserver`]: a three-state Kalman filter on the relative distance and the
 //!   accelerometer alone (y, ẏ, deck acceleration), no deck model: what the terminal
 //!   descent flies on;
+//! - [`VelocityCheck`]: the relative observer's ẏ measured against a local quadratic fit
+//!   of the range with the vehicle's motion removed, a moment later: the error its σ(ẏ)
+//!   must not understate;
 //! - [`PlatformState`]: the platform's predicted motion, as the reference stage uses it.
 
 mod estimate;
@@ -29,6 +32,7 @@ mod platform_model;
 mod relative_observer;
 mod state;
 mod ukf;
+mod velocity_check;
 
 pub use estimate::*;
 pub use hover_init::*;
@@ -38,3 +42,4 @@ pub use platform_model::*;
 pub use relative_observer::*;
 pub use state::*;
 pub use ukf::*;
+pub use velocity_check::*;

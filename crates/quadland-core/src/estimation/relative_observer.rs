@@ -94,6 +94,7 @@
 use crate::error::{
     ConfigError, InputError, check_dt, check_input, check_non_negative, check_positive,
 };
+use crate::estimation::VelocityCheck;
 use crate::scalar::{Real, lit};
 use nalgebra::{SMatrix, SVector};
 
@@ -208,6 +209,8 @@ pub struct RelativeObserver<T: Real> {
     s_scale: T,
     /// Time of accepted samples in the noise-scale statistics, s.
     scale_time: T,
+    /// The flown ẏ measured against a local fit of the range ([`VelocityCheck`]).
+    check: VelocityCheck<T>,
 }
 
 impl<T: Real> RelativeObserver<T> {
@@ -234,6 +237,7 @@ impl<T: Real> RelativeObserver<T> {
             nu2_scale: T::zero(),
             s_scale: T::zero(),
             scale_time: T::zero(),
+            check: VelocityCheck::new(config.latency),
         })
     }
 
@@ -334,6 +338,20 @@ impl<T: Real> RelativeObserver<T> {
         self.nu2_scale = T::zero();
         self.s_scale = T::zero();
         self.scale_time = T::zero();
+        self.check.reset();
+    }
+
+    /// σ of ẏ from the model alone: the twin's covariance scaled by λ plus the flown
+    /// filter's lag behind the twin (see the module docs).
+    fn model_sigma_y_dot(&self) -> T {
+        (self.noise_scale() * self.pw.m22 + self.lag_v2)
+            .max(T::zero())
+            .sqrt()
+    }
+
+    /// σ of ẏ measured by the [`VelocityCheck`] (`None` until it has a full window).
+    pub fn checked_sigma_y_dot(&self) -> Option<T> {
+        self.check.sigma()
     }
 
     /// The relative state now (`None` before the first sample).
@@ -348,7 +366,10 @@ impl<T: Real> RelativeObserver<T> {
             y_dot: self.x.y,
             deck_accel: self.x.z,
             sigma_y: sd(l * self.pw.m11 + self.lag_y2),
-            sigma_y_dot: sd(l * self.pw.m22 + self.lag_v2),
+            // The model's σ, or the measured error of the flown ẏ when that is larger.
+            sigma_y_dot: self
+                .model_sigma_y_dot()
+                .max(self.check.sigma().unwrap_or(T::zero())),
             jerk_gain: self.jerk_gain,
             noise_scale: l,
         })
@@ -366,6 +387,11 @@ impl<T: Real> RelativeObserver<T> {
         }
         let before = *self;
         let accepted = self.step_unchecked(dt, accel, y);
+        let sample = match y {
+            Some(y) if accepted && self.initialized => Some((y, self.x.y)),
+            _ => None,
+        };
+        self.check.step(dt, accel, sample);
         let finite = |x: &SVector<T, 3>, p: &SMatrix<T, 3, 3>| {
             x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())
         };
@@ -641,8 +667,9 @@ mod tests {
     /// 0.2 Hz plus 5 cm at 0.7 Hz and 2 cm at 1.1 Hz, a jerk of up to
     /// 0.3·1.26³ + 0.05·4.4³ + 0.02·6.9³ ≈ 11 m/s³, against q_j = 0.5): the innovations
     /// turn coloured, the gain rises, and the covariance then covers the error it has.
-    /// Without the whiteness test the filter (q_j fixed) is off by more than 3σ of its own
-    /// for most of the run.
+    /// Without the whiteness test the filter (q_j fixed) is off by more than 3σ of its
+    /// model's own for most of the run; the σ it reports then comes from the
+    /// [`VelocityCheck`], which measures that error and covers it (≥ 95 % inside 3σ).
     #[test]
     fn a_deck_jerkier_than_configured_raises_the_gain_until_the_covariance_is_honest() {
         let comps = [(0.3, 0.2, 0.0), (0.05, 0.7, 1.0), (0.02, 1.1, 2.0)];
@@ -652,7 +679,8 @@ mod tests {
                 (z + a * (w * t + p).sin(), v + a * w * (w * t + p).cos())
             })
         };
-        let run = |adapt: bool| -> (f64, f64) {
+        // (share inside 3σ of the model's σ, of the reported σ, the gain)
+        let run = |adapt: bool| -> (f64, f64, f64) {
             let mut o = RelativeObserver::new(RelativeObserverConfig {
                 deck_jerk: 0.5,
                 ..cfg()
@@ -660,7 +688,7 @@ mod tests {
             .unwrap();
             let mut noise = Noise(11);
             let dt = 0.01;
-            let (mut inside, mut n) = (0usize, 0usize);
+            let (mut inside, mut reported, mut n) = (0usize, 0usize, 0usize);
             for k in 0..4000 {
                 let t = k as f64 * dt;
                 let (zd, zd_dot) = deck(t);
@@ -672,15 +700,26 @@ mod tests {
                 if t > 20.0 {
                     let s = o.state().unwrap();
                     n += 1;
-                    if (s.y_dot + zd_dot).abs() <= 3.0 * s.sigma_y_dot {
+                    let e = (s.y_dot + zd_dot).abs();
+                    if e <= 3.0 * o.model_sigma_y_dot() {
                         inside += 1;
+                    }
+                    if e <= 3.0 * s.sigma_y_dot {
+                        reported += 1;
                     }
                 }
             }
-            (inside as f64 / n as f64, o.jerk_gain())
+            let n = n as f64;
+            (inside as f64 / n, reported as f64 / n, o.jerk_gain())
         };
-        let (fixed, _) = run(false);
-        let (adapted, gain) = run(true);
+        let (fixed, fixed_reported, _) = run(false);
+        let (adapted, _, gain) = run(true);
+        // The velocity check measures the fixed filter's error against the range: its
+        // reported σ covers the error even without the whiteness test.
+        assert!(
+            fixed_reported >= 0.95,
+            "fixed q_j with the check: {fixed_reported} inside 3σ"
+        );
         // 3σ holds 99.7 % of a Gaussian error; allow the lag's non-Gaussian share to
         // bring it to 95 % for the adapted filter. The fixed one is far below: the noise
         // scale λ sees its lag as extra innovation power and widens σ, but a lag is not

@@ -25,7 +25,8 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
 /// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
-/// | `deck_jerk` | 0.2 | m/s³/√Hz | the floor of the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j. A deck acceleration of σ_a correlated over 1/ω (Gauss–Markov) has q_j² = 2·σ_a²·ω; while the UKF runs q_j follows its deck, σ_a = Â·ω̂²/√2, so q_j = Â·ω̂^2.5, never below this floor (0.2: σ_a = 0.14 m/s² at ω = 1 rad/s; a deck jerkier than the floor and the UKF's deck say shows in the observer's whiteness test, which raises its σ(ẏ), so the floor need not be pessimistic: 0.5, the earlier value, made σ(ẏ) itself exceed the start rule's 0.045 m/s at range latencies above 0.03 s, over any sea) |
+/// | `deck_jerk` | 0.2 | m/s³/√Hz | the floor of the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j. A deck acceleration of σ_a correlated over 1/ω (Gauss–Markov) has q_j² = 2·σ_a²·ω; while the UKF runs q_j follows its deck, σ_a = Â·ω̂²/√2, so q_j = `deck_jerk_factor`·Â·ω̂^2.5, never below this floor (0.2: σ_a = 0.14 m/s² at ω = 1 rad/s; a deck jerkier than the floor and the UKF's deck say shows in the observer's whiteness test, which raises its σ(ẏ), so the floor need not be pessimistic: 0.5, the earlier value, made σ(ẏ) itself exceed the start rule's 0.045 m/s at range latencies above 0.03 s, over any sea) |
+/// | `deck_jerk_factor` | 1 | – | k_J in q_j = k_J·Â·ω̂^2.5: 1 is the Gauss–Markov density of a single sinusoid's deck (the lab). A random sea carries most of its jerk in the spectral tail above the peak, and on a JONSWAP deck the density that minimises the flown filter's velocity error is 2.8–4.2 times the Gauss–Markov one (median 3.4 over the campaign's seas inside the envelope: `scripts/deck_velocity_bound.py --csv … --jerk-factor`); the sea scenarios set 3 |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EstimatorConfig<T> {
@@ -40,8 +41,11 @@ pub struct EstimatorConfig<T> {
     /// Range latency compensated by the estimator, s (in [0, 0.05]; see `PlatformUkf`).
     pub range_latency: T,
     /// Floor of the relative-state observer's deck-jerk density, m/s³/√Hz (> 0); while the
-    /// UKF runs the density follows its deck, Â·ω̂^2.5.
+    /// UKF runs the density follows its deck, `deck_jerk_factor`·Â·ω̂^2.5.
     pub deck_jerk: T,
+    /// k_J (> 0): the relative observer's deck-jerk density is k_J·Â·ω̂^2.5 while the UKF
+    /// runs (1: the Gauss–Markov density of one sinusoid; a JONSWAP sea: 3).
+    pub deck_jerk_factor: T,
 }
 
 impl<T: Real> Default for EstimatorConfig<T> {
@@ -63,6 +67,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
             gate: Some(lit(16.0)),
             range_latency: T::zero(),
             deck_jerk: lit(0.2),
+            deck_jerk_factor: T::one(),
         }
     }
 }
@@ -265,6 +270,10 @@ impl<T: Real> LanderConfig<T> {
         }
         check_non_negative("terminal_decel", self.terminal_decel)?;
         check_positive("estimator.deck_jerk", self.estimator.deck_jerk)?;
+        check_positive(
+            "estimator.deck_jerk_factor",
+            self.estimator.deck_jerk_factor,
+        )?;
         check_non_negative("contact_distance", self.contact_distance)?;
         check_positive("contact_speed", self.contact_speed)?;
         check_non_negative("contact_time", self.contact_time)?;

@@ -200,14 +200,15 @@ impl<T: Real> EstimatorStage<T> {
         let _ = self.observer.step(dt, accel, y); // inputs validated by the caller
         // The relative observer's deck-jerk density follows the deck the UKF estimates: a
         // deck acceleration of σ_a = Â·ω̂²/√2 correlated over 1/ω̂ (Gauss–Markov) has
-        // q_j² = 2·σ_a²·ω̂ = Â²·ω̂⁵; never below the configured `deck_jerk`. While the UKF
+        // q_j² = 2·σ_a²·ω̂ = Â²·ω̂⁵, times `deck_jerk_factor`² for a sea whose jerk is mostly
+        // in the spectral tail above its peak; never below the configured `deck_jerk`. While the UKF
         // collects a new hover window the observer keeps the last q_j: the deck has not
         // changed because its estimator restarted (dropping to the floor made the flown
         // filter lag a steep sea by 0.14 m/s RMS after each restart).
         if let Filter::Running(r) = &self.filter {
             let e = r.ukf.estimate();
             let w = e.omega.abs();
-            let q_deck = e.amplitude * w * w * w.sqrt();
+            let q_deck = self.config.deck_jerk_factor * e.amplitude * w * w * w.sqrt();
             let _ = self
                 .relative
                 .set_deck_jerk(q_deck.max(self.config.deck_jerk));
