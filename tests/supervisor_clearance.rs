@@ -14,8 +14,8 @@
 mod supervisor_common;
 
 use quadland::core::{LanderConfig, Mode, Reason};
-use quadland_sim::{PlatformSpec, SensorConfig};
-use supervisor_common::{Sim, sine};
+use quadland_sim::SensorConfig;
+use supervisor_common::{Sim, jonswap, sine};
 
 fn faulty_sensors(bias: f64, dt: f64) -> SensorConfig {
     let mut s = SensorConfig::default();
@@ -210,15 +210,7 @@ fn a_steep_sea_at_start_up_does_not_swing_the_hover_into_it() {
         sensors.accel.bias = bias;
         sensors.accel.rate_hz = 200.0;
         sensors.distance.latency = 0.044;
-        let sea = PlatformSpec::Jonswap {
-            hs: 1.8,
-            tp: 4.8,
-            gamma: 3.3,
-            n_components: 64,
-            f_min: None,
-            f_max: None,
-            seed: Some(seed),
-        };
+        let sea = jonswap(1.8, 4.8, seed);
         // From 4 m, as the sea scenarios start (above the crests they draw).
         let mut sim = Sim::new_at(cfg, sensors, sea, dt, seed, 4.0);
         for _ in 0..(30.0 / dt) as usize {

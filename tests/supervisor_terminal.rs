@@ -25,7 +25,7 @@ mod supervisor_common;
 
 use quadland::core::{LanderConfig, Mode};
 use quadland_sim::{Platform, SensorConfig, Sinusoid};
-use supervisor_common::{Sim, sine};
+use supervisor_common::{Sim, jonswap, sine};
 
 const DT: f64 = 0.01;
 
@@ -441,7 +441,6 @@ fn a_landing_whose_relative_velocity_becomes_unknown_goes_around() {
 /// 1.
 #[test]
 fn sigma_of_the_relative_velocity_does_not_understate_its_error_while_landing() {
-    use quadland_sim::PlatformSpec;
     let (mut e2, mut s2, mut n, mut landings) = (0.0, 0.0, 0usize, 0);
     let dt = 1.0 / 58.0;
     for seed in 1..=8u64 {
@@ -450,15 +449,7 @@ fn sigma_of_the_relative_velocity_does_not_understate_its_error_while_landing() 
         cfg.estimator.range_latency = 0.034;
         let mut sensors = SensorConfig::default();
         sensors.distance.latency = 0.034;
-        let sea = PlatformSpec::Jonswap {
-            hs: 0.6,
-            tp: 5.0,
-            gamma: 3.3,
-            n_components: 64,
-            f_min: None,
-            f_max: None,
-            seed: Some(seed),
-        };
+        let sea = jonswap(0.8, 5.5, seed);
         let mut s = Sim::new_at(cfg, sensors, sea, dt, seed, 4.0);
         let mut landed = false;
         for _ in 0..(90.0 / dt) as usize {
@@ -506,22 +497,13 @@ fn sigma_of_the_relative_velocity_does_not_understate_its_error_while_landing() 
 /// is about 2 of those from the bound.
 #[test]
 fn a_sea_deck_jerk_factor_makes_the_flown_relative_velocity_better() {
-    use quadland_sim::PlatformSpec;
     let rms = |factor: f64| -> f64 {
         let (mut sum, mut n) = (0.0, 0usize);
         for seed in 1..=3u64 {
             let sc = quadland_sim::Scenario::builtin("sea-campaign").unwrap();
             let mut cfg = sc.lander;
             cfg.estimator.deck_jerk_factor = factor;
-            let sea = PlatformSpec::Jonswap {
-                hs: 1.0,
-                tp: 5.0,
-                gamma: 3.3,
-                n_components: 64,
-                f_min: None,
-                f_max: None,
-                seed: Some(seed),
-            };
+            let sea = jonswap(1.0, 5.0, seed);
             let mut s = Sim::new_at(cfg, SensorConfig::default(), sea, DT, seed, 4.0);
             for _ in 0..(70.0 / DT) as usize {
                 // The step's estimate is of the instant its measurement was taken.

@@ -26,6 +26,20 @@ pub struct Sim {
     pub climbing_out: bool,
 }
 
+/// A JONSWAP sea of `hs` (m) and `tp` (s), γ = 3.3, 64 components, its phases seeded.
+#[allow(dead_code)] // not every test binary uses it
+pub fn jonswap(hs: f64, tp: f64, seed: u64) -> PlatformSpec {
+    PlatformSpec::Jonswap {
+        hs,
+        tp,
+        gamma: 3.3,
+        n_components: 64,
+        f_min: None,
+        f_max: None,
+        seed: Some(seed),
+    }
+}
+
 pub fn sine(amplitude: f64, freq_hz: f64, phase: f64) -> PlatformSpec {
     PlatformSpec::Sinusoids {
         components: vec![Sinusoid {
