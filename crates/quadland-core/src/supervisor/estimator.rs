@@ -574,7 +574,9 @@ impl<T: Real> EstimatorStage<T> {
     pub(super) fn nis_settled(&self, threshold: T) -> Result<(), Waiting> {
         match self.running() {
             Some(r) if r.nis.is_full() && !r.nis.exceeds(threshold) => Ok(()),
-            _ => Err(Waiting::NotConsistent(NotConsistent::PlatformUncertain)),
+            _ => Err(Waiting::NotConsistent(
+                NotConsistent::InnovationsInconsistent,
+            )),
         }
     }
 }

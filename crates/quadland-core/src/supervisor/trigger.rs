@@ -22,6 +22,10 @@ pub enum NotConsistent {
     PlatformUncertain,
     /// σ(x5) is above its threshold.
     FrequencyUncertain,
+    /// The UKF's innovations have not yet filled a NIS window, or their mean NIS exceeds
+    /// `nis_abort_threshold`: the measurements do not fit the deck model well enough to
+    /// plan on it (a broadband or long-period sea the filter's components do not follow).
+    InnovationsInconsistent,
 }
 
 impl NotConsistent {
@@ -31,6 +35,7 @@ impl NotConsistent {
             Self::HeightVarying => "height estimate still varying",
             Self::PlatformUncertain => "platform height/phase uncertain",
             Self::FrequencyUncertain => "platform frequency uncertain",
+            Self::InnovationsInconsistent => "innovations do not fit the deck model (mean NIS)",
         }
     }
 }
