@@ -281,3 +281,24 @@ fn sweep_case_reproduces_a_row_of_the_campaign() {
         row.summary.min_clearance
     );
 }
+
+/// `quadland sweep … | head`: the reader closes the pipe before the sweep prints (a sweep
+/// prints only once it has run). The binary must not panic on the closed pipe, must exit
+/// as the campaign says (0: nothing hard), and must still write its CSV.
+#[test]
+fn a_closed_output_pipe_neither_panics_nor_stops_the_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("runs.csv");
+    let out = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(r#"set -o pipefail; "$0" sweep fig6-oscillating -n 2 --threads 1 --csv "$1" | head -c 0"#)
+        .arg(env!("CARGO_BIN_EXE_quadland"))
+        .arg(&csv)
+        .output()
+        .expect("bash starts");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let rows = std::fs::read_to_string(&csv).expect("the CSV is written");
+    assert_eq!(rows.lines().count(), 3, "{rows}");
+}

@@ -7,6 +7,35 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// `println!`/`print!` that go on quietly when standard output is a closed pipe
+/// (`quadland sweep … | head`): the reader has what it wanted, the std macros would panic
+/// there, and the command still finishes its work (the sweep's CSV and figure). Any other
+/// write error ends the program with exit code 1.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        stdout_result(writeln!(std::io::stdout().lock(), $($t)*));
+    }};
+}
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        stdout_result(write!(std::io::stdout().lock(), $($t)*));
+    }};
+}
+
+/// What [`outln!`] does with a write's result.
+fn stdout_result(r: std::io::Result<()>) {
+    match r {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+        Err(e) => {
+            eprintln!("error: writing to standard output: {e}");
+            std::process::exit(1);
+        }
+    }
+}
+
 /// Quadrotor vertical landing on a heaving platform: simulator of the paper's control
 /// structure (UKF motion estimation, time-optimal reference, ARC tracking).
 #[derive(Parser)]
@@ -153,21 +182,21 @@ fn num(value: f64, prec: usize, none: &str) -> String {
 }
 
 fn print_summary(s: &Summary) {
-    println!(
+    outln!(
         "landed:                 {}",
         if s.landed { "yes" } else { "NO" }
     );
-    println!("final mode:             {}", s.final_mode);
+    outln!("final mode:             {}", s.final_mode);
     if !s.landed && !s.final_waiting.is_empty() {
-        println!("  waiting because:      {}", s.final_waiting);
+        outln!("  waiting because:      {}", s.final_waiting);
     }
     let trig = num(s.trigger_time, 3, "never");
-    println!(
+    outln!(
         "trigger at:             {trig}{}",
         if s.trigger_time.is_nan() { "" } else { " s" }
     );
     if s.landing_time.is_nan() {
-        println!(
+        outln!(
             "landing time:           — (no contact after a trigger; planned {})",
             num(s.planned_landing_time, 3, "—")
         );
@@ -177,47 +206,51 @@ fn print_summary(s: &Summary) {
         } else {
             format!("planned {:.3} s", s.planned_landing_time)
         };
-        println!(
+        outln!(
             "landing time:           {:.3} s from the trigger ({planned})",
             s.landing_time
         );
     }
     if s.touchdown_velocity.is_nan() {
-        println!("touchdown velocity:     — (no contact)");
+        outln!("touchdown velocity:     — (no contact)");
     } else {
-        println!(
+        outln!(
             "touchdown velocity:     {:+.4} m/s (relative)",
             s.touchdown_velocity
         );
     }
-    println!(
+    outln!(
         "min clearance:          {:.4} m (before contact)",
         s.min_clearance
     );
-    println!(
+    outln!(
         "max tracking error:     {:.4} m (|z - z_r| while landing; last 0.3 m: {:.4} m)",
-        s.max_tracking_error, s.final_tracking_error
+        s.max_tracking_error,
+        s.final_tracking_error
     );
     if s.zd_error_rms.is_nan() {
-        println!("z_d estimation error:   — (no platform estimate)");
+        outln!("z_d estimation error:   — (no platform estimate)");
     } else {
-        println!(
+        outln!(
             "z_d estimation error:   rms {:.4} m, max {:.4} m (after the UKF starts)",
-            s.zd_error_rms, s.zd_error_max
+            s.zd_error_rms,
+            s.zd_error_max
         );
     }
-    println!("attempts / go-arounds:  {} / {}", s.attempts, s.aborts);
+    outln!("attempts / go-arounds:  {} / {}", s.attempts, s.aborts);
     for r in &s.abort_reasons {
-        println!("  go-around {r}");
+        outln!("  go-around {r}");
     }
     if s.contacts_outside_landing > 0 {
-        println!(
+        outln!(
             "CONTACT OUTSIDE A LANDING: {} (first in mode {}, worst {:.3} m/s)",
-            s.contacts_outside_landing, s.contact_mode, s.worst_contact_speed
+            s.contacts_outside_landing,
+            s.contact_mode,
+            s.worst_contact_speed
         );
     }
     if s.interrupted {
-        println!("(interrupted at t = {:.2} s)", s.sim_time);
+        outln!("(interrupted at t = {:.2} s)", s.sim_time);
     }
 }
 
@@ -264,19 +297,19 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             if let Err(e) = ctrlc::set_handler(move || s2.store(true, Ordering::Relaxed)) {
                 eprintln!("warning: no Ctrl-C handler: {e}");
             }
-            println!("scenario {} (seed {seed}): {}", sc.name, sc.description);
+            outln!("scenario {} (seed {seed}): {}", sc.name, sc.description);
             if !sets.is_empty() {
-                println!("overrides applied:      {}", sets.join(", "));
+                outln!("overrides applied:      {}", sets.join(", "));
             }
             let t0 = std::time::Instant::now();
             let r = simulate_with(&sc, seed, log.as_deref(), Some(&stop))?;
             print_summary(&r.summary);
-            println!(
+            outln!(
                 "wall time:              {:.2} s",
                 t0.elapsed().as_secs_f64()
             );
             if let Some(l) = log {
-                println!("log:                    {}", l.display());
+                outln!("log:                    {}", l.display());
             }
             Ok(if scenario_ok(&sc, &r.summary) {
                 ExitCode::SUCCESS
@@ -316,21 +349,21 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             if let Some(i) = case {
                 let (mut one, run_seed, _) = quadland_sim::sweep::sweep_case(&sc, i, seed);
                 one.name = format!("{}-case-{i}", sc.name);
-                println!(
+                outln!(
                     "# run {i} of the sweep with seed {seed}: quadland run --file <this file> --seed {run_seed}"
                 );
-                print!("{}", one.to_toml_string()?);
+                out!("{}", one.to_toml_string()?);
                 return Ok(ExitCode::SUCCESS);
             }
             let t0 = std::time::Instant::now();
             let rows = sweep(&sc, n, seed, threads, true)?;
             let el = t0.elapsed().as_secs_f64();
-            println!("scenario {}: {}", sc.name, sc.description);
+            outln!("scenario {}: {}", sc.name, sc.description);
             if !sets.is_empty() {
-                println!("overrides applied: {}", sets.join(", "));
+                outln!("overrides applied: {}", sets.join(", "));
             }
-            print!("{}", quadland_sim::sweep::report(&rows, sc.controller));
-            println!("wall time: {el:.1} s");
+            out!("{}", quadland_sim::sweep::report(&rows, sc.controller));
+            outln!("wall time: {el:.1} s");
             let ctl = format!("{:?}", sc.controller).to_lowercase();
             let csv = csv.unwrap_or_else(|| {
                 PathBuf::from(format!("out/sweep-{}-{ctl}-{seed}.csv", sc.name))
@@ -346,10 +379,10 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
                 text.push('\n');
             }
             std::fs::write(&csv, text)?;
-            println!("csv: {}", csv.display());
+            outln!("csv: {}", csv.display());
             if let Some(f) = figure {
                 for p in quadland_sim::figures::render_campaign(&rows, &f, &sc.name)? {
-                    println!("{}", p.display());
+                    outln!("{}", p.display());
                 }
             }
             let bad = rows.iter().any(|r| {
@@ -367,7 +400,7 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
         Cmd::Figures { out } => {
             let files = quadland_sim::figures::render_all(&out)?;
             for f in files {
-                println!("{}", f.display());
+                outln!("{}", f.display());
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -379,12 +412,12 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
                 } else {
                     ""
                 };
-                println!("{n:<20} {}{mark}", s.description);
+                outln!("{n:<20} {}{mark}", s.description);
             }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::ShowScenario { name } => {
-            print!("{}", Scenario::builtin(&name)?.to_toml_string()?);
+            out!("{}", Scenario::builtin(&name)?.to_toml_string()?);
             Ok(ExitCode::SUCCESS)
         }
     }
