@@ -31,7 +31,7 @@ Usage:
     python scripts/deck_velocity_bound.py --csv … --jerk-factor 120   # the best q_j factor
 The CSV form (a `quadland sweep` CSV) prints, for the runs inside the envelope, the
 distribution of σ_LB, the fraction of seas where even σ_LB exceeds the start rule's
-budget (`approach` + 4σ within the hard bound, the loop's start rule), the ideal soft
+budget (`approach` + 2σ within the soft bound, the loop's start rule), the ideal soft
 fraction with and without that rule, and σ_LB by outcome and reason.
 """
 
@@ -50,8 +50,6 @@ import scipy.optimize as so
 G = 9.81
 #: Soft contact bound, m/s (the campaign's soft class).
 SOFT = 0.15
-#: Hard contact bound, m/s (the hard class; the start rule keeps a 4σ error within it).
-HARD = 2 * SOFT
 
 
 def jonswap_shape(f: np.ndarray, fp: float, gamma: float) -> np.ndarray:
@@ -215,7 +213,7 @@ def campaign(path: str, sigma_r: float, rate: float, approach: float, budget: fl
     print("sigma_LB of y-dot, m/s: p50 %.4f  p90 %.4f  p95 %.4f  p99 %.4f  max %.4f" % tuple(q))
     print(
         f"seas where even the ideal estimator fails the start rule "
-        f"({approach:g} + 4 sigma <= {HARD:g}, sigma <= {budget:.4f}): {np.mean(lb > budget):.1%}"
+        f"({approach:g} + 2 sigma <= {SOFT:g}, sigma <= {budget:.4f}): {np.mean(lb > budget):.1%}"
     )
     ruled = np.mean([phi((SOFT - approach) / s) if s <= budget else 0.0 for s in lb])
     print(f"ideal soft fraction under the start rule (the rest declined) at {approach:g} m/s: {ruled:.2%}")
@@ -248,7 +246,7 @@ def main() -> None:
         help="with --csv: instead, the white-jerk density factor that minimises the error, over the first N runs inside",
     )
     a = ap.parse_args()
-    budget = (HARD - a.approach) / 4
+    budget = (SOFT - a.approach) / 2
     if a.sea:
         hs, tp, gamma = a.sea
         m = DeckModel(hs, tp, gamma)

@@ -917,8 +917,8 @@ impl<T: Real> Lander<T> {
             .consistency_check(&cfg.trigger, cfg.measurement_timeout, dt, est)?;
         self.estimator.nis_settled(cfg.nis_abort_threshold)?;
         // With the terminal descent the contact speed is `flare_speed` plus the relative
-        // observer's velocity error: start only if 4σ of that error keeps the contact
-        // within the hard bound (2·`window.quiescent_speed`). The observer's deck-jerk density
+        // observer's velocity error: start only if 2σ of that error keeps the contact
+        // within the soft bound (`window.quiescent_speed`). The observer's deck-jerk density
         // follows the deck, so a short, steep sea shows here as a large σ(ẏ).
         if Self::terminal_profile(&cfg).is_some()
             && !self
@@ -1098,26 +1098,28 @@ impl<T: Real> Lander<T> {
         }
     }
 
-    /// `true` when the relative observer knows ẏ well enough to start the terminal descent:
-    /// the contact speed is `flare_speed` plus the velocity error, and a 4σ(ẏ) error must
-    /// still keep it within the hard bound, twice the soft bound (2·`window.quiescent_speed`,
-    /// the classes 0.15 and 0.3 m/s): `flare_speed` + 4·σ(ẏ) ≤ 2·`quiescent_speed`
-    /// (σ(ẏ) ≤ 0.065 m/s with the sea settings). For a Gaussian error that is a hard contact
-    /// in 3·10⁻⁵ of the landings at the largest σ it admits, and a soft one in 95 %: a
-    /// declined request is never soft, so asking for 2σ within the soft bound (the rule
-    /// until `d54a449`, σ(ẏ) ≤ 0.055) traded soft landings for nothing. 1 000 runs inside
-    /// the envelope, seeds 1/2/3: 814/836/836 soft, 9/15/11 firm, 0 hard, against
-    /// 803/815/811, 6/11/16, 0; the steep campaign 93 soft, 17 firm, 0 hard against 71, 8, 0.
+    /// `true` when the relative observer knows ẏ well enough for a soft contact on the
+    /// terminal descent: the contact speed is `flare_speed` plus the velocity error, and
+    /// 2σ(ẏ) of that error must keep it within the soft bound (`window.quiescent_speed`;
+    /// σ(ẏ) ≤ 0.055 m/s with the sea settings).
     /// The landing starts only when the largest σ(ẏ) of the last 3 s passes (a landing
     /// lasts about that long, and a range that drops out in bursts leaves ẏ poorly known
     /// after each: in the 10 000-run campaign at `e3a4b19` four of the six hard contacts
     /// had bursts of 0.28–0.47 s every few seconds on a steep sea).
+    ///
+    /// A rule on the hard class instead (`flare_speed` + 4σ(ẏ) ≤ 2·`quiescent_speed`,
+    /// σ(ẏ) ≤ 0.065) was tried at `6abae31`: a declined request is never soft, and it
+    /// landed more softly (10 000 runs inside the envelope: 8 240 soft, 128 firm, 1 hard
+    /// against 7 833, 156, 0 at `4be27ec`), but run 5980 (H_s 1.9 m, 45 ms latency, 4 %
+    /// dropouts) touched at 0.11 m/s, was judged airborne by the thrust ramp, lifted off the
+    /// deck in the ground effect and met it again at 0.31 m/s. Until that re-contact is
+    /// safe, the rule stays on the soft class.
     fn velocity_known(cfg: &LanderConfig<T>, sigma_y_dot: T) -> bool {
-        cfg.flare_speed + lit::<T>(4.0) * sigma_y_dot <= lit::<T>(2.0) * cfg.window.quiescent_speed
+        Self::contact_speed_at_2_sigma(cfg, sigma_y_dot) <= cfg.window.quiescent_speed
     }
 
     /// The terminal descent's contact speed with a 2σ error of the relative observer's ẏ:
-    /// `flare_speed` + 2·σ(ẏ), what the landing's re-check bounds.
+    /// `flare_speed` + 2·σ(ẏ), what the start rule and the landing's re-check bound.
     fn contact_speed_at_2_sigma(cfg: &LanderConfig<T>, sigma_y_dot: T) -> T {
         cfg.flare_speed + lit::<T>(2.0) * sigma_y_dot
     }
@@ -1125,8 +1127,8 @@ impl<T: Real> Lander<T> {
     /// `true` while a started landing may go on with the relative observer's ẏ: a contact
     /// at 2σ of its error stays within twice the soft bound, `flare_speed` + 2·σ(ẏ) ≤
     /// 2·`window.quiescent_speed` (a NaN σ fails). The start rule ([`Self::velocity_known`])
-    /// asks the same of 4σ, so the two are a hysteresis of a factor of 2 in σ(ẏ) (0.065 and
-    /// 0.13 m/s with the sea settings). The test acts whenever an abort
+    /// asks for the soft bound itself, so the two are a hysteresis of a factor of about 2.4
+    /// in σ(ẏ) (0.055 and 0.13 m/s with the sea settings). The test acts whenever an abort
     /// can (not once [`Self::committed`]), blind or not: a wave group that arrives after
     /// the start raises the deck's jerk, and a range burst over it leaves ẏ unknown; in
     /// the 10 000-run campaign at `743dc20` both hard contacts flew on σ(ẏ) of 0.1–0.3 m/s
@@ -1353,19 +1355,20 @@ mod tests {
         }
     }
 
-    /// The start rule admits σ(ẏ) up to (2·0.15 − 0.04)/4 = 0.065 m/s, and the re-check
-    /// keeps a landing up to (2·0.15 − 0.04)/2 = 0.13 m/s: whatever starts is kept (a factor
-    /// of 2), and NaN passes neither.
+    /// The start rule admits σ(ẏ) up to (0.15 − 0.04)/2 = 0.055 m/s, and the re-check
+    /// keeps a landing up to (2·0.15 − 0.04)/2 = 0.13 m/s: whatever starts is kept, and NaN
+    /// passes neither.
     #[test]
-    fn start_rule_bounds_a_4_sigma_contact_by_the_hard_bound() {
+    fn start_rule_keeps_a_2_sigma_contact_soft_and_the_recheck_keeps_what_started() {
         let cfg = sea();
-        let hard = 2.0 * cfg.window.quiescent_speed;
-        let start = (hard - cfg.flare_speed) / 4.0;
-        assert!((start - 0.065).abs() < 1e-12);
+        let soft = cfg.window.quiescent_speed;
+        let start = (soft - cfg.flare_speed) / 2.0;
+        let kept = (2.0 * soft - cfg.flare_speed) / 2.0;
+        assert!((start - 0.055).abs() < 1e-12 && (kept - 0.13).abs() < 1e-12);
         assert!(Lander::velocity_known(&cfg, start * (1.0 - 1e-9)));
         assert!(!Lander::velocity_known(&cfg, start * (1.0 + 1e-9)));
-        assert!(Lander::velocity_kept(&cfg, 2.0 * start * (1.0 - 1e-9)));
-        assert!(!Lander::velocity_kept(&cfg, 2.0 * start * (1.0 + 1e-9)));
+        assert!(Lander::velocity_kept(&cfg, kept * (1.0 - 1e-9)));
+        assert!(!Lander::velocity_kept(&cfg, kept * (1.0 + 1e-9)));
         for i in 0..=1000 {
             let s = f64::from(i) * 2e-4;
             assert!(!Lander::velocity_known(&cfg, s) || Lander::velocity_kept(&cfg, s));

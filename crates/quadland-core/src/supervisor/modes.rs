@@ -138,9 +138,9 @@ pub enum Waiting {
     /// measurements, or the predicted deck motion over it is outside the envelope
     /// ([`crate::supervisor::LandingWindow::assess`]).
     Window(WindowRefusal),
-    /// The terminal descent is on and its relative-state observer knows ẏ too poorly to
-    /// land: `flare_speed` + 4·σ(ẏ) exceeds the hard bound, twice the soft bound
-    /// (2·`window.quiescent_speed`), for the largest σ(ẏ) of the last 3 s. A short, steep sea
+    /// The terminal descent is on and its relative-state observer knows ẏ too poorly for a
+    /// soft contact: `flare_speed` + 2·σ(ẏ) exceeds the soft bound
+    /// (`window.quiescent_speed`) for the largest σ(ẏ) of the last 3 s. A short, steep sea
     /// (a fast-changing deck acceleration), or range bursts on it.
     RelativeVelocityUncertain,
     /// The control period, averaged over about a second, is longer than
@@ -188,7 +188,7 @@ impl Waiting {
             Self::NotConsistent(n) => n.as_str(),
             Self::Infeasible(r) => r.as_str(),
             Self::Window(r) => r.as_str(),
-            Self::RelativeVelocityUncertain => "relative velocity too uncertain to land",
+            Self::RelativeVelocityUncertain => "relative velocity too uncertain for a soft contact",
             Self::ControlRateTooSlow => "control rate too slow to land (below 50 Hz)",
         }
     }
