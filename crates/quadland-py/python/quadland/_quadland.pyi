@@ -92,6 +92,7 @@ class Waiting(str, Enum):
     NOT_CONSISTENT_HEIGHT_VARYING = "height estimate still varying"
     NOT_CONSISTENT_PLATFORM_UNCERTAIN = "platform height/phase uncertain"
     NOT_CONSISTENT_FREQUENCY_UNCERTAIN = "platform frequency uncertain"
+    NOT_CONSISTENT_INNOVATIONS_INCONSISTENT = "innovations do not fit the deck model (mean NIS)"
     INFEASIBLE_DECELERATION_TOO_LOW = "a_max <= accel_margin * A * omega^2"
     INFEASIBLE_PLATFORM_TOO_FAST = "platform peak speed A * omega >= v_max"
     INFEASIBLE_BELOW_PLATFORM = "UAV below the predicted platform"
