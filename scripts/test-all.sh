@@ -21,6 +21,10 @@ esac
 
 # Each step's wall time goes to a table printed at the end, with the five slowest test
 # targets of `cargo test` (stable libtest reports time per target, not per test).
+# A fresh clone gains nothing from incremental compilation, and its caches are the largest
+# part of target/ (CI once ran out of disk); set CARGO_INCREMENTAL=1 to keep them.
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
+
 logdir="$root/target/test-all"
 mkdir -p "$logdir"
 : >"$logdir/steps.txt"
