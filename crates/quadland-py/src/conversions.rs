@@ -117,6 +117,12 @@ impl FromCore<f64> for f64 {
     }
 }
 
+impl FromCore<u32> for u32 {
+    fn from_core(_: Python<'_>, c: u32) -> PyResult<Self> {
+        Ok(c)
+    }
+}
+
 impl FromCore<bool> for bool {
     fn from_core(_: Python<'_>, c: bool) -> PyResult<Self> {
         Ok(c)

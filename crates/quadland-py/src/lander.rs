@@ -8,7 +8,7 @@ use crate::enums::Member;
 use crate::errors::lander_err;
 use crate::generator::Reference;
 use crate::overrides::{self, Patch};
-use crate::ukf::{Innovation, MotionEstimate, RelativeState};
+use crate::ukf::{Innovation, LatencyEstimate, MotionEstimate, RelativeState};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
@@ -158,8 +158,11 @@ value_class! {
     /// motion estimate (before the UKF runs: the hover observer's, without platform
     /// knowledge), estimator_ready, the innovation of this step's measurement (or None),
     /// nis_mean (the monitor window's mean NIS), the ARC internals `control` (or None
-    /// when the ARC did not produce the thrust) and the relative-state observer's
-    /// estimate `relative` (a RelativeState, None before the first relative distance).
+    /// when the ARC did not produce the thrust), the relative-state observer's
+    /// estimate `relative` (a RelativeState, None before the first relative distance),
+    /// range_latency (s, the latency the estimators date the range with: the configured
+    /// one until the hover's measurement replaces it) and `latency` (that measurement, a
+    /// LatencyEstimate, None before 24 s of hover dither).
     Diagnostics(Diagnostics) {
         waiting: Option<Member>,
         reference: Reference,
@@ -169,6 +172,8 @@ value_class! {
         nis_mean: f64,
         control: Option<ArcOutput>,
         relative: Option<RelativeState>,
+        range_latency: f64,
+        latency: Option<LatencyEstimate>,
     }
 }
 

@@ -37,7 +37,9 @@ mod _quadland {
         simulate, sweep,
     };
     #[pymodule_export]
-    use super::ukf::{Innovation, MotionEstimate, PlatformState, PlatformUkf, RelativeState};
+    use super::ukf::{
+        Innovation, LatencyEstimate, MotionEstimate, PlatformState, PlatformUkf, RelativeState,
+    };
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -58,6 +58,17 @@ value_class! {
 }
 
 value_class! {
+    /// The range latency measured in hover from the vehicle's dither: latency (L̂, s: how
+    /// much later the range sees the vehicle's motion than the accelerometer), its σ (s)
+    /// and the number of 6 s blocks averaged.
+    LatencyEstimate(LatencyEstimate) {
+        latency: f64,
+        sigma: f64,
+        blocks: u32,
+    }
+}
+
+value_class! {
     /// The motion estimate of eq. (19), the fields of `quadland_core::MotionEstimate` (SI
     /// units): UAV height z and velocity z_dot, platform height zd, velocity zd_dot and
     /// acceleration zd_ddot, amplitude, phase and omega, the accelerometer bias accel_bias

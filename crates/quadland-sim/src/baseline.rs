@@ -317,6 +317,7 @@ fn relative_record(
         },
         control: None::<ControlRecord>,
         nis: None,
+        latency: None,
     }
 }
 

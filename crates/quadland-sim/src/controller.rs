@@ -113,6 +113,20 @@ pub struct StepRecord {
     pub control: Option<ControlRecord>,
     /// NIS of this step's innovation.
     pub nis: Option<f64>,
+    /// The range latency flown and measured (the proposed controller only).
+    pub latency: Option<LatencyRecord>,
+}
+
+/// The range latency the estimators use and the hover's measurement of it, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatencyRecord {
+    /// The latency the estimators date the range with (configured, or adopted from the
+    /// measurement).
+    pub flown: f64,
+    /// The measured latency L̂ (NaN before enough blocks).
+    pub measured: f64,
+    /// σ(L̂) (NaN before enough blocks).
+    pub sigma: f64,
 }
 
 /// A landing controller driven by the simulator at the control rate, with the inputs
@@ -231,6 +245,11 @@ impl LandingController for Proposed {
                 saturated: c.saturated,
             }),
             nis: d.innovation.map(|i| i.nis),
+            latency: Some(LatencyRecord {
+                flown: d.range_latency,
+                measured: d.latency.map_or(f64::NAN, |l| l.latency),
+                sigma: d.latency.map_or(f64::NAN, |l| l.sigma),
+            }),
         })
     }
 

@@ -194,6 +194,12 @@ pub struct Summary {
     /// A non-finite number appeared in the controller's outputs (thrust, estimate,
     /// reference).
     pub non_finite: bool,
+    /// The range latency the estimators used at the end, s (NaN for a baseline).
+    pub range_latency_flown: f64,
+    /// The range latency the hover measured, s (NaN before enough dither, or a baseline).
+    pub latency_measured: f64,
+    /// σ of that measurement, s.
+    pub latency_sigma: f64,
 }
 
 impl Summary {
@@ -236,6 +242,9 @@ impl Summary {
             final_clearance: f64::NAN,
             final_z_dot: f64::NAN,
             non_finite: false,
+            range_latency_flown: f64::NAN,
+            latency_measured: f64::NAN,
+            latency_sigma: f64::NAN,
         }
     }
 
@@ -266,6 +275,9 @@ impl Summary {
             ("final_clearance", self.final_clearance),
             ("final_z_dot", self.final_z_dot),
             ("non_finite", f64::from(u8::from(self.non_finite))),
+            ("range_latency_flown", self.range_latency_flown),
+            ("latency_measured", self.latency_measured),
+            ("latency_sigma", self.latency_sigma),
         ]
     }
 }
@@ -341,6 +353,8 @@ struct Recorder<'a> {
     abort_reasons: Vec<String>,
     last_reason: String,
     waiting: Option<&'static str>,
+    /// The controller's last latency record.
+    latency: Option<crate::controller::LatencyRecord>,
     min_clear: f64,
     max_err: f64,
     final_err: f64,
@@ -374,6 +388,7 @@ impl<'a> Recorder<'a> {
             abort_reasons: Vec::new(),
             last_reason: String::new(),
             waiting: None,
+            latency: None,
             min_clear: f64::INFINITY,
             max_err: 0.0,
             final_err: 0.0,
@@ -408,6 +423,7 @@ impl<'a> Recorder<'a> {
         }
         let previous_mode = self.mode.replace(rec.mode);
         self.waiting = rec.waiting;
+        self.latency = rec.latency.or(self.latency);
         self.reached_touchdown |= matches!(rec.mode, Mode::Touchdown | Mode::Off);
         let e = &rec.estimate;
         let r = &rec.reference;
@@ -609,6 +625,9 @@ impl<'a> Recorder<'a> {
             final_clearance: st.z - platform.zd(st.t),
             final_z_dot: st.z_dot,
             non_finite: self.non_finite,
+            range_latency_flown: self.latency.map_or(f64::NAN, |l| l.flown),
+            latency_measured: self.latency.map_or(f64::NAN, |l| l.measured),
+            latency_sigma: self.latency.map_or(f64::NAN, |l| l.sigma),
         };
         (self.trace, summary)
     }

@@ -70,8 +70,9 @@ pub struct SweepConfig {
     /// Range latency range, s (default [0, 0.05]).
     pub latency: [f64; 2],
     /// The Lander is told each run's range latency (`lander.estimator.range_latency`), as a
-    /// user configures it from the sensor's data sheet (default true); `false` flies every
-    /// run uncompensated.
+    /// user configures it from the sensor's data sheet (default true); `false` leaves the
+    /// scenario's (0 by default), and the lander starts uncompensated until its hover
+    /// measures the latency.
     pub latency_known: bool,
     /// Independent dropout probability range (default [0, 0.05]).
     pub dropout_prob: [f64; 2],

@@ -859,10 +859,11 @@ fn default_run_round_trips_every_field_of_every_topic() {
     assert_eq!(allowed, all_phase_names());
 }
 
-/// The default scenario with bursts of 100 lost range samples (1 s at 100 Hz, longer than
+/// The default scenario with bursts of 50 lost range samples (0.5 s at 100 Hz, as long as
 /// the supervisor's measurement timeout) starting with probability 0.01 per sample. With
-/// seed 3 the first landing is aborted when the range is lost, the vehicle climbs back,
-/// and the second attempt lands: hover, landing, abort, touchdown, off on /mode and every
+/// seed 3 the first landings are aborted when the range is lost, the vehicle climbs back,
+/// and the third attempt lands (bursts of 100, half the range lost, kept the hover's
+/// latency measurement from settling for 70 s): hover, landing, abort, touchdown, off on /mode and every
 /// phase the supervisor uses (hold, the generator's phases, flare, landed). The seed only
 /// picks a run that goes through these modes; the test asserts that it does, so a change
 /// of the run that skips one fails here rather than testing less.
@@ -876,7 +877,7 @@ fn go_around_scenario() -> Scenario {
             ),
             (
                 "sensors.distance.burst_len".to_string(),
-                toml::Value::Integer(100),
+                toml::Value::Integer(50),
             ),
         ])
         .unwrap()

@@ -319,6 +319,28 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         &self.cfg
     }
 
+    /// Dates the samples held (and those to come) with a new range latency, s (in
+    /// [0, 0.05]): each sample's time moves by the change δ and its Δz by −Δv·δ, the
+    /// vehicle's motion over δ (its acceleration's part, ½a·δ² ≤ 1 mm at 5 m/s² and
+    /// δ = 20 ms, is left out). A measured latency then refits the window it has, instead
+    /// of waiting for a new one. An error changes nothing.
+    pub fn set_latency(&mut self, latency: T) -> Result<(), ConfigError> {
+        crate::estimation::check_latency("latency", latency)?;
+        let d = latency - self.cfg.latency;
+        let redate = |s: &mut Sample<T>| {
+            s.t -= d;
+            s.dz -= s.dv * d;
+        };
+        for s in self.buf.iter_mut() {
+            redate(s);
+        }
+        if let Some(b) = self.bin_y.as_mut() {
+            redate(b);
+        }
+        self.cfg.latency = latency;
+        Ok(())
+    }
+
     /// Forgets every sample.
     pub fn reset(&mut self) {
         self.head = 0;

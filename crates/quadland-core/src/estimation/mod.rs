@@ -22,11 +22,14 @@
 //! - [`VelocityCheck`]: the relative observer's ẏ measured against a local quadratic fit
 //!   of the range with the vehicle's motion removed, a moment later: the error its σ(ẏ)
 //!   must not understate;
+//! - [`LatencyEstimator`]: the range's delay against the accelerometer, measured in hover
+//!   from a small known dither of the vehicle (a lock-in at 1.5 Hz);
 //! - [`PlatformState`]: the platform's predicted motion, as the reference stage uses it.
 
 mod estimate;
 mod hover_init;
 mod hover_observer;
+mod latency;
 mod platform;
 mod platform_model;
 mod relative_observer;
@@ -37,6 +40,7 @@ mod velocity_check;
 pub use estimate::*;
 pub use hover_init::*;
 pub use hover_observer::*;
+pub use latency::*;
 pub use platform::*;
 pub use platform_model::*;
 pub use relative_observer::*;

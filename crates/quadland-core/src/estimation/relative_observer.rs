@@ -323,6 +323,17 @@ impl<T: Real> RelativeObserver<T> {
         self.initialized
     }
 
+    /// Fuses the samples to come as taken `latency` s before they arrive (in [0, 0.05]);
+    /// the velocity check, whose samples were dated with the old latency, starts afresh.
+    /// The state is kept: a change of a few milliseconds moves it by ẏ·δ, which the next
+    /// samples correct. An error changes nothing.
+    pub fn set_latency(&mut self, latency: T) -> Result<(), ConfigError> {
+        crate::estimation::check_latency("latency", latency)?;
+        self.config.latency = latency;
+        self.check = VelocityCheck::new(latency);
+        Ok(())
+    }
+
     /// Forgets the state (the next sample seeds it).
     pub fn reset(&mut self) {
         self.initialized = false;

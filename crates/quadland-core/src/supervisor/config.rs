@@ -10,6 +10,16 @@ use crate::scalar::{GRAVITY, Real, lit};
 use crate::supervisor::NIS_MEAN_THRESHOLD_999;
 use crate::supervisor::{LandingWindowConfig, TriggerConfig};
 
+/// The range-latency error the landing tolerates, s: over 200 seas at 40 ms latency,
+/// flying 30, 40 or 50 ms gave no hard contact and flying 20 ms gave 3 (see
+/// [`crate::estimation::LatencyEstimator`]). The hover adopts its measurement L̂ when it is
+/// known to σ ≤ this/4 and differs from the latency in use by more than this/2, so the
+/// latency flown is within this of the true one at 2σ; a landing waits until then.
+pub const LATENCY_TOLERANCE: f64 = 0.01;
+
+/// The largest hover dither amplitude, m/s² (0.3 g: beyond it the dither is a manoeuvre).
+pub const MAX_LATENCY_DITHER: f64 = 3.0;
+
 /// Default accelerometer-bias random-walk density, m/s²/√s (see [`EstimatorConfig`]).
 pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 
@@ -24,7 +34,8 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `range_sigma` | 0.01 | m | vision/laser relative distance at 1 cm σ |
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
-/// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s |
+/// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s. The value configured is where the estimators start: the hover measures the latency ([`crate::estimation::LatencyEstimator`]) and, when the measurement differs by more than half [`crate::supervisor::LATENCY_TOLERANCE`], re-estimates the deck with the measured one; no landing starts before the measurement (see `latency_dither`) |
+/// | `latency_dither` | 2.0 | m/s² | amplitude a_d of the hover's vertical dither at 1.5 Hz (±23 mm, ±0.21 m/s), what the range latency is measured from; it runs in hover until the latency flown is within [`crate::supervisor::LATENCY_TOLERANCE`] of the measured one at 2σ: 24 s (four blocks of 6 s) for a range of 5 mm at 100 Hz, 24–36 s for 1 cm at 50 Hz. In [0, 3]; 0 dithers not at all and measures from the vehicle's own motion only, which a still hover may never provide: the request then waits |
 /// | `deck_jerk` | 0.2 | m/s³/√Hz | the floor of the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j. A deck acceleration of σ_a correlated over 1/ω (Gauss–Markov) has q_j² = 2·σ_a²·ω; while the UKF runs q_j follows its deck, σ_a = Â·ω̂²/√2, so q_j = `deck_jerk_factor`·Â·ω̂^2.5, never below this floor (0.2: σ_a = 0.14 m/s² at ω = 1 rad/s; a deck jerkier than the floor and the UKF's deck say shows in the observer's whiteness test, which raises its σ(ẏ), so the floor need not be pessimistic: 0.5, the earlier value, made σ(ẏ) itself exceed the start rule's 0.045 m/s at range latencies above 0.03 s, over any sea) |
 /// | `deck_jerk_factor` | 1 | – | k_J in q_j = k_J·Â·ω̂^2.5: 1 is the Gauss–Markov density of a single sinusoid's deck (the lab). A random sea carries most of its jerk in the spectral tail above the peak, and on a JONSWAP deck the density that minimises the flown filter's velocity error is 2.8–4.2 times the Gauss–Markov one (median 3.4 over the campaign's seas inside the envelope: `scripts/deck_velocity_bound.py --csv … --jerk-factor`); the sea scenarios set 3 |
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +51,9 @@ pub struct EstimatorConfig<T> {
     pub gate: Option<T>,
     /// Range latency compensated by the estimator, s (in [0, 0.05]; see `PlatformUkf`).
     pub range_latency: T,
+    /// Amplitude of the hover's dither the range latency is measured from, m/s² (in
+    /// [0, 3]; see [`crate::estimation::LatencyEstimator`]).
+    pub latency_dither: T,
     /// Floor of the relative-state observer's deck-jerk density, m/s³/√Hz (> 0); while the
     /// UKF runs the density follows its deck, `deck_jerk_factor`·Â·ω̂^2.5.
     pub deck_jerk: T,
@@ -66,6 +80,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
             },
             gate: Some(lit(16.0)),
             range_latency: T::zero(),
+            latency_dither: lit(2.0),
             deck_jerk: lit(0.2),
             deck_jerk_factor: T::one(),
         }
@@ -85,7 +100,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `trigger.sigma_omega_max` | 0.05 | rad/s | frequency known to 0.05 rad/s: ≈ 3 % of the paper's 1.88 rad/s… |
 /// | `trigger.horizon` | 3.0 | s | …unless A·σ_ω·3 s ≤ `sigma_sc_max` (a nearly still platform) |
 /// | `window` | [`LandingWindowConfig::default`] | – | the trigger's look-ahead: the deck prediction `window.horizon` ahead validated against later measurements, the predicted deck motion over the planned landing inside the envelope (see [`crate::supervisor::LandingWindow`]) |
-/// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 2 Hz (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
+/// | `init_window` | 12.5 | s | hover data for the initialiser; it searches platform frequencies from 1/`init_window` = 0.08 Hz up to 1.2 Hz (below the hover's 1.5 Hz latency dither) (at most 60 s; windows over 12.8 s use bins of window/256, e.g. 30 s for 15 s periods) |
 /// | `hover_bandwidth` | 0.3 | rad/s | ω_c of the third-order complementary filter the hover and the go-around fly on (the measured relative distance below ω_c, the accelerometer above; it starts at 8·ω_c and steps down to ω_c over 11.7 s so that an unknown bias does not sink the hover, see `HoverObserver`); the heave in y reaches ẑ at ≈ 2ω_c/ω for ω ≫ ω_c, and the hover subtracts that part using the UKF's ẑ_d (capped at half the margin to `clearance_floor`) |
 /// | `hover_max_bias` | 0.5 | m/s² | the hover observer's bias estimate is projected onto ±this after every step: a calibrated MEMS accelerometer's residual offset is a few 0.1 m/s², and a free bias state absorbs a steep deck's acceleration during the start-up boost (see `HoverObserver`); raise it for a sensor with a larger offset |
 /// | `nis_abort_threshold` | 1.953 | mean NIS | 99.9 % quantile of χ²(32)/32 |
@@ -229,6 +244,14 @@ impl<T: Real> LanderConfig<T> {
             .sigma
             .validate(crate::estimation::PLATFORM_STATES)?;
         crate::estimation::check_latency("estimator.range_latency", self.estimator.range_latency)?;
+        let a_d = self.estimator.latency_dither;
+        if !(a_d.is_finite() && a_d >= T::zero() && a_d <= lit(MAX_LATENCY_DITHER)) {
+            return Err(ConfigError::new(
+                "estimator.latency_dither",
+                a_d,
+                "within [0, 3] m/s²",
+            ));
+        }
         if let Some(g) = self.estimator.gate {
             check_positive("estimator.gate", g)?;
         }

@@ -6,14 +6,14 @@
 use crate::error::ConfigError;
 use crate::estimation::{
     HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverInitConfig, HoverInitError, HoverInitializer,
-    HoverObserver, MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector,
-    RELATIVE_OBSERVER_GAP, RelativeObserver, RelativeObserverConfig, RelativeState,
-    ScalarInnovation,
+    HoverObserver, LatencyEstimate, LatencyEstimator, MAX_RANGE_LATENCY, MotionEstimate,
+    PlatformMatrix, PlatformUkf, PlatformVector, RELATIVE_OBSERVER_GAP, RelativeObserver,
+    RelativeObserverConfig, RelativeState, ScalarInnovation,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{
-    ConsistencyMonitor, EstimatorConfig, HoverInitFailure, LanderConfig, NisMonitor, NotConsistent,
-    TriggerConfig, Waiting,
+    ConsistencyMonitor, EstimatorConfig, HoverInitFailure, LATENCY_TOLERANCE, LanderConfig,
+    NisMonitor, NotConsistent, TriggerConfig, Waiting,
 };
 
 /// The hover window's bookkeeping while it fills (the binning itself is the
@@ -129,6 +129,9 @@ pub(super) struct EstimatorStage<T: Real> {
     /// Time the hover window's ring has been fed, s, up to `init_window` (the ring is
     /// never reset after `new`).
     ring_time: T,
+    /// The range latency measured from the hover's dither (the latency in use is
+    /// `config.range_latency`).
+    latency: LatencyEstimator<T>,
 }
 
 /// The start rule tests σ(ẏ) over the last [`SIGMA_HISTORY_BINS`]·[`SIGMA_HISTORY_BIN`] =
@@ -149,17 +152,28 @@ pub(super) const ACCEL_FILTER_TIME: f64 = 0.02;
 pub(super) const RANGE_RATE_BANDWIDTH: f64 = 8.0;
 
 impl<T: Real> EstimatorStage<T> {
-    pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
+    /// The hover initializer's settings for a window of `init_window` s.
+    fn init_config(e: &EstimatorConfig<T>, init_window: T) -> HoverInitConfig<T> {
         let mut init_cfg = HoverInitConfig::new(
-            crate::estimation::hover_bin_length(config.init_window),
-            config.estimator.noise.accel,
+            crate::estimation::hover_bin_length(init_window),
+            e.noise.accel,
         );
         // The lowest frequency searched is the one whose period fills the window.
-        init_cfg.f_min = T::one() / config.init_window;
+        init_cfg.f_min = T::one() / init_window;
+        // …and the highest stays below the hover's latency dither (1.5 Hz): what of the
+        // dither a latency error of a few ms leaves in y (ż·δL ≈ 0.5 mm) is a clear peak
+        // over a still deck (Fig. 4 then waited on the frequency of a 1.5 Hz "deck"). A
+        // deck above 1.2 Hz is outside the envelope anyway unless it moves less than
+        // a_max/2/ω² ≈ 5 cm.
+        init_cfg.f_max = lit(crate::estimation::DITHER_HZ * 0.8);
         init_cfg.min_samples = 100;
-        init_cfg.latency = config.estimator.range_latency;
-        let e = &config.estimator;
-        let relative = RelativeObserver::new(RelativeObserverConfig {
+        init_cfg.latency = e.range_latency;
+        init_cfg
+    }
+
+    /// The relative observer's settings.
+    fn relative_config(e: &EstimatorConfig<T>) -> RelativeObserverConfig<T> {
+        RelativeObserverConfig {
             deck_jerk: e.deck_jerk,
             accel: e.noise.accel,
             range_sigma: e.range_sigma,
@@ -167,7 +181,12 @@ impl<T: Real> EstimatorStage<T> {
             // The UKF's gate widened to 5σ: this filter has no model to be wrong about,
             // so only a gross outlier should be refused.
             gate: e.gate.map(|g| g.max(lit(25.0))),
-        })?;
+        }
+    }
+
+    pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
+        let init_cfg = Self::init_config(&config.estimator, config.init_window);
+        let relative = RelativeObserver::new(Self::relative_config(&config.estimator))?;
         Ok(Self {
             config: config.estimator,
             init_window: config.init_window,
@@ -185,7 +204,95 @@ impl<T: Real> EstimatorStage<T> {
             sigma_v_bins: [T::zero(); SIGMA_HISTORY_BINS],
             sigma_v_bin_time: T::zero(),
             ring_time: T::zero(),
+            latency: LatencyEstimator::new(),
         })
+    }
+
+    /// The range latency every estimator dates the range with, s.
+    pub(super) fn range_latency(&self) -> T {
+        self.config.range_latency
+    }
+
+    /// The range latency measured so far (`None` before [`crate::estimation::MIN_BLOCKS`]
+    /// blocks of dither).
+    pub(super) fn latency_estimate(&self) -> Option<LatencyEstimate<T>> {
+        self.latency.estimate()
+    }
+
+    /// `true` once the latency flown is known to be within [`LATENCY_TOLERANCE`] of the
+    /// measured one at 2σ: |L̂ − L_flown| + 2σ(L̂) ≤ tolerance (after
+    /// [`crate::estimation::MIN_BLOCKS`] blocks). The hover then stops dithering.
+    pub(super) fn latency_measured(&self) -> bool {
+        self.latency.estimate().is_some_and(|e| {
+            (e.latency - self.config.range_latency).abs() + e.sigma + e.sigma
+                <= lit::<T>(LATENCY_TOLERANCE)
+        })
+    }
+
+    /// `true` when the measured latency is, at 2σ, beyond what the estimators compensate:
+    /// above [`MAX_RANGE_LATENCY`] or below 0 by more than half the tolerance (the range
+    /// ahead of the accelerometer). The hover then stops dithering too.
+    pub(super) fn latency_out_of_range(&self) -> bool {
+        let half: T = lit(LATENCY_TOLERANCE * 0.5);
+        self.latency.estimate().is_some_and(|e| {
+            let two = e.sigma + e.sigma;
+            e.latency - two > lit::<T>(MAX_RANGE_LATENCY) + half || e.latency + two < -half
+        })
+    }
+
+    /// The hover's dither now: acceleration, velocity, position offset (m/s², m/s, m).
+    pub(super) fn latency_dither(&self) -> (T, T, T) {
+        self.latency.dither(self.config.latency_dither)
+    }
+
+    /// Feeds the latency measurement: the accelerometer and the range of this period
+    /// while the hover dithers; otherwise the block in progress is dropped.
+    pub(super) fn measure_latency(&mut self, dt: T, accel: T, y: Option<T>, dithering: bool) {
+        if dithering {
+            let _ = self.latency.step(dt, accel, y);
+        } else {
+            self.latency.pause();
+        }
+    }
+
+    /// Why a landing cannot start on the latency: the latency flown not yet shown to be
+    /// within the tolerance ([`EstimatorStage::latency_measured`]), or measured beyond
+    /// what the estimators compensate ([`EstimatorStage::latency_out_of_range`]).
+    pub(super) fn latency_ready(&self) -> Result<(), Waiting> {
+        if self.latency_out_of_range() {
+            Err(Waiting::RangeLatencyOutOfRange)
+        } else if self.latency_measured() {
+            Ok(())
+        } else {
+            Err(Waiting::RangeLatencyUnknown)
+        }
+    }
+
+    /// Adopts the measured latency L̂ when it differs from the one flown by more than half
+    /// [`LATENCY_TOLERANCE`] and by more than 2σ(L̂) (the measurement says it is another):
+    /// the hover window's samples are re-dated with it ([`HoverInitializer::set_latency`]),
+    /// the relative observer fuses with it, and the UKF restarts from the re-dated window
+    /// (at once when the window is full). L̂ is clamped to [0, [`MAX_RANGE_LATENCY`]]. The
+    /// hover observer, which holds the height and does not date its samples, runs on.
+    /// Returns `true` when the latency changed.
+    pub(super) fn adopt_latency(&mut self) -> bool {
+        let Some(e) = self.latency.estimate() else {
+            return false;
+        };
+        let l = e.latency.max(T::zero()).min(lit(MAX_RANGE_LATENCY));
+        let d = (l - self.config.range_latency).abs();
+        if d <= lit::<T>(LATENCY_TOLERANCE * 0.5) || d <= e.sigma + e.sigma {
+            return false;
+        }
+        // Both setters refuse only what `check_latency` refuses (l is clamped into range).
+        if crate::estimation::check_latency("range_latency", l).is_err() {
+            return false;
+        }
+        let _ = self.init.set_latency(l);
+        let _ = self.relative.set_latency(l);
+        self.config.range_latency = l;
+        self.restart();
+        true
     }
 
     /// The measured acceleration, bias removed, low-passed over [`ACCEL_FILTER_TIME`]

@@ -314,6 +314,9 @@ impl<T: Real> Lander<T> {
             innovation,
             fault,
         } = self.estimator.step(dt, accel, rel_distance);
+        let measuring = self.measuring_latency();
+        self.estimator
+            .measure_latency(dt, accel, rel_distance, measuring);
         self.watch_window(dt, &estimate, rel_distance);
         let mut change = None;
         let waiting = self.decide(dt, &estimate, fault, &mut change);
@@ -333,6 +336,8 @@ impl<T: Real> Lander<T> {
             nis_mean: self.estimator.nis_mean(),
             control,
             relative: self.estimator.relative_state(),
+            range_latency: self.estimator.range_latency(),
+            latency: self.estimator.latency_estimate(),
         });
         Ok(Command {
             thrust,
@@ -375,6 +380,11 @@ impl<T: Real> Lander<T> {
                 // `EstimatorStage::restart`).
                 if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
                     self.restart_estimator();
+                }
+                // A measured range latency the estimators do not use yet: rebuilt with it,
+                // the deck re-estimated from a new window.
+                if self.estimator.adopt_latency() {
+                    self.window_live = false;
                 }
                 if self.mission.request {
                     match self.try_start(dt, est) {
@@ -482,6 +492,12 @@ impl<T: Real> Lander<T> {
         est: &MotionEstimate<T>,
     ) -> (T, Reference<T>, Option<ArcOutput<T>>) {
         let cfg = &self.config;
+        let zero = T::zero();
+        let (dither_a, dither_v, dither_z) = if self.measuring_latency() {
+            self.estimator.latency_dither()
+        } else {
+            (zero, zero, zero)
+        };
         let (thrust, reference, control) = match &mut self.state {
             State::Touchdown {
                 ramp_from,
@@ -504,9 +520,11 @@ impl<T: Real> Lander<T> {
                 let r = match hold {
                     Some(h) => {
                         let (d, d_dot) = self.estimator.deck_in_hold(Self::deck_cap(cfg, *h));
+                        // Plus the dither the range latency is measured from.
                         Reference {
-                            z: *h - d,
-                            z_dot: -d_dot,
+                            z: *h - d + dither_z,
+                            z_dot: -d_dot + dither_v,
+                            z_ddot: dither_a,
                             ..Reference::hold(*h)
                         }
                     }
@@ -805,7 +823,7 @@ impl<T: Real> Lander<T> {
             .max(-est.z_dot)
             .max(-self.estimator.hold_state().1)
             .max(T::zero());
-        let age = self.estimator.since_measurement() + cfg.estimator.range_latency;
+        let age = self.estimator.since_measurement() + self.estimator.range_latency();
         let stop = v * age + Self::stopping_distance(cfg, v);
         self.estimator
             .last_y()
@@ -832,6 +850,15 @@ impl<T: Real> Lander<T> {
         (lit::<T>(0.8) * (cfg.arc.u_max / cfg.arc.mass - g))
             .max(cfg.limits.a_max)
             .max(cfg.climb_accel)
+    }
+
+    /// The hover measures the range latency (and dithers for it) until the latency flown
+    /// is shown to be within [`crate::supervisor::LATENCY_TOLERANCE`] of it at 2σ, or the
+    /// latency is shown to be beyond compensation; no other mode does.
+    fn measuring_latency(&self) -> bool {
+        matches!(self.state, State::Hover { hold: Some(_) })
+            && !self.estimator.latency_measured()
+            && !self.estimator.latency_out_of_range()
     }
 
     /// Back to the hover window (refitted on its newest data); the look-ahead's
@@ -896,7 +923,7 @@ impl<T: Real> Lander<T> {
         }
         let stop = Self::stopping_distance(cfg, v);
         let by_measurement = accepted
-            .is_some_and(|(y, age)| y - v * (age + cfg.estimator.range_latency) - stop <= h);
+            .is_some_and(|(y, age)| y - v * (age + self.estimator.range_latency()) - stop <= h);
         let by_estimate = trusted
             && if accepted.is_some() {
                 est.relative_distance() - stop <= h
@@ -907,7 +934,7 @@ impl<T: Real> Lander<T> {
     }
 
     /// Plans a landing from the current estimate: the §VI-D trigger, a full window of
-    /// consistent innovations, then a feasible plan.
+    /// consistent innovations, a feasible plan, the look-ahead, then the range latency.
     fn try_start(&mut self, dt: T, est: &MotionEstimate<T>) -> Result<Landing<T>, Waiting> {
         let cfg = self.config;
         if self.dt_mean > lit::<T>(MAX_LANDING_DT * (1.0 + DT_JITTER)) {
@@ -958,6 +985,9 @@ impl<T: Real> Lander<T> {
         if let Some(refusal) = verdict.refusal {
             return Err(Waiting::Window(refusal));
         }
+        // Last, so that a request waiting on the latency has passed everything else: the
+        // range latency flown must be known to be within the tolerance.
+        self.estimator.latency_ready()?;
         self.mission.landing = Some(LandingRecord {
             started_at: self.time,
             plan,

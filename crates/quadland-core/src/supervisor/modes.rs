@@ -5,7 +5,9 @@
 
 use crate::control::ArcOutput;
 use crate::error::{ConfigError, InputError};
-use crate::estimation::{HoverInitError, MotionEstimate, RelativeState, ScalarInnovation};
+use crate::estimation::{
+    HoverInitError, LatencyEstimate, MotionEstimate, RelativeState, ScalarInnovation,
+};
 use crate::reference::{InfeasibleReason, Plan, Reference, TerminalDescent, TrajectoryGenerator};
 use crate::scalar::Real;
 use crate::supervisor::{NotConsistent, WindowRefusal};
@@ -147,6 +149,12 @@ pub enum Waiting {
     /// [`crate::supervisor::MAX_LANDING_DT`] (the slowest rate the landing is validated at,
     /// 50 Hz). The vehicle hovers on the measured distance, which a slow loop still holds.
     ControlRateTooSlow,
+    /// The range latency is not yet measured to σ ≤ [`crate::supervisor::LATENCY_TOLERANCE`]/4
+    /// (the hover dithers to measure it, [`crate::estimation::LatencyEstimator`]).
+    RangeLatencyUnknown,
+    /// The measured range latency is beyond what the estimators compensate (above 0.05 s,
+    /// or the range ahead of the accelerometer): no landing on this sensor.
+    RangeLatencyOutOfRange,
 }
 
 /// The initializer's failure, without its numbers (kept `Eq`-free and small).
@@ -190,6 +198,8 @@ impl Waiting {
             Self::Window(r) => r.as_str(),
             Self::RelativeVelocityUncertain => "relative velocity too uncertain for a soft contact",
             Self::ControlRateTooSlow => "control rate too slow to land (below 50 Hz)",
+            Self::RangeLatencyUnknown => "range latency still being measured (hover dither)",
+            Self::RangeLatencyOutOfRange => "range latency measured beyond the 0.05 s compensated",
         }
     }
 }
@@ -227,6 +237,12 @@ pub struct Diagnostics<T: Real> {
     /// The relative-state observer's estimate (y, ẏ, deck acceleration), what the terminal
     /// descent flies on; `None` before the first relative distance.
     pub relative: Option<RelativeState<T>>,
+    /// The range latency the estimators date the range with, s (the configured one until
+    /// a measurement replaces it).
+    pub range_latency: T,
+    /// The range latency measured in hover ([`crate::estimation::LatencyEstimator`]),
+    /// once enough blocks of dither are in.
+    pub latency: Option<LatencyEstimate<T>>,
 }
 
 /// Errors of [`crate::supervisor::Lander`]: bad configuration on construction, bad input per step. A step that

@@ -107,6 +107,8 @@ class Waiting(str, Enum):
     WINDOW_DECK_NOT_QUIESCENT = "deck predicted to move fast at touchdown"
     RELATIVE_VELOCITY_UNCERTAIN = "relative velocity too uncertain for a soft contact"
     CONTROL_RATE_TOO_SLOW = "control rate too slow to land (below 50 Hz)"
+    RANGE_LATENCY_UNKNOWN = "range latency still being measured (hover dither)"
+    RANGE_LATENCY_OUT_OF_RANGE = "range latency measured beyond the 0.05 s compensated"
 
 @final
 class PlatformState:
@@ -143,6 +145,15 @@ class Innovation:
     def nis(self) -> float: ...
     @property
     def accepted(self) -> bool: ...
+
+@final
+class LatencyEstimate:
+    @property
+    def latency(self) -> float: ...
+    @property
+    def sigma(self) -> float: ...
+    @property
+    def blocks(self) -> int: ...
 
 @final
 class RelativeState:
@@ -425,6 +436,10 @@ class Diagnostics:
     def control(self) -> Optional[ArcOutput]: ...
     @property
     def relative(self) -> Optional[RelativeState]: ...
+    @property
+    def range_latency(self) -> float: ...
+    @property
+    def latency(self) -> Optional[LatencyEstimate]: ...
 
 @final
 class Lander:

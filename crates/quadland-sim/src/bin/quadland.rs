@@ -237,6 +237,21 @@ fn print_summary(s: &Summary) {
             s.zd_error_max
         );
     }
+    if s.range_latency_flown.is_finite() {
+        if s.latency_measured.is_finite() {
+            outln!(
+                "range latency:          flown {:.1} ms, measured {:.1} ± {:.1} ms (hover dither)",
+                1e3 * s.range_latency_flown,
+                1e3 * s.latency_measured,
+                1e3 * s.latency_sigma
+            );
+        } else {
+            outln!(
+                "range latency:          flown {:.1} ms, not yet measured",
+                1e3 * s.range_latency_flown
+            );
+        }
+    }
     outln!("attempts / go-arounds:  {} / {}", s.attempts, s.aborts);
     for r in &s.abort_reasons {
         outln!("  go-around {r}");
