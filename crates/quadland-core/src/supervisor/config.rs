@@ -12,9 +12,10 @@ use crate::supervisor::{LandingWindowConfig, TriggerConfig};
 
 /// The range-latency error the landing tolerates, s: over 200 seas at 40 ms latency,
 /// flying 30, 40 or 50 ms gave no hard contact and flying 20 ms gave 3 (see
-/// [`crate::estimation::LatencyEstimator`]). The hover adopts its measurement L̂ when it is
-/// known to σ ≤ this/4 and differs from the latency in use by more than this/2, so the
-/// latency flown is within this of the true one at 2σ; a landing waits until then.
+/// [`crate::estimation::LatencyEstimator`]). The hover adopts its measurement L̂ when it
+/// differs from the latency flown by more than 2σ(L̂), and no landing starts before
+/// |L̂ − L_flown| + 2σ(L̂) ≤ this: the latency flown is then within this of the true one
+/// at 2σ.
 pub const LATENCY_TOLERANCE: f64 = 0.01;
 
 /// The largest hover dither amplitude, m/s² (0.3 g: beyond it the dither is a manoeuvre).
@@ -34,7 +35,7 @@ pub const ACCEL_BIAS_DENSITY: f64 = 1e-4;
 /// | `range_sigma` | 0.01 | m | vision/laser relative distance at 1 cm σ |
 /// | `sigma` | α = 1, β = 2, κ = 0 | – | the paper's "standard UKF"; α = 1 keeps all weights positive for n = 5 |
 /// | `gate` | 16 | NIS | a 4σ innovation; the χ²(1) tail beyond it is 6·10⁻⁵ |
-/// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s. The value configured is where the estimators start: the hover measures the latency ([`crate::estimation::LatencyEstimator`]) and, when the measurement differs by more than half [`crate::supervisor::LATENCY_TOLERANCE`], re-estimates the deck with the measured one; no landing starts before the measurement (see `latency_dither`) |
+/// | `range_latency` | 0 | s | age of a relative distance when it is delivered (vision/lidar: 0.02–0.05); 0 = fused as current. Compensated up to 0.05 s. The value configured is where the estimators start: the hover measures the latency ([`crate::estimation::LatencyEstimator`]) and, when the measurement differs by more than 2σ (and 1 ms), re-estimates the deck with the measured one; no landing starts before the latency flown is within [`crate::supervisor::LATENCY_TOLERANCE`] of the measurement at 2σ (see `latency_dither`) |
 /// | `latency_dither` | 2.0 | m/s² | amplitude a_d of the hover's vertical dither at 1.5 Hz (±23 mm, ±0.21 m/s), what the range latency is measured from; it runs in hover until the latency flown is within [`crate::supervisor::LATENCY_TOLERANCE`] of the measured one at 2σ: 24 s (four blocks of 6 s) for a range of 5 mm at 100 Hz, 24–36 s for 1 cm at 50 Hz. In [0, 3]; 0 dithers not at all and measures from the vehicle's own motion only, which a still hover may never provide: the request then waits |
 /// | `deck_jerk` | 0.2 | m/s³/√Hz | the floor of the [`crate::estimation::RelativeObserver`]'s deck-jerk density q_j. A deck acceleration of σ_a correlated over 1/ω (Gauss–Markov) has q_j² = 2·σ_a²·ω; while the UKF runs q_j follows its deck, σ_a = Â·ω̂²/√2, so q_j = `deck_jerk_factor`·Â·ω̂^2.5, never below this floor (0.2: σ_a = 0.14 m/s² at ω = 1 rad/s; a deck jerkier than the floor and the UKF's deck say shows in the observer's whiteness test, which raises its σ(ẏ), so the floor need not be pessimistic: 0.5, the earlier value, made σ(ẏ) itself exceed the start rule's 0.045 m/s at range latencies above 0.03 s, over any sea) |
 /// | `deck_jerk_factor` | 1 | – | k_J in q_j = k_J·Â·ω̂^2.5: 1 is the Gauss–Markov density of a single sinusoid's deck (the lab). A random sea carries most of its jerk in the spectral tail above the peak, and on a JONSWAP deck the density that minimises the flown filter's velocity error is 2.8–4.2 times the Gauss–Markov one (median 3.4 over the campaign's seas inside the envelope: `scripts/deck_velocity_bound.py --csv … --jerk-factor`); the sea scenarios set 3 |

@@ -268,8 +268,11 @@ impl<T: Real> EstimatorStage<T> {
         }
     }
 
-    /// Adopts the measured latency L̂ when it differs from the one flown by more than half
-    /// [`LATENCY_TOLERANCE`] and by more than 2σ(L̂) (the measurement says it is another):
+    /// Adopts the measured latency L̂ when it differs from the one flown by more than
+    /// 2σ(L̂) and a tenth of [`LATENCY_TOLERANCE`] (the measurement says it is another; a
+    /// restart refits at once, so a small correction costs little: with a 5 ms threshold
+    /// instead, a datasheet latency that missed the wait for the control tick was kept,
+    /// and 1 000 runs with the latency told landed 790 soft against 804):
     /// the hover window's samples are re-dated with it ([`HoverInitializer::set_latency`]),
     /// the relative observer fuses with it, and the UKF restarts from the re-dated window
     /// (at once when the window is full). L̂ is clamped to [0, [`MAX_RANGE_LATENCY`]]. The
@@ -281,7 +284,7 @@ impl<T: Real> EstimatorStage<T> {
         };
         let l = e.latency.max(T::zero()).min(lit(MAX_RANGE_LATENCY));
         let d = (l - self.config.range_latency).abs();
-        if d <= lit::<T>(LATENCY_TOLERANCE * 0.5) || d <= e.sigma + e.sigma {
+        if d <= lit::<T>(LATENCY_TOLERANCE * 0.1) || d <= e.sigma + e.sigma {
             return false;
         }
         // Both setters refuse only what `check_latency` refuses (l is clamped into range).

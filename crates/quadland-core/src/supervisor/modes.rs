@@ -149,8 +149,9 @@ pub enum Waiting {
     /// [`crate::supervisor::MAX_LANDING_DT`] (the slowest rate the landing is validated at,
     /// 50 Hz). The vehicle hovers on the measured distance, which a slow loop still holds.
     ControlRateTooSlow,
-    /// The range latency is not yet measured to σ ≤ [`crate::supervisor::LATENCY_TOLERANCE`]/4
-    /// (the hover dithers to measure it, [`crate::estimation::LatencyEstimator`]).
+    /// The range latency flown is not yet shown to be within
+    /// [`crate::supervisor::LATENCY_TOLERANCE`] of the one measured in hover at 2σ (the
+    /// hover dithers to measure it, [`crate::estimation::LatencyEstimator`]).
     RangeLatencyUnknown,
     /// The measured range latency is beyond what the estimators compensate (above 0.05 s,
     /// or the range ahead of the accelerometer): no landing on this sensor.

@@ -16,6 +16,7 @@ __all__ = [
     "Innovation",
     "Lander",
     "LanderConfig",
+    "LatencyEstimate",
     "Mode",
     "MotionEstimate",
     "Phase",
