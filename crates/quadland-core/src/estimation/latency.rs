@@ -10,10 +10,10 @@
 //! How: the deck's heave cannot tell a delay from a phase (both are the same shift of an
 //! unknown signal); only the vehicle's own motion can, because the accelerometer sees it
 //! at once and the range sees it L later. So the hover adds a small known vertical
-//! *dither*, an acceleration a_d·sin(ω_d t) at [`DITHER_HZ`] (position amplitude
-//! a_d/ω_d²: 11 mm at 1 m/s²), far above a ship's heave band (a ship's heave response
-//! falls off above ≈ 0.3 Hz; the simulator's seas end at 4·f_p), and demodulates both
-//! signals at ω_d (a lock-in):
+//! *dither*, an acceleration a_d·cos(ω_d t) at [`DITHER_HZ`] (position amplitude
+//! a_d/ω_d²: 23 mm at the default 2 m/s²), above a ship's heave band (a hull's heave
+//! response falls off well below 1 Hz; the simulator's seas end at 4·f_p, 1 Hz for the
+//! steepest), and demodulates both signals at ω_d (a lock-in):
 //!
 //! - over blocks of [`BLOCK_TIME`], a least-squares fit of a polynomial of degree 16 in
 //!   the time (Legendre polynomials, well conditioned in f32) plus cos ω_d t and sin ω_d t
@@ -28,9 +28,9 @@
 //!
 //! The accelerometer sample of step k is the mean over the step that ends at t_k (how the
 //! estimators integrate it), so it is dated t_k − dt/2; a range sample is dated at its
-//! arrival, t_k. With 5 mm range noise at 100 Hz and a_d = 2 m/s² (23 mm), one block has
-//! σ(L_b) ≈ 1.8 ms and four blocks (24 s) σ ≈ 0.9 ms; a 1 cm range at 50 Hz, ≈ 2.8 times
-//! that.
+//! arrival, t_k. With 5 mm range noise at 100 Hz and a_d = 2 m/s² (23 mm), four blocks
+//! (24 s) give σ(L̂) ≈ 1.2 ms (the default scenario: 2.2 ± 1.2 ms); a 1 cm range at 50 Hz,
+//! about 2.8 times that.
 //!
 //! The error the landing tolerates was measured: over 200 seas at 40 ms latency, flying
 //! 30, 40 or 50 ms gave 0 hard contacts, flying 20 ms gave 3
