@@ -292,6 +292,7 @@ fn relative_record(
         mode,
         change,
         planned_duration,
+        time_optimal: planned_duration,
         waiting: None,
         estimate: EstimateRecord {
             ready: false,

@@ -103,6 +103,10 @@ pub struct StepRecord {
     pub change: Option<ModeChangeRecord>,
     /// Set on the step a landing starts: the planned duration, s (NaN without a plan).
     pub planned_duration: Option<f64>,
+    /// Set on the step a landing starts: the time-optimal bound from the same state (the
+    /// generator without deceleration reserve and flare, to zero relative velocity), s
+    /// (NaN without a plan).
+    pub time_optimal: Option<f64>,
     /// Why a pending landing request waits (hover only), in words.
     pub waiting: Option<&'static str>,
     /// The estimate.
@@ -196,6 +200,8 @@ impl LandingController for Proposed {
             }
             _ => None,
         };
+        let time_optimal =
+            planned_duration.map(|_| l.landing().map_or(f64::NAN, |r| r.time_optimal));
         let state = l.ukf().map(|u| {
             let x = u.x();
             let p = u.P();
@@ -215,6 +221,7 @@ impl LandingController for Proposed {
             mode: cmd.mode,
             change,
             planned_duration,
+            time_optimal,
             waiting: d.waiting.as_ref().map(|w| w.as_str()),
             estimate: EstimateRecord {
                 ready: d.estimator_ready,

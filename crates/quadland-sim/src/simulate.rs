@@ -143,6 +143,10 @@ pub struct Summary {
     /// The generator's planned duration at that trigger (without a contact: at the last
     /// trigger), s (NaN for the baseline).
     pub planned_landing_time: f64,
+    /// The time-optimal bound from the state at that trigger (the generator without
+    /// deceleration reserve and flare, to zero relative velocity at full a_max), s (NaN for
+    /// the baseline): `landing_time` over it is how far from time-optimal the landing was.
+    pub time_optimal_landing_time: f64,
     /// Time of that trigger (without a contact: of the last), s (NaN if it never
     /// triggered).
     pub trigger_time: f64,
@@ -218,6 +222,7 @@ impl Summary {
             landed: false,
             landing_time: f64::NAN,
             planned_landing_time: f64::NAN,
+            time_optimal_landing_time: f64::NAN,
             trigger_time: f64::NAN,
             touchdown_velocity: f64::NAN,
             min_clearance: f64::NAN,
@@ -254,6 +259,7 @@ impl Summary {
             ("landed", f64::from(u8::from(self.landed))),
             ("landing_time", self.landing_time),
             ("planned_landing_time", self.planned_landing_time),
+            ("time_optimal_landing_time", self.time_optimal_landing_time),
             ("trigger_time", self.trigger_time),
             ("touchdown_velocity", self.touchdown_velocity),
             ("min_clearance", self.min_clearance),
@@ -347,8 +353,10 @@ struct Recorder<'a> {
     request_time: Option<f64>,
     trigger: Option<f64>,
     planned: f64,
-    /// The trigger and plan of the attempt that made the first contact.
-    contact_attempt: Option<(f64, f64)>,
+    /// The time-optimal bound at the last trigger, s.
+    time_optimal: f64,
+    /// The trigger, plan and time-optimal bound of the attempt that made the first contact.
+    contact_attempt: Option<(f64, f64, f64)>,
     aborts: u32,
     abort_reasons: Vec<String>,
     last_reason: String,
@@ -384,6 +392,7 @@ impl<'a> Recorder<'a> {
             trigger: None,
             contact_attempt: None,
             planned: f64::NAN,
+            time_optimal: f64::NAN,
             aborts: 0,
             abort_reasons: Vec::new(),
             last_reason: String::new(),
@@ -437,6 +446,7 @@ impl<'a> Recorder<'a> {
             if c.to == Mode::Landing && previous_mode != Some(Mode::Touchdown) {
                 self.trigger = Some(t);
                 self.planned = rec.planned_duration.unwrap_or(f64::NAN);
+                self.time_optimal = rec.time_optimal.unwrap_or(f64::NAN);
             }
             if c.to == Mode::Abort {
                 self.aborts += 1;
@@ -555,7 +565,7 @@ impl<'a> Recorder<'a> {
             self.contact_mode = mode.as_str().to_string();
             // A go-around and a retry later, the last trigger is not this attempt's
             // (counting it gave "landing time: -24.35 s from the trigger").
-            self.contact_attempt = self.trigger.map(|tg| (tg, self.planned));
+            self.contact_attempt = self.trigger.map(|tg| (tg, self.planned, self.time_optimal));
         }
         if !matches!(mode, Mode::Landing | Mode::Touchdown | Mode::Off) {
             self.contacts_outside += 1;
@@ -570,10 +580,10 @@ impl<'a> Recorder<'a> {
 
     /// The trigger time and planned duration a run is judged by: those of the attempt
     /// that made the first contact, or, without a contact, of the last attempt.
-    fn attempt(&self, contact: bool) -> (Option<f64>, f64) {
+    fn attempt(&self, contact: bool) -> (Option<f64>, f64, f64) {
         match self.contact_attempt {
-            Some((tg, p)) if contact => (Some(tg), p),
-            _ => (self.trigger, self.planned),
+            Some((tg, p, o)) if contact => (Some(tg), p, o),
+            _ => (self.trigger, self.planned, self.time_optimal),
         }
     }
 
@@ -586,7 +596,7 @@ impl<'a> Recorder<'a> {
         interrupted: bool,
     ) -> (Trace, Summary) {
         let contact = plant.touchdown();
-        let (trigger, planned) = self.attempt(contact.is_some());
+        let (trigger, planned, time_optimal) = self.attempt(contact.is_some());
         let lt = match (contact, trigger) {
             (Some(c), Some(tg)) => c.t - tg,
             _ => f64::NAN,
@@ -597,6 +607,7 @@ impl<'a> Recorder<'a> {
             landed: contact.is_some() && self.reached_touchdown,
             landing_time: lt,
             planned_landing_time: planned,
+            time_optimal_landing_time: time_optimal,
             trigger_time: trigger.unwrap_or(f64::NAN),
             touchdown_velocity: contact.map_or(f64::NAN, |c| c.rel_velocity),
             min_clearance: self.min_clear,
@@ -694,6 +705,7 @@ mod tests {
         assert_eq!(r.attempt(false).0, None);
         r.trigger = Some(25.77);
         r.planned = 2.8;
+        r.time_optimal = 2.1;
         let c = Contact {
             t: 29.40,
             rel_velocity: -0.3,
@@ -703,10 +715,11 @@ mod tests {
         // The go-around and the retry.
         r.trigger = Some(53.75);
         r.planned = 2.6;
+        r.time_optimal = 2.0;
         // A second contact (the retry's touchdown) leaves the first contact's attempt.
         r.contact(&Contact { t: 56.9, ..c }, Mode::Landing);
-        assert_eq!(r.attempt(true), (Some(25.77), 2.8));
+        assert_eq!(r.attempt(true), (Some(25.77), 2.8, 2.1));
         // Without a contact the last attempt is the one reported.
-        assert_eq!(r.attempt(false), (Some(53.75), 2.6));
+        assert_eq!(r.attempt(false), (Some(53.75), 2.6, 2.0));
     }
 }

@@ -203,8 +203,15 @@ fn print_summary(s: &Summary) {
     } else {
         let planned = if s.planned_landing_time.is_nan() {
             "no plan".to_string()
-        } else {
+        } else if s.time_optimal_landing_time.is_nan() {
             format!("planned {:.3} s", s.planned_landing_time)
+        } else {
+            format!(
+                "planned {:.3} s; time-optimal bound {:.3} s, {:.2}×",
+                s.planned_landing_time,
+                s.time_optimal_landing_time,
+                s.landing_time / s.time_optimal_landing_time
+            )
         };
         outln!(
             "landing time:           {:.3} s from the trigger ({planned})",
