@@ -71,7 +71,9 @@ use crate::supervisor::LanderConfig;
 use crate::supervisor::estimator::{EstimateOutcome, EstimatorStage};
 use crate::supervisor::modes::{Approach, Landing, State};
 use crate::supervisor::{Command, Diagnostics, LanderError, LandingRecord, Mode, ModeChange};
-use crate::supervisor::{DeckObservation, DeckPrediction, LandingWindow, Reason, Waiting};
+use crate::supervisor::{
+    DeckObservation, DeckPrediction, LandingWindow, NotConsistent, Reason, Waiting,
+};
 
 /// The largest acceleration [`Lander::step`] accepts, m/s² (≈ 100 g: flight IMUs saturate
 /// at 16–32 g). A finite but absurd sample (a corrupted bus word) would otherwise enter the
@@ -117,6 +119,10 @@ struct Mission<T> {
     unconfirmed_since: Option<T>,
     /// The current (or last) landing.
     landing: Option<LandingRecord<T>>,
+    /// The running UKF's deck had passed every check of the trigger, and the request
+    /// waited only on the range latency's measurement, since the UKF (re)started: see
+    /// [`Lander::watch_model_decay`].
+    model_was_sound: bool,
 }
 
 /// The tracking controller and the thrust it last commanded.
@@ -172,6 +178,7 @@ impl<T: Real> Lander<T> {
                 attempts: 0,
                 unconfirmed_since: None,
                 landing: None,
+                model_was_sound: false,
             },
             window,
             window_live: false,
@@ -395,7 +402,10 @@ impl<T: Real> Lander<T> {
                             self.switch(State::Landing(landing), Reason::LandingStarted, change);
                             None
                         }
-                        Err(w) => Some(w),
+                        Err(w) => {
+                            self.watch_model_decay(w);
+                            Some(w)
+                        }
                     }
                 } else {
                     let _ = self.estimator.consistency_check(
@@ -861,11 +871,43 @@ impl<T: Real> Lander<T> {
             && !self.estimator.latency_out_of_range()
     }
 
+    /// A deck model that decayed while the request waited on the range latency is
+    /// refitted: when the UKF's deck had passed every check of the trigger (the request
+    /// waited only on [`Waiting::RangeLatencyUnknown`]) and its own uncertainty of the deck
+    /// (`NotConsistent::PlatformUncertain` / `FrequencyUncertain`) then refuses the
+    /// request, the estimator restarts on the newest hover window.
+    ///
+    /// The UKF's phasor is only weakly observable where the deck moves little or slowly
+    /// beside the vehicle's own motion errors: on a still deck its amplitude and frequency
+    /// wander with their low-frequency part, and their σ grow with them. A request used to
+    /// start before that mattered; the latency's measurement holds it for at least 24 s,
+    /// and on Fig. 4's still ground (seed 4) Â grew from 3 mm to 2 cm and ω̂ fell from 1.9
+    /// to 0.6 rad/s between 15 and 40 s, so the landing never started (at `39ce9fe`, before
+    /// the measurement, it started at 20.6 s). A refit sees only the newest window, as at
+    /// start-up, and the look-ahead validates it again before a landing starts. The rule is
+    /// kept to this case: refitting whenever a sound deck turned uncertain (a wave group at
+    /// sea) restarted the look-ahead's observation time as often as it helped (1 000-run
+    /// sweep, seed 1: 801 soft inside against 804).
+    fn watch_model_decay(&mut self, w: Waiting) {
+        let uncertain = matches!(
+            w,
+            Waiting::NotConsistent(
+                NotConsistent::PlatformUncertain | NotConsistent::FrequencyUncertain
+            )
+        );
+        if matches!(w, Waiting::RangeLatencyUnknown) {
+            self.mission.model_was_sound = true;
+        } else if uncertain && self.mission.model_was_sound {
+            self.restart_estimator();
+        }
+    }
+
     /// Back to the hover window (refitted on its newest data); the look-ahead's
     /// predictions belong to the old filter.
     fn restart_estimator(&mut self) {
         self.estimator.restart();
         self.window_live = false;
+        self.mission.model_was_sound = false;
     }
 
     /// Feeds the look-ahead check ([`LandingWindow`]) while the UKF runs: reset when the
