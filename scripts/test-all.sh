@@ -6,9 +6,10 @@
 #
 # Installs (only when missing): the rustup target thumbv7em-none-eabihf, rustfmt and clippy,
 # qemu-system-arm (apt), a Python venv in .venv with maturin and the test packages of
-# requirements-dev.txt. Then: fmt, clippy, cargo test (workspace), the no_std gate, the
-# benches in criterion's test mode, the Python wheel (maturin) + pytest + stubtest, and the
-# Cortex-M4 firmware under QEMU (with its link-time no-panic proof).
+# requirements-dev.txt. Then: fmt, clippy, cargo test (workspace, including the C header's
+# freshness), the no_std gate, the benches in criterion's test mode, the Python wheel
+# (maturin) + pytest + stubtest, the C ABI from C (scripts/c-host.sh), and the Cortex-M4
+# firmware under QEMU (with its link-time no-panic proof).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -79,6 +80,9 @@ if [ -d crates/quadland-py/python ] && [ -f crates/quadland-py/pyproject.toml ];
   step "stubtest: the .pyi stubs against the compiled module"
   python -m mypy.stubtest quadland --allowlist crates/quadland-py/stubtest-allowlist.txt
 fi
+
+step "C ABI: include/quadland.h from C and C++, the host C test against the Rust API bit for bit"
+bash scripts/c-host.sh
 
 if [ -x scripts/firmware-qemu.sh ]; then
   step "firmware: Lander<f32> on a Cortex-M4 under QEMU"
