@@ -5,11 +5,12 @@
 #   bash scripts/test-all.sh --long   # and then the long randomized runs (scripts/test-long.sh)
 #
 # Installs (only when missing): the rustup target thumbv7em-none-eabihf, rustfmt and clippy,
-# qemu-system-arm (apt), a Python venv in .venv with maturin and the test packages of
+# qemu-system-arm and gcc-arm-none-eabi (apt), a Python venv in .venv with maturin and the test packages of
 # requirements-dev.txt. Then: fmt, clippy, cargo test (workspace, including the C header's
 # freshness), the no_std gate, the benches in criterion's test mode, the Python wheel
-# (maturin) + pytest + stubtest, the C ABI from C (scripts/c-host.sh), and the Cortex-M4
-# firmware under QEMU (with its link-time no-panic proof).
+# (maturin) + pytest + stubtest, the C ABI from C on the host (scripts/c-host.sh) and on a
+# Cortex-M4F under QEMU (scripts/firmware-c-qemu.sh), and the Rust Cortex-M4 firmware under
+# QEMU (with its link-time no-panic proof).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -83,6 +84,9 @@ fi
 
 step "C ABI: include/quadland.h from C and C++, the host C test against the Rust API bit for bit"
 bash scripts/c-host.sh
+
+step "C ABI on a Cortex-M4F: the C firmware (gcc-arm-none-eabi) under QEMU, bit for bit with the Rust API"
+bash scripts/firmware-c-qemu.sh
 
 if [ -x scripts/firmware-qemu.sh ]; then
   step "firmware: Lander<f32> on a Cortex-M4 under QEMU"

@@ -2,8 +2,8 @@
  * The C ABI from C: bad inputs first (NULL, misaligned, uninitialised storage, invalid
  * configurations, NaN/Inf, dt <= 0: each must return its code and change nothing), then a
  * landing on the plant of plant.h. stdout is the flight's trace, one line per step (mode
- * and the thrust's bits), which scripts/c-host.sh compares byte for byte with the Rust
- * API's (examples/c_twin.rs). Exit status 0 only when every check passed and the vehicle
+ * and the thrust's bits, c/flight.h), which scripts/c-host.sh compares byte for byte with
+ * the Rust API's (examples/c_twin.rs). Exit status 0 only when every check passed and the vehicle
  * landed softly.
  *
  *   cc -std=c11 -O2 -ffp-contract=off -Iinclude crates/quadland-ffi/c/host_test.c \
@@ -14,7 +14,7 @@
 #include <string.h>
 
 #include "quadland.h"
-#include "plant.h"
+#include "flight.h"
 
 static int failures = 0;
 
@@ -27,12 +27,6 @@ static int failures = 0;
       failures++;                                                     \
     }                                                                 \
   } while (0)
-
-static uint32_t bits(float f) {
-  uint32_t b;
-  memcpy(&b, &f, sizeof b);
-  return b;
-}
 
 /* Static storage: zeroed, so "never initialised" until quadland_lander_init. */
 static QuadlandLander lander;
@@ -153,54 +147,17 @@ static void bad_inputs(void) {
   CHECK(quadland_lander_cancel_landing(&lander) == QUADLAND_STATUS_OK, "cancel");
 }
 
-/* The landing: prints the trace; returns 0 when it landed softly. */
-static int fly(void) {
-  QuadlandConfig cfg = quadland_config_default();
-  QuadlandError err;
-  QuadlandCommand cmd;
-  Plant p;
-  if (quadland_lander_init(&lander, &cfg, &err) != QUADLAND_STATUS_OK) {
-    fprintf(stderr, "init: %s\n", err.message);
-    return 1;
-  }
-  plant_init(&p);
-  float u = PLANT_MASS * PLANT_G;
-  for (uint32_t k = 0; k < PLANT_MAX_STEPS; k++) {
-    if (k == PLANT_REQUEST_STEP) {
-      quadland_lander_request_landing(&lander);
-    }
-    float y = (p.z - plant_zd(&p)) + plant_noise(&p, PLANT_RANGE_NOISE);
-    float a = p.a + plant_noise(&p, PLANT_ACCEL_NOISE);
-    if (quadland_lander_step(&lander, PLANT_DT, a, y, true, &cmd, &err) != QUADLAND_STATUS_OK) {
-      fprintf(stderr, "step %u: %s\n", (unsigned)k, err.message);
-      return 1;
-    }
-    printf("%u %d %08x\n", (unsigned)k, (int)cmd.mode, (unsigned)bits(cmd.thrust));
-    if (cmd.changed) {
-      char why[128];
-      quadland_reason_text(&lander, why, sizeof why);
-      printf("change %u %d->%d %d %s\n", (unsigned)k, (int)cmd.from, (int)cmd.mode,
-             (int)cmd.reason, why);
-    }
-    u = cmd.thrust;
-    plant_step(&p, u);
-    if (p.z - plant_zd(&p) <= 0.0f) {
-      float v = p.v - plant_zd_dot(&p);
-      printf("contact %u %08x %.4f\n", (unsigned)k, (unsigned)bits(v), (double)v);
-      return fabsf(v) <= 0.15f ? 0 : 1;
-    }
-  }
-  printf("no contact\n");
-  return 1;
-}
+static void to_stdout(const char *text) { fputs(text, stdout); }
 
 int main(void) {
   bad_inputs();
-  int flown = fly();
+  FlightOutcome o = flight_run(&lander, to_stdout);
   if (failures > 0) {
     fprintf(stderr, "%d check(s) failed\n", failures);
     return 1;
   }
-  fprintf(stderr, flown == 0 ? "landed softly\n" : "did not land softly\n");
-  return flown;
+  int soft = o.landed && !o.failed && fabsf(o.rel_speed) <= 0.15f;
+  fprintf(stderr, "%s after %u steps, relative speed %.4f m/s\n",
+          soft ? "landed softly" : "did not land softly", (unsigned)o.steps, (double)o.rel_speed);
+  return soft ? 0 : 1;
 }

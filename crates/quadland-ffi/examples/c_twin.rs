@@ -1,4 +1,4 @@
-//! The Rust twin of `c/host_test.c`'s landing: the same plant (`c/plant.h`, transcribed
+//! The Rust twin of the C programs' landing (`c/flight.h`): the same plant (`c/plant.h`, transcribed
 //! operation for operation), the same inputs, flown through the Rust API
 //! (`quadland_core::Lander<f32>`) instead of the C ABI. It prints the same trace;
 //! `scripts/c-host.sh` requires the two to be identical byte for byte.
@@ -110,7 +110,8 @@ fn main() {
         p.step(cmd.thrust);
         if p.z - p.zd() <= 0.0 {
             let v = p.v - p.zd_dot();
-            println!("contact {k} {:08x} {v:.4}", v.to_bits());
+            println!("contact {k} {:08x}", v.to_bits());
+            eprintln!("contact at step {k}, relative speed {v:.4} m/s");
             std::process::exit(if v.abs() <= 0.15 { 0 } else { 1 });
         }
     }
