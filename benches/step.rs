@@ -152,8 +152,11 @@ fn benches(c: &mut Criterion) {
 }
 
 fn config() -> Criterion {
-    // Short runs: the machine is shared (see BENCHMARKS.md).
+    // Short runs: the machine is shared (see BENCHMARKS.md). No plots: plotters needs
+    // system fonts, which a bare machine does not have (the documented command panicked
+    // there with `FontUnavailable`); the table and target/criterion's JSON remain.
     Criterion::default()
+        .without_plots()
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2))
         .sample_size(50)

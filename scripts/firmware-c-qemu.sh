@@ -4,7 +4,9 @@
 # landing of crates/quadland-ffi/c/flight.h) with Debian's gcc-arm-none-eabi against it, runs
 # it under qemu-system-arm -machine mps2-an386, and requires its trace (mode and thrust bits
 # of every step, the mode changes, the contact) to equal the Rust API's on the host
-# (examples/c_twin.rs) byte for byte, and the landing to be soft.
+# (examples/c_twin.rs) byte for byte, and the landing to be soft. QEMU runs with
+# -icount shift=0 (one instruction per nanosecond of virtual time), so the firmware's
+# SysTick counts give the instructions per quadland_lander_step, by mode.
 #
 #   bash scripts/firmware-c-qemu.sh
 #
@@ -25,7 +27,10 @@ if [ ${#need[@]} -gt 0 ]; then
 fi
 rustup target list --installed | grep -qx thumbv7em-none-eabihf || rustup target add thumbv7em-none-eabihf >&2
 
-cargo build -q --release -p quadland-ffi --target thumbv7em-none-eabihf --no-default-features
+# Fat LTO and one codegen unit, as the Rust firmware: the core's constants fold into f32
+# code only when it is inlined across crates.
+CARGO_PROFILE_RELEASE_LTO=fat CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1 \
+  cargo build -q --release -p quadland-ffi --target thumbv7em-none-eabihf --no-default-features
 lib=target/thumbv7em-none-eabihf/release/libquadland_ffi.a
 elf="$out/quadland-c-firmware.elf"
 arm-none-eabi-gcc -std=c11 -O2 -Wall -Wextra -Werror -ffp-contract=off \
@@ -36,16 +41,16 @@ arm-none-eabi-size "$elf" | tee "$out/size.txt"
 
 # Semihosting output arrives on QEMU's stderr.
 set +e
-timeout 600 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
+timeout 600 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -icount shift=0 \
   -semihosting-config enable=on,target=native -kernel "$elf" >"$out/qemu.out" 2>"$out/target.txt"
 rc=$?
 set -e
-grep -E '^(change|contact|no contact|stack_high_water|RESULT|FAULT|init|step)' "$out/target.txt" || true
+grep -E '^(change|contact|no contact|stack_high_water|instructions_|RESULT|FAULT|init|step)' "$out/target.txt" || true
 echo "QEMU exit code: $rc"
 
 cargo build -q -p quadland-ffi --example c_twin
 target/debug/examples/c_twin >"$out/rust.txt" 2>/dev/null || true
-grep -v -E '^(stack_high_water|RESULT)' "$out/target.txt" >"$out/trace.txt" || true
+grep -v -E '^(stack_high_water|instructions_|RESULT)' "$out/target.txt" >"$out/trace.txt" || true
 if ! cmp -s "$out/trace.txt" "$out/rust.txt"; then
   echo "the Cortex-M4F trace differs from the Rust API's on the host:" >&2
   diff "$out/trace.txt" "$out/rust.txt" | head -20 >&2

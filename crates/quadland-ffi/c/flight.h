@@ -17,6 +17,15 @@
 
 typedef void (*flight_sink)(const char *text);
 
+/* Hooks around each quadland_lander_step (the firmware counts instructions with them);
+   `mode` is the mode before the step. Nothing by default. */
+#ifndef FLIGHT_STEP_BEGIN
+#define FLIGHT_STEP_BEGIN()
+#endif
+#ifndef FLIGHT_STEP_END
+#define FLIGHT_STEP_END(mode)
+#endif
+
 /* Appends the decimal digits of v to *p. */
 static inline void flight_u32(char **p, uint32_t v) {
   char d[10];
@@ -67,11 +76,15 @@ static inline FlightOutcome flight_run(QuadlandLander *lander, flight_sink out) 
     return o;
   }
   plant_init(&p);
+  QuadlandMode mode = QUADLAND_MODE_HOVER;
   for (uint32_t k = 0; k < PLANT_MAX_STEPS; k++) {
     if (k == PLANT_REQUEST_STEP) quadland_lander_request_landing(lander);
     float y = (p.z - plant_zd(&p)) + plant_noise(&p, PLANT_RANGE_NOISE);
     float a = p.a + plant_noise(&p, PLANT_ACCEL_NOISE);
-    if (quadland_lander_step(lander, PLANT_DT, a, y, true, &cmd, &err) != QUADLAND_STATUS_OK) {
+    FLIGHT_STEP_BEGIN();
+    QuadlandStatus st = quadland_lander_step(lander, PLANT_DT, a, y, true, &cmd, &err);
+    FLIGHT_STEP_END(mode);
+    if (st != QUADLAND_STATUS_OK) {
       out("step failed: ");
       out(err.message);
       out("\n");
@@ -105,6 +118,7 @@ static inline FlightOutcome flight_run(QuadlandLander *lander, flight_sink out) 
       *w = '\0';
       out(line);
     }
+    mode = cmd.mode;
     plant_step(&p, cmd.thrust);
     o.steps = k + 1;
     if (p.z - plant_zd(&p) <= 0.0f) {
