@@ -613,7 +613,9 @@ impl<T: Real> Lander<T> {
             State::Landing(landing) => {
                 let rel = self.estimator.relative_state();
                 let since = self.estimator.since_measurement();
-                if let Err(reason) = Self::landing_step(&self.config, landing, dt, est, rel, since)
+                let touched = self.mission.unconfirmed_since.is_some();
+                if let Err(reason) =
+                    Self::landing_step(&self.config, landing, dt, est, rel, since, touched)
                 {
                     self.go_around(reason, change);
                 }
@@ -1050,6 +1052,16 @@ impl<T: Real> Lander<T> {
     /// height), then, once the generator has touched down on the flare point, the flare:
     /// z_r = ẑ_d + h with h falling at `flare_speed` (down to −2·`flare_height`, so that a
     /// platform estimated slightly low is still reached). `Err` is the go-around reason.
+    ///
+    /// `touched`: this landing has already declared a contact that the thrust ramp did not
+    /// confirm (it resumed within `flare_height` of the deck). Its terminal descent then
+    /// never climbs blind: the blind floor is capped at the reference height it has. A
+    /// vehicle that has just touched the deck gains no margin by leaving it, and the climb
+    /// is a leap: in the 10 000-run campaign at `cbdbe37` a vehicle resting on the deck in
+    /// a resumed landing lost the range for 0.28 s, the floor climbed at full thrust to
+    /// 16 cm, and it fell back onto the deck at 0.306 m/s (run 3804, the campaign's only hard
+    /// contact).
+    #[allow(clippy::too_many_arguments)]
     fn landing_step(
         cfg: &LanderConfig<T>,
         landing: &mut Landing<T>,
@@ -1057,6 +1069,7 @@ impl<T: Real> Lander<T> {
         est: &MotionEstimate<T>,
         rel: Option<RelativeState<T>>,
         since_measurement: T,
+        touched: bool,
     ) -> Result<(), Reason> {
         let h_f = cfg.flare_height;
         let terminal = Self::terminal_profile(cfg);
@@ -1065,7 +1078,8 @@ impl<T: Real> Lander<T> {
                 // Never descend blind: while the relative distance is not measured the
                 // reference keeps the margin `blind_floor` (and is not anchored to an
                 // observer that only extrapolates).
-                let hold = Self::blind_floor(cfg, rel, since_measurement);
+                let hold = Self::blind_floor(cfg, rel, since_measurement)
+                    .map(|h| if touched { h.min(t.height()) } else { h });
                 if let (Some(r), None) = (rel, hold) {
                     t.resume(r.y);
                     t.anchor(&p, r.y, p.flare_height * lit(0.5));
@@ -1163,7 +1177,7 @@ impl<T: Real> Lander<T> {
                 landing.approach = Approach::Flare {
                     h: h + cfg.flare_speed * dt,
                 };
-                Self::landing_step(cfg, landing, dt, est, rel, since_measurement)
+                Self::landing_step(cfg, landing, dt, est, rel, since_measurement, touched)
             }
             Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
             Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
