@@ -14,8 +14,9 @@
 //!   pointers, storage that is misaligned or was never initialised, an invalid
 //!   configuration, NaN/Inf inputs and `dt <= 0` all return codes.
 //! * **Nothing panics or unwinds across the boundary.** The core is panic-free (the
-//!   firmware example proves it at link time); these wrappers index nothing and unwrap
-//!   nothing, and an `extern "C"` function aborts rather than unwinds in any case.
+//!   Rust firmware example proves it at link time); these wrappers unwrap nothing, their
+//!   only indexing (text copied into fixed buffers) is bounded by the length checked just
+//!   before, and an `extern "C"` function aborts rather than unwinds in any case.
 //!
 //! ```c
 //! #include "quadland.h"
