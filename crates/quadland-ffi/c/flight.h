@@ -23,7 +23,7 @@ typedef void (*flight_sink)(const char *text);
 #define FLIGHT_STEP_BEGIN()
 #endif
 #ifndef FLIGHT_STEP_END
-#define FLIGHT_STEP_END(mode)
+#define FLIGHT_STEP_END(mode) ((void)(mode))
 #endif
 
 /* Appends the decimal digits of v to *p. */
