@@ -311,6 +311,48 @@ unsafe fn lander_ref<'a>(lander: *const QuadlandLander) -> Result<&'a Inner, Qua
     }
 }
 
+/// Runs `f` on an initialised lander; otherwise the status of the refusal.
+///
+/// # Safety
+/// As for [`quadland_lander_step`]'s `lander`.
+unsafe fn with_lander(lander: *mut QuadlandLander, f: impl FnOnce(&mut Inner)) -> QuadlandStatus {
+    // SAFETY: the caller's guarantee.
+    match unsafe { lander_mut(lander) } {
+        Ok(i) => {
+            f(i);
+            QuadlandStatus::Ok
+        }
+        Err(s) => s,
+    }
+}
+
+/// Writes what `f` reads from an initialised lander to `out`: the lander is checked
+/// first, then `out` (NULL: `QUADLAND_STATUS_NULL_POINTER`); `f` returning `None` (nothing
+/// to report yet) is `QUADLAND_STATUS_NOT_INITIALISED`.
+///
+/// # Safety
+/// As for [`quadland_lander_step`]'s `lander`; `out` is NULL or valid for a write.
+unsafe fn read_out<V>(
+    lander: *const QuadlandLander,
+    out: *mut V,
+    f: impl FnOnce(&Inner) -> Option<V>,
+) -> QuadlandStatus {
+    // SAFETY: the caller's guarantee.
+    let i = match unsafe { lander_ref(lander) } {
+        Ok(i) => i,
+        Err(s) => return s,
+    };
+    if out.is_null() {
+        return QuadlandStatus::NullPointer;
+    }
+    let Some(v) = f(i) else {
+        return QuadlandStatus::NotInitialised;
+    };
+    // SAFETY: non-NULL, valid for a write by the caller's guarantee.
+    unsafe { out.write(v) };
+    QuadlandStatus::Ok
+}
+
 /// Requests a landing: the lander starts one as soon as the estimate, the look-ahead and
 /// the range latency allow (`quadland_waiting_text` says what it waits for).
 ///
@@ -321,13 +363,7 @@ pub unsafe extern "C" fn quadland_lander_request_landing(
     lander: *mut QuadlandLander,
 ) -> QuadlandStatus {
     // SAFETY: the caller's guarantee.
-    match unsafe { lander_mut(lander) } {
-        Ok(i) => {
-            i.lander.request_landing();
-            QuadlandStatus::Ok
-        }
-        Err(s) => s,
-    }
+    unsafe { with_lander(lander, |i| i.lander.request_landing()) }
 }
 
 /// Withdraws a pending landing request (a landing in progress is not affected, as in
@@ -340,13 +376,7 @@ pub unsafe extern "C" fn quadland_lander_cancel_landing(
     lander: *mut QuadlandLander,
 ) -> QuadlandStatus {
     // SAFETY: the caller's guarantee.
-    match unsafe { lander_mut(lander) } {
-        Ok(i) => {
-            i.lander.cancel_landing();
-            QuadlandStatus::Ok
-        }
-        Err(s) => s,
-    }
+    unsafe { with_lander(lander, |i| i.lander.cancel_landing()) }
 }
 
 /// Writes the current mode to `mode`.
@@ -359,16 +389,7 @@ pub unsafe extern "C" fn quadland_lander_mode(
     mode: *mut QuadlandMode,
 ) -> QuadlandStatus {
     // SAFETY: the caller's guarantee.
-    let i = match unsafe { lander_ref(lander) } {
-        Ok(i) => i,
-        Err(s) => return s,
-    };
-    if mode.is_null() {
-        return QuadlandStatus::NullPointer;
-    }
-    // SAFETY: non-NULL, valid for a write by the caller's guarantee.
-    unsafe { mode.write(QuadlandMode::from(i.lander.mode())) };
-    QuadlandStatus::Ok
+    unsafe { read_out(lander, mode, |i| Some(QuadlandMode::from(i.lander.mode()))) }
 }
 
 /// Writes the reason of the last mode change to `reason` (`QUADLAND_REASON_NONE` before
@@ -382,19 +403,14 @@ pub unsafe extern "C" fn quadland_lander_last_reason(
     reason: *mut QuadlandReason,
 ) -> QuadlandStatus {
     // SAFETY: the caller's guarantee.
-    let i = match unsafe { lander_ref(lander) } {
-        Ok(i) => i,
-        Err(s) => return s,
-    };
-    if reason.is_null() {
-        return QuadlandStatus::NullPointer;
+    unsafe {
+        read_out(lander, reason, |i| {
+            Some(
+                i.last_change
+                    .map_or(QuadlandReason::None, |c| QuadlandReason::from(c.reason)),
+            )
+        })
     }
-    let r = i
-        .last_change
-        .map_or(QuadlandReason::None, |c| QuadlandReason::from(c.reason));
-    // SAFETY: non-NULL, valid for a write by the caller's guarantee.
-    unsafe { reason.write(r) };
-    QuadlandStatus::Ok
 }
 
 /// Copies `text` into the caller's `buf` of `len` bytes, NUL-terminated.
@@ -475,17 +491,9 @@ pub unsafe extern "C" fn quadland_lander_diagnostics(
     out: *mut QuadlandDiagnostics,
 ) -> QuadlandStatus {
     // SAFETY: the caller's guarantee.
-    let i = match unsafe { lander_ref(lander) } {
-        Ok(i) => i,
-        Err(s) => return s,
-    };
-    if out.is_null() {
-        return QuadlandStatus::NullPointer;
+    unsafe {
+        read_out(lander, out, |i| {
+            i.lander.diagnostics().map(QuadlandDiagnostics::from)
+        })
     }
-    let Some(d) = i.lander.diagnostics() else {
-        return QuadlandStatus::NotInitialised;
-    };
-    // SAFETY: non-NULL, valid for a write by the caller's guarantee.
-    unsafe { out.write(QuadlandDiagnostics::from(d)) };
-    QuadlandStatus::Ok
 }
