@@ -75,6 +75,7 @@ pub mod estimation;
 pub mod reference;
 pub mod scalar;
 pub mod supervisor;
+mod trig;
 
 pub use control::*;
 pub use error::{ConfigError, InputError};

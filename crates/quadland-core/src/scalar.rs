@@ -5,11 +5,59 @@ use nalgebra::RealField;
 
 /// A real scalar usable by every quadland algorithm: `f32` or `f64`.
 ///
-/// Blanket-implemented for every `nalgebra::RealField + Copy`; the maths comes from
-/// `libm` in `no_std` builds.
-pub trait Real: RealField + Copy {}
+/// Implemented for `f32` and `f64`. The maths comes from `libm` in `no_std` builds
+/// (through nalgebra's `RealField`), except [`Real::sincos`] in `f32`.
+pub trait Real: RealField + Copy {
+    /// (sin x, cos x). `f64`: `libm`'s `sin` and `cos`. `f32`: an `f32`-only kernel
+    /// (Cephes' `sinf`/`cosf`), because `libm`'s `sinf` computes in `f64`, which a
+    /// single-precision FPU (the Cortex-M4F's) runs in software: within 2·2⁻²⁴ of the
+    /// exact values for |x| ≤ 8192, within one more ulp(x) above, NaN for non-finite x.
+    fn sincos(self) -> (Self, Self);
 
-impl<T: RealField + Copy> Real for T {}
+    /// cos x, as [`Real::sincos`] computes it.
+    fn cosine(self) -> Self {
+        self.sincos().1
+    }
+
+    /// A count (of samples, bins, grid points) as a scalar: `n as f32` or `n as f64`,
+    /// exact below 2²⁴ (no detour through `f64`, which `f32` firmware would emulate).
+    fn from_count(n: usize) -> Self;
+
+    /// A non-negative value as a count: truncated, saturating, 0 for NaN (Rust's `as`).
+    fn to_count(self) -> usize;
+}
+
+impl Real for f32 {
+    fn sincos(self) -> (f32, f32) {
+        crate::trig::sin_cos_f32(self)
+    }
+
+    fn from_count(n: usize) -> f32 {
+        n as f32
+    }
+
+    fn to_count(self) -> usize {
+        self as usize
+    }
+}
+
+impl Real for f64 {
+    fn sincos(self) -> (f64, f64) {
+        nalgebra::ComplexField::sin_cos(self)
+    }
+
+    fn cosine(self) -> f64 {
+        nalgebra::ComplexField::cos(self)
+    }
+
+    fn from_count(n: usize) -> f64 {
+        n as f64
+    }
+
+    fn to_count(self) -> usize {
+        self as usize
+    }
+}
 
 /// Standard gravity g in m/s², the `g` of eqs. (1) and (4).
 pub const GRAVITY: f64 = 9.81;

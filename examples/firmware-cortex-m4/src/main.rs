@@ -1,5 +1,5 @@
 //! The firmware (target `thumbv7em-none-eabihf`, QEMU `mps2-an386`) and its host twin
-//! (any std target): both run [`quadland_firmware::scenario::run`] and print the same
+//! (any std target): both build the Lander with [`quadland_firmware::scenario::make_lander`], run [`quadland_firmware::scenario::run`] and print the same
 //! report. The firmware adds the stack high-water mark and exits through semihosting with
 //! 0 when the landing succeeded.
 #![cfg_attr(target_os = "none", no_std)]
@@ -7,8 +7,10 @@
 
 #[cfg(target_os = "none")]
 mod firmware {
+    use core::mem::MaybeUninit;
     use cortex_m_rt::entry;
     use cortex_m_semihosting::{debug, nr, syscall};
+    use quadland_core::Lander;
     use quadland_firmware::{report, scenario};
 
     // The "no reachable panic" proof: this symbol is defined nowhere, so the link fails
@@ -40,6 +42,10 @@ mod firmware {
     }
 
     const PAINT: u32 = 0x5AFE_C0DE;
+
+    /// The Lander's home: a static (in .bss, 8-aligned), built in place by
+    /// [`scenario::make_lander`], so that the control loop's stack holds none of it.
+    static mut LANDER: MaybeUninit<Lander<f32>> = MaybeUninit::uninit();
 
     /// Opens the host's stdout (":tt" in write mode), or `None`.
     fn host_stdout() -> Option<usize> {
@@ -91,8 +97,18 @@ mod firmware {
     #[entry]
     fn main() -> ! {
         paint_stack();
-        let outcome = scenario::run();
-        let hwm = stack_high_water();
+        // SAFETY: `main` runs once and no interrupt touches LANDER: this is the only
+        // reference ever made to it.
+        let slot = unsafe { (&raw mut LANDER).as_mut() };
+        let lander = slot.and_then(scenario::make_lander);
+        let hwm_build = stack_high_water();
+        paint_stack();
+        let outcome = match lander {
+            Some(lander) => scenario::run(lander),
+            None => scenario::Outcome::not_built(),
+        };
+        let hwm_loop = stack_high_water();
+        let hwm = hwm_build.max(hwm_loop);
         let ram_free = (&raw mut _stack_start) as usize - (&raw mut __sheap) as usize;
         if let Some(fd) = host_stdout() {
             let mut sink = |b: &[u8]| host_write(fd, b);
@@ -100,6 +116,10 @@ mod firmware {
             let mut l = report::Line::new();
             l.str("stack_high_water_bytes=").u64(hwm as u64);
             l.str(" (of ").u64(ram_free as u64).str(" free)\n");
+            sink(l.as_bytes());
+            let mut l = report::Line::new();
+            l.str("stack_build_bytes=").u64(hwm_build as u64);
+            l.str(" stack_loop_bytes=").u64(hwm_loop as u64).str("\n");
             sink(l.as_bytes());
             let mut l = report::Line::new();
             l.str(if outcome.landed {
@@ -123,7 +143,11 @@ mod firmware {
 #[cfg(not(target_os = "none"))]
 fn main() {
     use std::io::Write;
-    let outcome = quadland_firmware::scenario::run();
+    let mut slot = Box::new(std::mem::MaybeUninit::uninit());
+    let outcome = match quadland_firmware::scenario::make_lander(&mut slot) {
+        Some(lander) => quadland_firmware::scenario::run(lander),
+        None => quadland_firmware::scenario::Outcome::not_built(),
+    };
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();
     let mut sink = |b: &[u8]| {
@@ -135,7 +159,6 @@ fn main() {
     } else {
         b"RESULT: FAIL\n"
     });
-    drop(sink);
     let _ = lock.flush();
     std::process::exit(if outcome.landed { 0 } else { 1 });
 }

@@ -10,7 +10,7 @@
 //! contact is taken at the end of the substep, where the simulator locates it inside the
 //! substep on the Hermite interpolant (so contact times differ by up to one substep, 2.5 ms).
 
-use libm::{cosf, sinf};
+use quadland_core::Real;
 
 /// Standard gravity, m/s² (as in the core).
 pub const GRAVITY: f32 = 9.81;
@@ -31,19 +31,19 @@ impl Platform {
 
     /// z_d(t), m.
     pub fn zd(&self, t: f32) -> f32 {
-        self.amplitude * sinf(self.omega() * t)
+        self.amplitude * (self.omega() * t).sincos().0
     }
 
     /// ż_d(t), m/s.
     pub fn zd_dot(&self, t: f32) -> f32 {
         let w = self.omega();
-        self.amplitude * w * cosf(w * t)
+        self.amplitude * w * (w * t).cosine()
     }
 
     /// z̈_d(t), m/s².
     pub fn zd_ddot(&self, t: f32) -> f32 {
         let w = self.omega();
-        -self.amplitude * w * w * sinf(w * t)
+        -self.amplitude * w * w * (w * t).sincos().0
     }
 }
 

@@ -99,7 +99,11 @@ impl Line {
         while shift > 0 {
             shift -= 4;
             let nib = ((bits >> shift) & 0xf) as u8;
-            self.byte(if nib < 10 { b'0' + nib } else { b'a' + nib - 10 });
+            self.byte(if nib < 10 {
+                b'0' + nib
+            } else {
+                b'a' + nib - 10
+            });
         }
         self
     }

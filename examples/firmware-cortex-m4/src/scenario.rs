@@ -2,8 +2,9 @@
 //! 3 m hover to motors off. Deterministic: sensor noise from a fixed-seed xorshift32.
 
 use crate::plant::{Plant, PlantConfig, Platform};
-use quadland_core::{Lander, Mode, Reason};
+use core::mem::MaybeUninit;
 use quadland_core::LanderConfig;
+use quadland_core::{Lander, Mode, Reason};
 
 /// Control period, s (100 Hz).
 pub const DT: f32 = 0.01;
@@ -57,6 +58,38 @@ pub struct Outcome {
     pub thrust_sum: f32,
 }
 
+impl Outcome {
+    /// Nothing run yet: no landing, no contact, no error.
+    pub fn not_run() -> Self {
+        Outcome {
+            landed: false,
+            final_mode: Mode::Hover,
+            attempts: 0,
+            go_arounds: 0,
+            trigger_time: f32::NAN,
+            planned_duration: f32::NAN,
+            landing_duration: f32::NAN,
+            impact_time: f32::NAN,
+            impact_speed: f32::NAN,
+            min_clearance: f32::INFINITY,
+            abort_min_clearance: f32::INFINITY,
+            contacts: 0,
+            step_errors: 0,
+            steps: 0,
+            final_time: 0.0,
+            thrust_sum: 0.0,
+        }
+    }
+
+    /// The Lander could not be built (its configuration was refused): one step error.
+    pub fn not_built() -> Self {
+        Self {
+            step_errors: 1,
+            ..Self::not_run()
+        }
+    }
+}
+
 /// xorshift32: deterministic pseudo-noise.
 struct XorShift32(u32);
 
@@ -77,34 +110,23 @@ impl XorShift32 {
     }
 }
 
-/// Runs the scenario.
-pub fn run() -> Outcome {
+/// Builds the `Lander<f32>` (default configuration) into `slot`: a firmware keeps it in
+/// a static, not on the control task's stack. `None` if the configuration is refused.
+#[inline(never)]
+pub fn make_lander(slot: &mut MaybeUninit<Lander<f32>>) -> Option<&mut Lander<f32>> {
+    Lander::<f32>::new(LanderConfig::default())
+        .ok()
+        .map(|l| slot.write(l))
+}
+
+/// Runs the scenario on a freshly built `lander` (see [`make_lander`]).
+#[inline(never)]
+pub fn run(lander: &mut Lander<f32>) -> Outcome {
     let platform = Platform {
         amplitude: 0.1,
         freq_hz: 0.3,
     };
-    let mut o = Outcome {
-        landed: false,
-        final_mode: Mode::Hover,
-        attempts: 0,
-        go_arounds: 0,
-        trigger_time: f32::NAN,
-        planned_duration: f32::NAN,
-        landing_duration: f32::NAN,
-        impact_time: f32::NAN,
-        impact_speed: f32::NAN,
-        min_clearance: f32::INFINITY,
-        abort_min_clearance: f32::INFINITY,
-        contacts: 0,
-        step_errors: 0,
-        steps: 0,
-        final_time: 0.0,
-        thrust_sum: 0.0,
-    };
-    let Ok(mut lander) = Lander::<f32>::new(LanderConfig::default()) else {
-        o.step_errors = 1;
-        return o;
-    };
+    let mut o = Outcome::not_run();
     lander.request_landing();
     let mut plant = Plant::new(PlantConfig::default(), START_HEIGHT);
     let mut rng = XorShift32(0x2545_f491);

@@ -74,7 +74,7 @@ pub const HOVER_INIT_MAX_WINDOW: f64 = 60.0;
 /// least `window`.
 pub fn hover_bin_length<T: Real>(window: T) -> T {
     let min: T = lit(HOVER_INIT_DT);
-    (window / lit(HOVER_INIT_CAPACITY as f64)).max(min)
+    (window / T::from_count(HOVER_INIT_CAPACITY)).max(min)
 }
 
 /// Configuration of [`HoverInitializer`].
@@ -139,7 +139,7 @@ impl<T: Real> HoverInitConfig<T> {
         if self.min_samples < 8 {
             return Err(ConfigError::new(
                 "min_samples",
-                lit::<T>(self.min_samples as f64),
+                T::from_count(self.min_samples),
                 ">= 8",
             ));
         }
@@ -155,7 +155,7 @@ impl<T: Real> HoverInitConfig<T> {
         if self.max_grid < 3 {
             return Err(ConfigError::new(
                 "max_grid",
-                lit::<T>(self.max_grid as f64),
+                T::from_count(self.max_grid),
                 ">= 3",
             ));
         }
@@ -294,7 +294,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     /// (the window could never span one period of the lowest frequency).
     pub fn new(cfg: HoverInitConfig<T>) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        if lit::<T>(W as f64) * cfg.dt * cfg.f_min < T::one() {
+        if T::from_count(W) * cfg.dt * cfg.f_min < T::one() {
             return Err(ConfigError::new(
                 "f_min",
                 cfg.f_min,
@@ -500,7 +500,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 need: cfg.min_samples,
             });
         }
-        let mean = mean / lit::<T>(n as f64);
+        let mean = mean / T::from_count(n);
         let span = -tau_min;
         let need = T::one() / cfg.f_min;
         if span < need {
@@ -535,7 +535,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             let mut rr = T::zero();
             for (tau, r) in data() {
                 let u = tau * inv_span;
-                let (s, c) = (omega * tau).sin_cos();
+                let (s, c) = (omega * tau).sincos();
                 let phi = SVector::<T, 5>::new(T::one(), u, u * u, s, c);
                 a.ger(T::one(), &phi, &phi, T::one());
                 b.axpy(r, &phi, T::one());
@@ -551,15 +551,15 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         let w_max = T::two_pi() * cfg.f_max;
         let fine = T::two_pi() / (lit::<T>(4.0) * span);
         let count_f = ((w_max - w_min) / fine).ceil() + T::one();
-        let count = if count_f >= lit::<T>(cfg.max_grid as f64) {
+        let count = if count_f >= T::from_count(cfg.max_grid) {
             cfg.max_grid
         } else {
             // count_f is a small positive integer here (< max_grid).
-            to_f64(count_f) as usize
+            count_f.to_count()
         }
         .max(3);
-        let step = (w_max - w_min) / lit::<T>((count - 1) as f64);
-        let grid = |i: usize| w_min + step * lit::<T>(i as f64);
+        let step = (w_max - w_min) / T::from_count(count - 1);
+        let grid = |i: usize| w_min + step * T::from_count(i);
         let mut best: Option<(usize, T)> = None;
         for i in 0..count {
             if let Some((rss, _)) = lin(grid(i)) {
@@ -592,7 +592,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
 
         let model = |theta: &SVector<T, 6>, tau: T| {
             let u = tau * inv_span;
-            let (s, c) = (theta.b * tau).sin_cos();
+            let (s, c) = (theta.b * tau).sincos();
             let f = theta.x + theta.y * u + theta.z * u * u + theta.w * s + theta.a * c;
             let j =
                 SVector::<T, 6>::new(T::one(), u, u * u, s, c, tau * (theta.w * c - theta.a * s));
@@ -656,7 +656,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         } else {
             T::zero()
         };
-        let nf = lit::<T>(n as f64);
+        let nf = T::from_count(n);
         let sigma2 = rss / (nf - lit(6.0)) * (T::one() + rho) / (T::one() - rho);
         let jtj_inv = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?

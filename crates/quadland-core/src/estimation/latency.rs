@@ -183,7 +183,7 @@ impl<T: Real> LatencyEstimator<T> {
     /// the reference stays continuous.
     pub fn dither(&self, amplitude: T) -> (T, T, T) {
         let w = Self::omega();
-        let (s, c) = (w * self.t).sin_cos();
+        let (s, c) = (w * self.t).sincos();
         (
             amplitude * c,
             amplitude / w * s,
@@ -254,7 +254,7 @@ impl<T: Real> LatencyEstimator<T> {
     /// by Bonnet's recurrence (n+1)·P_{n+1} = (2n+1)·x·P_n − n·P_{n−1}.
     fn regressors(tau: T, t: T, block: T) -> SVector<T, NREG> {
         let x = lit::<T>(2.0) * tau / block - T::one();
-        let (s, c) = (Self::omega() * t).sin_cos();
+        let (s, c) = (Self::omega() * t).sincos();
         let (mut p_prev, mut p) = (T::one(), x);
         let mut n = T::zero();
         SVector::<T, NREG>::from_fn(|k, _| match k {
@@ -275,8 +275,8 @@ impl<T: Real> LatencyEstimator<T> {
     /// The 4-term Blackman–Harris weight at τ/T.
     fn window(tau: T, block: T) -> T {
         let p = T::two_pi() * tau / block;
-        lit::<T>(0.35875) - lit::<T>(0.48829) * p.cos() + lit::<T>(0.14128) * (p + p).cos()
-            - lit::<T>(0.01168) * (p + p + p).cos()
+        lit::<T>(0.35875) - lit::<T>(0.48829) * p.cosine() + lit::<T>(0.14128) * (p + p).cosine()
+            - lit::<T>(0.01168) * (p + p + p).cosine()
     }
 
     fn close_block(&mut self) -> bool {

@@ -98,7 +98,7 @@ impl<T: Real> PlatformState<T> {
     /// The state `tau` seconds ahead: (s, c) rotated by the angle ω·τ, ω unchanged.
     /// Exact for the sinusoid; `tau` may be negative.
     pub fn advanced(&self, tau: T) -> Self {
-        let (sn, cs) = (self.omega * tau).sin_cos();
+        let (sn, cs) = (self.omega * tau).sincos();
         Self {
             s: cs * self.s + sn * self.c,
             c: -sn * self.s + cs * self.c,

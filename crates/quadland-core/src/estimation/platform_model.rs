@@ -51,7 +51,7 @@ impl<T: Real> Model<T, PLATFORM_STATES, 1> for PlatformModel {
 
     fn propagate(&self, x: &PlatformVector<T>, a: &T, dt: T) -> PlatformVector<T> {
         let a = *a - x.b;
-        let (sn, cs) = (x.a * dt).sin_cos();
+        let (sn, cs) = (x.a * dt).sincos();
         PlatformVector::<T>::new(
             x.x + x.y * dt + lit::<T>(0.5) * a * dt * dt,
             x.y + a * dt,
@@ -408,7 +408,7 @@ impl<T: Real> PlatformUkf<T> {
         let d = self.ring.delay_integral(tau);
         let half: T = lit(0.5);
         let h = move |_: &PlatformModel, x: &PlatformVector<T>| {
-            let (sn, cs) = (x.a * tau).sin_cos();
+            let (sn, cs) = (x.a * tau).sincos();
             let z_past = x.x - x.y * tau + d - half * x.b * tau * tau;
             let zd_past = cs * x.z - sn * x.w;
             SVector::<T, 1>::new(z_past - zd_past)

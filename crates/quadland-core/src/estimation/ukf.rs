@@ -128,7 +128,7 @@ impl<T: Real> SigmaConfig<T> {
         crate::error::check_positive("alpha", self.alpha)?;
         crate::error::check_finite("beta", self.beta)?;
         crate::error::check_finite("kappa", self.kappa)?;
-        let c = self.alpha * self.alpha * (lit::<T>(n as f64) + self.kappa);
+        let c = self.alpha * self.alpha * (T::from_count(n) + self.kappa);
         if c.is_finite() && c > T::zero() {
             Ok(())
         } else {
@@ -143,7 +143,7 @@ impl<T: Real> SigmaConfig<T> {
     /// The weights for state size `n` (validated first).
     pub fn weights(&self, n: usize) -> Result<Weights<T>, ConfigError> {
         self.validate(n)?;
-        let nf = lit::<T>(n as f64);
+        let nf = T::from_count(n);
         let a2 = self.alpha * self.alpha;
         let lambda = a2 * (nf + self.kappa) - nf;
         let c = nf + lambda;
@@ -196,13 +196,18 @@ impl<T: Real, const N: usize> SigmaPoints<T, N, N> {
     ) -> Result<Self, UkfError> {
         let chol = Cholesky::new(P * w.scale).ok_or(UkfError::NotPositiveDefinite)?;
         let L = chol.l();
-        // Column iteration, not `column(i)`: no index, so no bounds check that a build at
-        // low optimisation might keep (the firmware's link-time no-panic proof).
+        // The columns as slices of the column-major storage, element by element: no index
+        // and no view, so nothing a size-optimised build (opt-level "s") keeps a bounds
+        // or length check for (the firmware's link-time no-panic proof). The same
+        // additions as `x ± L.column(i)`.
         let mut plus = [*x; N];
         let mut minus = [*x; N];
-        for ((p, m), c) in plus.iter_mut().zip(minus.iter_mut()).zip(L.column_iter()) {
-            *p = x + c;
-            *m = x - c;
+        let columns = L.as_slice().chunks_exact(N);
+        for ((p, m), c) in plus.iter_mut().zip(minus.iter_mut()).zip(columns) {
+            for (((pe, me), &xe), &ce) in p.iter_mut().zip(m.iter_mut()).zip(x.iter()).zip(c) {
+                *pe = xe + ce;
+                *me = xe - ce;
+            }
         }
         Ok(Self {
             center: *x,

@@ -279,7 +279,7 @@ impl<T: Real> VelocityCheck<T> {
             let e = *r - (c0 + c1 * *u + c2 * *u * *u);
             rss += e * e;
         }
-        let dof = lit::<T>(n as f64 - 3.0);
+        let dof = T::from_count(n) - lit::<T>(3.0);
         let var_fit = rss / dof * inv11;
         // Ż at t_c relative to the newest slot: the velocity at the centre's arrival.
         let v_fit = c1 + *vel.get(c)?;

@@ -147,7 +147,7 @@ impl<T: Real> LandingWindowConfig<T> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         crate::error::check_positive("sample_period", self.sample_period)?;
         crate::error::check_positive("horizon", self.horizon)?;
-        let most: T = lit((LANDING_WINDOW_PREDICTIONS - 2) as f64);
+        let most: T = T::from_count(LANDING_WINDOW_PREDICTIONS - 2);
         if self.horizon > most * self.sample_period {
             return Err(ConfigError::new(
                 "horizon",
@@ -158,7 +158,7 @@ impl<T: Real> LandingWindowConfig<T> {
         if self.window == 0 || self.window > LANDING_WINDOW_RESIDUALS {
             return Err(ConfigError::new(
                 "window",
-                lit::<T>(self.window as f64),
+                T::from_count(self.window),
                 "within 1..=32",
             ));
         }
@@ -405,7 +405,7 @@ pub fn chi_square_quantile<T: Real>(k: usize, alpha: T) -> T {
     let num = lit::<T>(2.515517) + t * (lit::<T>(0.802853) + t * lit::<T>(0.010328));
     let den = T::one() + t * (lit::<T>(1.432788) + t * (lit::<T>(0.189269) + t * lit(0.001308)));
     let z = t - num / den;
-    let kf: T = lit(k as f64);
+    let kf = T::from_count(k);
     let h = lit::<T>(2.0) / (lit::<T>(9.0) * kf);
     let base = T::one() - h + z * h.sqrt();
     kf * base * base * base
@@ -422,7 +422,7 @@ fn max_abs_cos<T: Real>(psi0: T, span: T) -> T {
     if k * pi <= psi0 + span {
         return T::one();
     }
-    let (a, b) = (psi0.cos().abs(), (psi0 + span).cos().abs());
+    let (a, b) = (psi0.cosine().abs(), (psi0 + span).cosine().abs());
     if a > b { a } else { b }
 }
 
@@ -431,7 +431,7 @@ impl<T: Real> LandingWindow<T> {
     pub fn new(config: LandingWindowConfig<T>) -> Result<Self, ConfigError> {
         config.validate()?;
         let n = config.window;
-        let threshold = chi_square_quantile(n, config.false_refusal_probability) / lit(n as f64);
+        let threshold = chi_square_quantile(n, config.false_refusal_probability) / T::from_count(n);
         Ok(Self::empty(config, threshold))
     }
 
@@ -491,7 +491,7 @@ impl<T: Real> LandingWindow<T> {
             .iter()
             .take(self.res_count)
             .fold(T::zero(), |acc, &v| acc + v);
-        Some(sum / lit(self.res_count as f64))
+        Some(sum / T::from_count(self.res_count))
     }
 
     /// Advances the clock by `dt`; compares every prediction at least `horizon` old with
@@ -558,7 +558,7 @@ impl<T: Real> LandingWindow<T> {
             let predicted = p.advanced(tau);
             let a = p.amplitude();
             let psi = predicted.phase();
-            let (sn, cs) = psi.sin_cos();
+            let (sn, cs) = psi.sincos();
             let d = &slot.deck;
             let var_pred = d.sigma_amplitude * d.sigma_amplitude * sn * sn
                 + a * a

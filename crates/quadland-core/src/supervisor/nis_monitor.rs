@@ -78,7 +78,7 @@ impl<T: Real> NisMonitor<T> {
         if self.count == 0 {
             return T::zero();
         }
-        let n: T = nalgebra::convert(self.count as f64);
+        let n = T::from_count(self.count);
         self.sum / n
     }
 
