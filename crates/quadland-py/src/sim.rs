@@ -287,7 +287,9 @@ impl SimResult {
 /// None takes the scenario's own `seed`, as the CLI does. `overrides` is a dict
 /// {"dotted.key": value} applied like the CLI's `--set` (e.g. {"lander.limits.v_max": 1.0});
 /// values may be bool, int, float, str or lists or dicts of them (None clears an optional
-/// key). `log` is a path where an MCAP log of the run is written (None: no log). The run
+/// key). `log` is a path where an MCAP log of the run is written (None: no log), its
+/// messages in `log_format` ("protobuf", the default, with Foxglove's 3-D scene topics;
+/// or "json"). The run
 /// releases the GIL. Ctrl-C raises `KeyboardInterrupt` within half a second; a log being
 /// written is then finished first, so the file is a complete MCAP of the run so far.
 ///
@@ -296,7 +298,7 @@ impl SimResult {
 /// OSError when a file cannot be read or written.
 #[pyfunction]
 #[pyo3(
-    signature = (scenario = None, *, seed = None, log = None, overrides = None)
+    signature = (scenario = None, *, seed = None, log = None, overrides = None, log_format = "protobuf")
 )]
 pub fn simulate(
     py: Python<'_>,
@@ -304,7 +306,16 @@ pub fn simulate(
     seed: Option<&Bound<'_, PyAny>>,
     log: Option<&Bound<'_, PyAny>>,
     overrides: Option<&Bound<'_, PyAny>>,
+    log_format: &str,
 ) -> PyResult<SimResult> {
+    let log_options = quadland_sim::LogOptions {
+        format: log_format.parse().map_err(|_| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "log_format {log_format:?}: expected \"protobuf\" or \"json\""
+            ))
+        })?,
+        ..quadland_sim::LogOptions::default()
+    };
     let sc = match scenario {
         Some(s) if !s.is_none() => load_scenario(s)?,
         _ => Scenario::builtin(quadland_sim::scenario::DEFAULT_SCENARIO).map_err(scenario_err)?,
@@ -321,7 +332,7 @@ pub fn simulate(
     };
     let sc2 = sc.clone();
     let res = run_interruptible(py, "simulate", None, move |stop, _| {
-        quadland_sim::simulate_with(&sc2, seed, log.as_deref(), Some(stop))
+        quadland_sim::simulate_logged(&sc2, seed, log.as_deref(), &log_options, Some(stop))
     })?;
     let columns = res
         .trace

@@ -10,6 +10,8 @@ import pytest
 import quadland
 
 TOPICS = {"/truth", "/sensors", "/estimate", "/reference", "/control", "/mode"}
+# Foxglove's 3-D scene (protobuf logs only).
+SCENE_TOPICS = {"/tf", "/scene"}
 
 
 @pytest.fixture(scope="module")
@@ -178,8 +180,8 @@ def check_log_against_run(r, path):
     """Every field of every topic of the MCAP log against the run's arrays (the proposed
     controller logs every topic but /mode at every control step, /mode at each change).
 
-    Equal means bit-equal: the log is JSON written with float round trip, and the trace and
-    the log take the same values. Where the trace has NaN for "does not exist" (no UKF yet,
+    Equal means bit-equal: the log holds protobuf doubles (or JSON written with float round
+    trip), and the trace and the log take the same values. Where the trace has NaN for "does not exist" (no UKF yet,
     no ARC output), the log writes a placeholder, which is checked too."""
     tomllib = pytest.importorskip("tomllib")
     scenario = tomllib.loads(quadland.log_info(path)["attachments"]["scenario.toml"].decode())
@@ -349,18 +351,27 @@ def test_log_info(logged):
     assert 'name = "fig6-oscillating"' in toml_text
 
 
-def test_log_with_mcap_package(logged):
+def check_with_mcap_package(r, path, encoding):
+    """The log through the third-party `mcap` reader: channels, schemas, metadata,
+    attachment, and /truth's time stamps against the run."""
     reader_mod = pytest.importorskip("mcap.reader")
-    r, path = logged
     with open(path, "rb") as f:
         reader = reader_mod.make_reader(f)
         summary = reader.get_summary()
         assert summary is not None
-        assert {c.topic for c in summary.channels.values()} == TOPICS
+        topics = {c.topic for c in summary.channels.values()}
+        assert topics == (TOPICS | SCENE_TOPICS if encoding == "protobuf" else TOPICS)
         for ch in summary.channels.values():
-            assert ch.message_encoding == "json"
-            assert summary.schemas[ch.schema_id].encoding == "jsonschema"
-            json.loads(summary.schemas[ch.schema_id].data)
+            schema = summary.schemas[ch.schema_id]
+            if encoding == "json":
+                assert ch.message_encoding == "json"
+                assert schema.encoding == "jsonschema"
+                json.loads(schema.data)
+            else:
+                assert ch.message_encoding == "protobuf"
+                assert schema.encoding == "protobuf"
+                want = "foxglove." if ch.topic in SCENE_TOPICS else "quadland."
+                assert schema.name.startswith(want), (ch.topic, schema.name)
         meta = [m for m in reader.iter_metadata() if m.name == "quadland"]
         assert len(meta) == 1
         assert meta[0].metadata["scenario"] == "fig6-oscillating"
@@ -368,15 +379,57 @@ def test_log_with_mcap_package(logged):
         atts = {a.name: a for a in reader.iter_attachments()}
         assert "scenario.toml" in atts
         assert b"fig6-oscillating" in bytes(atts["scenario.toml"].data)
-        count = 0
-        last_t = {}
-        for schema, channel, message in reader.iter_messages(topics=["/truth"]):
-            msg = json.loads(message.data)
-            assert message.log_time == round(msg["t"] * 1e9)
-            last_t[channel.topic] = msg["t"]
-            count += 1
-        assert count == len(r)
-        assert last_t["/truth"] == r.t[-1]
+
+
+def test_log_with_mcap_package(logged):
+    r, path = logged
+    check_with_mcap_package(r, path, "protobuf")
+
+
+def test_every_message_decodes_with_mcap_protobuf_support(logged):
+    # The third-party decoder (mcap-protobuf-support, Google's protobuf runtime) builds the
+    # message classes from the schemas in the file: every message of every topic decodes,
+    # /truth's fields equal the run's, and the scene topics are Foxglove's messages.
+    reader_mod = pytest.importorskip("mcap.reader")
+    decoder_mod = pytest.importorskip("mcap_protobuf.decoder")
+    r, path = logged
+    counts = {}
+    truths = []
+    with open(path, "rb") as f:
+        reader = reader_mod.make_reader(f, decoder_factories=[decoder_mod.DecoderFactory()])
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            assert type(decoded).DESCRIPTOR.full_name == schema.name
+            if channel.topic == "/truth":
+                assert message.log_time == round(decoded.t * 1e9)
+                truths.append(decoded)
+            elif channel.topic == "/tf":
+                assert {t.parent_frame_id for t in decoded.transforms} == {"world"}
+                assert {t.child_frame_id for t in decoded.transforms} <= {"deck", "vehicle", "reference"}
+            elif channel.topic == "/scene":
+                assert {e.id for e in decoded.entities} == {"deck", "vehicle", "reference"}
+    assert set(counts) == TOPICS | SCENE_TOPICS
+    assert counts["/truth"] == len(r) and counts["/scene"] == 1
+    assert [m.t for m in truths] == list(r.t)
+    assert [m.z for m in truths] == list(r.z)
+
+
+def test_json_log(tmp_path):
+    # A user who wants JSON asks for it: JSON Schemas, JSON messages, no scene topics, and
+    # the crate's reader gives the same columns as for the protobuf log.
+    path = tmp_path / "run.json.mcap"
+    r = quadland.simulate(seed=5, log=path, log_format="json")
+    check_with_mcap_package(r, path, "json")
+    reader_mod = pytest.importorskip("mcap.reader")
+    with open(path, "rb") as f:
+        n = 0
+        for schema, channel, message in reader_mod.make_reader(f).iter_messages(topics=["/truth"]):
+            assert message.log_time == round(json.loads(message.data)["t"] * 1e9)
+            n += 1
+    assert n == len(r)
+    check_log_against_run(r, path)
+    with pytest.raises(ValueError, match="log_format"):
+        quadland.simulate(seed=5, log=tmp_path / "x.mcap", log_format="xml")
 
 
 def test_log_path_types(tmp_path):

@@ -57,6 +57,9 @@ pub mod controller;
 pub mod error;
 pub mod figures;
 pub mod log;
+pub mod log_proto;
+pub mod log_scene;
+mod log_writer;
 pub mod overrides;
 pub mod plant;
 pub mod platform;
@@ -66,7 +69,7 @@ pub mod simulate;
 pub mod sweep;
 
 pub use error::{Result, SimError};
-pub use log::{LogMeta, Logger};
+pub use log::{LogFormat, LogMeta, LogOptions, Logger};
 pub use overrides::OverrideError;
 pub use plant::{Contact, Plant, PlantConfig, PlantState};
 pub use platform::{Platform, PlatformSpec, Sinusoid};
@@ -74,6 +77,6 @@ pub use scenario::{Controller, Scenario, ScenarioError};
 pub use sensors::{SensorConfig, SensorReading, Sensors};
 pub use simulate::{
     MODE_NAMES, MODES, PHASE_NAMES, PHASES, SimResult, Summary, Trace, mode_code, phase_code,
-    simulate, simulate_with,
+    simulate, simulate_logged, simulate_with,
 };
 pub use sweep::{Envelope, Outcome, SweepConfig, SweepRow, sweep, sweep_range};

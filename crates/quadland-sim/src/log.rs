@@ -1,14 +1,22 @@
-//! MCAP logs of a run: JSON messages with a JSON Schema per topic (Foxglove reads them:
-//! `message_encoding = "json"`, schema encoding `"jsonschema"`).
+//! MCAP logs of a run. By default every message is protobuf (`message_encoding =
+//! "protobuf"`, a `FileDescriptorSet` per schema, see [`crate::log_proto`]); with
+//! [`LogFormat::Json`] it is JSON with a JSON Schema per topic (`"json"` / `"jsonschema"`).
+//! Foxglove and the `mcap` tools read both.
 //!
-//! | topic        | message          |
-//! |--------------|------------------|
-//! | `/truth`     | [`TruthMsg`]     |
-//! | `/sensors`   | [`SensorsMsg`]   |
-//! | `/estimate`  | [`EstimateMsg`]  |
-//! | `/reference` | [`ReferenceMsg`] |
-//! | `/control`   | [`ControlMsg`]   |
-//! | `/mode`      | [`ModeMsg`]      |
+//! | topic        | message          | schema |
+//! |--------------|------------------|--------|
+//! | `/truth`     | [`TruthMsg`]     | `quadland.Truth` |
+//! | `/sensors`   | [`SensorsMsg`]   | `quadland.Sensors` |
+//! | `/estimate`  | [`EstimateMsg`]  | `quadland.Estimate` |
+//! | `/reference` | [`ReferenceMsg`] | `quadland.Reference` |
+//! | `/control`   | [`ControlMsg`]   | `quadland.Control` |
+//! | `/mode`      | [`ModeMsg`]      | `quadland.Mode` |
+//! | `/tf`        | the frames `deck`, `vehicle`, `reference` in `world` | `foxglove.FrameTransforms` |
+//! | `/scene`     | the deck, the vehicle and the reference as 3-D entities | `foxglove.SceneUpdate` |
+//!
+//! `/tf` and `/scene` (protobuf logs only) use Foxglove's own schemas, so that a log
+//! opened in Foxglove's 3-D panel shows the landing (see [`crate::log_scene`] and the
+//! layout `docs/foxglove-layout.json`); [`read_log`] returns the six `quadland` topics.
 //!
 //! Log and publish times are the sim time in nanoseconds. The file also holds a metadata
 //! record `"quadland"` (scenario name, seed, crate version) and, when given, the scenario
@@ -39,8 +47,11 @@
 //! ```
 
 use crate::error::{Result, SimError};
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, Compression, WriteOptions, Writer};
+use crate::log_proto::{self, Field, ProtoMessage, proto_message};
+use crate::log_scene;
+use crate::log_writer::{BATCH_BYTES, Batch, Entry, Registration, Sink, WriterThread};
+use mcap::records::Metadata;
+use mcap::{Attachment, Compression, WriteOptions};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -48,8 +59,8 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-/// A message type with its topic and JSON Schema.
-pub trait LogMessage: Serialize {
+/// A message type with its topic, its JSON Schema and its protobuf encoding.
+pub trait LogMessage: Serialize + ProtoMessage {
     /// Topic name, e.g. `"/truth"`.
     const TOPIC: &'static str;
     /// Schema name, e.g. `"quadland.Truth"`.
@@ -58,16 +69,28 @@ pub trait LogMessage: Serialize {
     const SCHEMA: &'static str;
     /// Sim time of the message, s (≥ 0).
     fn time(&self) -> f64;
+    /// The frames of the 3-D scene this message moves (none by default).
+    fn moves(&self) -> log_scene::Moves {
+        log_scene::Moves::default()
+    }
 }
 
 macro_rules! log_message {
     ($ty:ident, $topic:literal, $name:literal, $schema:expr) => {
+        log_message!($ty, $topic, $name, $schema, |_m| log_scene::Moves::default(
+        ));
+    };
+    ($ty:ident, $topic:literal, $name:literal, $schema:expr, |$m:ident| $moves:expr) => {
         impl LogMessage for $ty {
             const TOPIC: &'static str = $topic;
             const SCHEMA_NAME: &'static str = $name;
             const SCHEMA: &'static str = $schema;
             fn time(&self) -> f64 {
                 self.t
+            }
+            fn moves(&self) -> log_scene::Moves {
+                let $m = self;
+                $moves
             }
         }
     };
@@ -192,7 +215,13 @@ const REFERENCE_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020
 const CONTROL_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Control","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"u":{"type":"number","description":"thrust command, N"},"theta_hat":{"type":"number","description":"parameter estimate, kg"},"w1":{"type":"number"},"w2":{"type":"number"},"saturated":{"type":"boolean"}},"required":["t","u","theta_hat","w1","w2","saturated"]}"#;
 const MODE_SCHEMA: &str = r#"{"$schema":"https://json-schema.org/draft/2020-12/schema","title":"quadland.Mode","type":"object","properties":{"t":{"type":"number","description":"sim time, s"},"mode":{"type":"string"},"reason":{"type":"string"}},"required":["t","mode","reason"]}"#;
 
-log_message!(TruthMsg, "/truth", "quadland.Truth", TRUTH_SCHEMA);
+log_message!(TruthMsg, "/truth", "quadland.Truth", TRUTH_SCHEMA, |m| {
+    log_scene::Moves {
+        deck: Some(m.zd),
+        vehicle: Some(m.z),
+        reference: None,
+    }
+});
 log_message!(SensorsMsg, "/sensors", "quadland.Sensors", SENSORS_SCHEMA);
 log_message!(
     EstimateMsg,
@@ -204,10 +233,39 @@ log_message!(
     ReferenceMsg,
     "/reference",
     "quadland.Reference",
-    REFERENCE_SCHEMA
+    REFERENCE_SCHEMA,
+    |m| log_scene::Moves {
+        deck: None,
+        vehicle: None,
+        reference: Some(m.z),
+    }
 );
 log_message!(ControlMsg, "/control", "quadland.Control", CONTROL_SCHEMA);
 log_message!(ModeMsg, "/mode", "quadland.Mode", MODE_SCHEMA);
+
+proto_message!(TruthMsg, "Truth", { 1 t: Double, 2 z: Double, 3 z_dot: Double, 4 zd: Double, 5 zd_dot: Double, 6 contact: Bool });
+proto_message!(SensorsMsg, "Sensors", { 1 t: Double, 2 rel_distance: OptDouble, 3 accel: Double });
+proto_message!(EstimateMsg, "Estimate", {
+    1 t: Double, 2 x: Doubles, 3 p_diag: Doubles, 4 nis: OptDouble, 5 z: Double, 6 z_dot: Double,
+    7 zd: Double, 8 zd_dot: Double, 9 zd_ddot: Double, 10 rel: OptDouble, 11 rel_dot: OptDouble,
+    12 rel_sigma_dot: OptDouble, 13 rel_jerk_gain: OptDouble, 14 rel_noise_scale: OptDouble,
+});
+proto_message!(ReferenceMsg, "Reference", { 1 t: Double, 2 z: Double, 3 z_dot: Double, 4 z_ddot: Double, 5 phase: Str });
+proto_message!(ControlMsg, "Control", { 1 t: Double, 2 u: Double, 3 theta_hat: Double, 4 w1: Double, 5 w2: Double, 6 saturated: Bool });
+proto_message!(ModeMsg, "Mode", { 1 t: Double, 2 mode: Str, 3 reason: Str });
+
+/// The fields of the `quadland` schema named `name` (`"quadland.Truth"`, …).
+pub fn proto_fields(name: &str) -> Option<&'static [Field]> {
+    Some(match name {
+        "quadland.Truth" => TruthMsg::FIELDS,
+        "quadland.Sensors" => SensorsMsg::FIELDS,
+        "quadland.Estimate" => EstimateMsg::FIELDS,
+        "quadland.Reference" => ReferenceMsg::FIELDS,
+        "quadland.Control" => ControlMsg::FIELDS,
+        "quadland.Mode" => ModeMsg::FIELDS,
+        _ => return None,
+    })
+}
 
 /// (topic, schema name, schema) of every topic this crate writes, in registration order.
 pub const TOPICS: [(&str, &str, &str); 6] = [
@@ -264,9 +322,62 @@ impl LogMeta {
     }
 }
 
+/// The encoding of the messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LogFormat {
+    /// Protobuf (the default): compact and fast; Foxglove's 3-D scene topics included.
+    #[default]
+    Protobuf,
+    /// JSON with JSON Schemas: readable with any JSON tool; no 3-D scene topics.
+    Json,
+}
+
+impl std::str::FromStr for LogCompression {
+    type Err = SimError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "zstd" => Ok(Self::Zstd),
+            "lz4" => Ok(Self::Lz4),
+            "none" => Ok(Self::None),
+            _ => Err(SimError::Log(format!(
+                "log compression {s:?}: expected \"lz4\", \"zstd\" or \"none\""
+            ))),
+        }
+    }
+}
+
+impl std::str::FromStr for LogFormat {
+    type Err = SimError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "protobuf" => Ok(Self::Protobuf),
+            "json" => Ok(Self::Json),
+            _ => Err(SimError::Log(format!(
+                "log format {s:?}: expected \"protobuf\" or \"json\""
+            ))),
+        }
+    }
+}
+
+/// The chunk compression.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LogCompression {
+    /// zstd (smaller files, slower).
+    Zstd,
+    /// LZ4 (the default: several times faster to write than zstd, larger files).
+    #[default]
+    Lz4,
+    /// None.
+    None,
+}
+
 /// Writer settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LogOptions {
+    /// The message encoding (default [`LogFormat::Protobuf`]).
+    pub format: LogFormat,
+    /// The chunk compression (default [`LogCompression::Lz4`]).
+    pub compression: LogCompression,
     /// Target uncompressed chunk size, bytes (default 64 KiB: a few seconds of a 50 Hz
     /// run, the most an interrupted run can lose when not finished).
     pub chunk_size: u64,
@@ -277,16 +388,12 @@ pub struct LogOptions {
 impl Default for LogOptions {
     fn default() -> Self {
         Self {
+            format: LogFormat::Protobuf,
+            compression: LogCompression::Lz4,
             chunk_size: 64 * 1024,
             compression_level: 0,
         }
     }
-}
-
-struct ChannelSlot {
-    topic: &'static str,
-    id: u16,
-    sequence: u32,
 }
 
 /// What [`Logger::finish`] reports.
@@ -301,12 +408,23 @@ pub struct LogSummary {
 }
 
 /// An MCAP log of one run. Schemas and channels are registered once, at creation for the
-/// six topics of this module (and at first use for any other [`LogMessage`]).
+/// topics of this module (and at first use for any other [`LogMessage`]). Messages are
+/// encoded on the caller's thread and written by a writer thread
+/// ([`crate::log_writer`]); a write error is reported by [`Logger::flush`] or
+/// [`Logger::finish`].
 pub struct Logger {
-    writer: Writer<BufWriter<File>>,
-    channels: Vec<ChannelSlot>,
+    /// `None` once finished.
+    thread: Option<WriterThread>,
+    /// The topics, in registration order (a message's channel is its index here).
+    topics: Vec<&'static str>,
     path: PathBuf,
     messages: u64,
+    format: LogFormat,
+    /// The batch being filled.
+    batch: Batch,
+    /// The 3-D scene's frames (protobuf logs): the newest deck, vehicle and reference
+    /// heights.
+    scene: Option<log_scene::Frames>,
 }
 
 impl std::fmt::Debug for Logger {
@@ -346,7 +464,11 @@ impl Logger {
         let file = BufWriter::new(File::create(&path)?);
         let mut writer = WriteOptions::new()
             .profile("")
-            .compression(Some(Compression::Zstd))
+            .compression(match options.compression {
+                LogCompression::Zstd => Some(Compression::Zstd),
+                LogCompression::Lz4 => Some(Compression::Lz4),
+                LogCompression::None => None,
+            })
             .compression_level(options.compression_level)
             // Single-threaded zstd: sweeps run many loggers in parallel already.
             .compression_threads(0)
@@ -372,61 +494,165 @@ impl Logger {
                 data: Cow::Borrowed(toml.as_bytes()),
             })?;
         }
+        let mut sink = Sink::new(writer);
+        let mut topics = Vec::with_capacity(8);
+        let mut add = |topic: &'static str, r: Registration| -> Result<()> {
+            sink.register(&r)?;
+            topics.push(topic);
+            Ok(())
+        };
+        add(TruthMsg::TOPIC, registration::<TruthMsg>(options.format))?;
+        add(
+            SensorsMsg::TOPIC,
+            registration::<SensorsMsg>(options.format),
+        )?;
+        add(
+            EstimateMsg::TOPIC,
+            registration::<EstimateMsg>(options.format),
+        )?;
+        add(
+            ReferenceMsg::TOPIC,
+            registration::<ReferenceMsg>(options.format),
+        )?;
+        add(
+            ControlMsg::TOPIC,
+            registration::<ControlMsg>(options.format),
+        )?;
+        add(ModeMsg::TOPIC, registration::<ModeMsg>(options.format))?;
+        let scene = options.format == LogFormat::Protobuf;
+        if scene {
+            for (topic, schema) in log_scene::schemas() {
+                add(
+                    topic,
+                    Registration {
+                        topic: topic.to_string(),
+                        schema_name: schema.name,
+                        schema_encoding: schema.encoding,
+                        schema: schema.data,
+                        message_encoding: "protobuf".to_string(),
+                    },
+                )?;
+            }
+        }
         let mut logger = Self {
-            writer,
-            channels: Vec::with_capacity(8),
+            thread: Some(WriterThread::spawn(sink)?),
+            topics,
             path,
             messages: 0,
+            format: options.format,
+            batch: Batch::with_capacity(),
+            scene: scene.then(log_scene::Frames::default),
         };
-        for (topic, name, schema) in TOPICS {
-            logger.register(topic, name, schema)?;
+        if scene {
+            let update = log_scene::scene_update();
+            logger.push(log_scene::SCENE_TOPIC, 0, |buf| {
+                buf.extend_from_slice(&update);
+                Ok(())
+            })?;
         }
         Ok(logger)
     }
 
-    fn register(&mut self, topic: &'static str, name: &str, schema: &str) -> Result<usize> {
-        let schema_id = self
-            .writer
-            .add_schema(name, "jsonschema", schema.as_bytes())?;
-        let id = self
-            .writer
-            .add_channel(schema_id, topic, "json", &BTreeMap::new())?;
-        self.channels.push(ChannelSlot {
-            topic,
-            id,
-            sequence: 0,
-        });
-        Ok(self.channels.len() - 1)
+    /// The channel slot of `topic`, registering `M` on first use.
+    fn slot_of<M: LogMessage>(&mut self) -> Result<u16> {
+        let slot = match self.topics.iter().position(|t| *t == M::TOPIC) {
+            Some(i) => i,
+            None => {
+                self.thread()?.register(registration::<M>(self.format))?;
+                self.topics.push(M::TOPIC);
+                self.topics.len() - 1
+            }
+        };
+        u16::try_from(slot).map_err(|_| SimError::Log("too many channels".to_string()))
     }
 
-    /// Writes one message on its topic, stamped with its sim time.
+    fn thread(&self) -> Result<&WriterThread> {
+        self.thread
+            .as_ref()
+            .ok_or_else(|| SimError::Log("the log is finished".to_string()))
+    }
+
+    /// Appends one message, encoded by `encode`, on a registered topic; hands the batch
+    /// to the writer thread when it is full.
+    fn push(
+        &mut self,
+        topic: &str,
+        log_time: u64,
+        encode: impl FnOnce(&mut Vec<u8>) -> Result<()>,
+    ) -> Result<()> {
+        let Some(slot) = self.topics.iter().position(|t| *t == topic) else {
+            return Err(SimError::Log(format!("no channel for {topic}")));
+        };
+        let slot = u16::try_from(slot).map_err(|_| SimError::Log("too many channels".into()))?;
+        self.push_slot(slot, log_time, encode)
+    }
+
+    fn push_slot(
+        &mut self,
+        slot: u16,
+        log_time: u64,
+        encode: impl FnOnce(&mut Vec<u8>) -> Result<()>,
+    ) -> Result<()> {
+        let start = self.batch.data.len();
+        if let Err(e) = encode(&mut self.batch.data) {
+            self.batch.data.truncate(start);
+            return Err(e);
+        }
+        self.batch.entries.push(Entry {
+            slot,
+            log_time,
+            end: self.batch.data.len(),
+        });
+        self.messages += 1;
+        if self.batch.data.len() >= BATCH_BYTES {
+            self.hand_over()?;
+        }
+        Ok(())
+    }
+
+    /// Hands the current batch to the writer thread.
+    fn hand_over(&mut self) -> Result<()> {
+        if self.batch.entries.is_empty() {
+            return Ok(());
+        }
+        let batch = std::mem::replace(&mut self.batch, Batch::with_capacity());
+        self.thread()?.messages(batch)
+    }
+
+    /// Writes one message on its topic, stamped with its sim time (and, in a protobuf log,
+    /// the 3-D scene's frames it moves: the truth moves the deck and the vehicle, the
+    /// reference its marker).
     pub fn write<M: LogMessage>(&mut self, msg: &M) -> Result<()> {
         let log_time = to_nanos(msg.time())?;
-        let data = serde_json::to_vec(msg)?;
-        let slot = match self.channels.iter().position(|c| c.topic == M::TOPIC) {
-            Some(i) => i,
-            None => self.register(M::TOPIC, M::SCHEMA_NAME, M::SCHEMA)?,
-        };
-        let Some(ch) = self.channels.get_mut(slot) else {
-            return Err(SimError::Log(format!("no channel for {}", M::TOPIC)));
-        };
-        ch.sequence = ch.sequence.wrapping_add(1);
-        let header = MessageHeader {
-            channel_id: ch.id,
-            sequence: ch.sequence,
-            log_time,
-            publish_time: log_time,
-        };
-        self.writer.write_to_known_channel(&header, &data)?;
-        self.messages += 1;
+        let slot = self.slot_of::<M>()?;
+        let format = self.format;
+        self.push_slot(slot, log_time, |buf| {
+            match format {
+                LogFormat::Json => serde_json::to_writer(buf, msg)?,
+                LogFormat::Protobuf => msg.encode_proto(buf),
+            }
+            Ok(())
+        })?;
+        if let Some(mut frames) = self.scene.take() {
+            let written = match frames.update(msg.moves(), log_time) {
+                Some(tf) => self.push(log_scene::TF_TOPIC, log_time, |buf| {
+                    buf.extend_from_slice(tf);
+                    Ok(())
+                }),
+                None => Ok(()),
+            };
+            self.scene = Some(frames);
+            written?;
+        }
         Ok(())
     }
 
     /// Closes the current chunk and flushes it to the file: everything written so far
-    /// survives a crash (readable with [`recover_log`]).
+    /// survives a crash (readable with [`recover_log`]). Reports a write error of the
+    /// writer thread.
     pub fn flush(&mut self) -> Result<()> {
-        self.writer.flush()?;
-        Ok(())
+        self.hand_over()?;
+        self.thread()?.flush()
     }
 
     /// Messages written so far.
@@ -441,16 +667,47 @@ impl Logger {
 
     /// Writes the summary and footer and flushes the file. Call it on every exit path.
     pub fn finish(mut self) -> Result<LogSummary> {
-        let summary = self.writer.finish()?;
-        let chunks = summary.chunk_indexes.len();
-        let file = self.writer.into_inner();
-        file.into_inner()
-            .map_err(|e| SimError::Io(e.into_error()))?;
+        self.hand_over()?;
+        let thread = self
+            .thread
+            .take()
+            .ok_or_else(|| SimError::Log("the log is finished".to_string()))?;
+        let chunks = thread.finish()?;
         Ok(LogSummary {
-            path: self.path,
+            path: std::mem::take(&mut self.path),
             messages: self.messages,
             chunks,
         })
+    }
+}
+
+impl Drop for Logger {
+    /// Dropped without [`Logger::finish`]: the messages so far are handed over and the
+    /// writer thread still finishes the file; an error is lost.
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            let _ = self.hand_over();
+        }
+    }
+}
+
+/// `M`'s schema and channel in `format`.
+fn registration<M: LogMessage>(format: LogFormat) -> Registration {
+    match format {
+        LogFormat::Json => Registration {
+            topic: M::TOPIC.to_string(),
+            schema_name: M::SCHEMA_NAME.to_string(),
+            schema_encoding: "jsonschema".to_string(),
+            schema: M::SCHEMA.as_bytes().to_vec(),
+            message_encoding: "json".to_string(),
+        },
+        LogFormat::Protobuf => Registration {
+            topic: M::TOPIC.to_string(),
+            schema_name: format!("{}.{}", log_proto::PACKAGE, M::PROTO_NAME),
+            schema_encoding: "protobuf".to_string(),
+            schema: log_proto::file_descriptor_set::<M>(),
+            message_encoding: "protobuf".to_string(),
+        },
     }
 }
 
@@ -467,7 +724,27 @@ fn collect(buf: &[u8], lenient: bool) -> Result<(Topics, bool)> {
             Err(_) if lenient => return Ok((topics, false)),
             Err(e) => return Err(e.into()),
         };
-        let value: serde_json::Value = serde_json::from_slice(&msg.data)?;
+        let value: serde_json::Value = match msg.channel.message_encoding.as_str() {
+            "json" => serde_json::from_slice(&msg.data)?,
+            "protobuf" => {
+                // The quadland topics; Foxglove's scene topics are for Foxglove.
+                let Some(fields) = msg
+                    .channel
+                    .schema
+                    .as_ref()
+                    .and_then(|s| proto_fields(&s.name))
+                else {
+                    continue;
+                };
+                log_proto::decode_to_json(fields, &msg.data)?
+            }
+            other => {
+                return Err(SimError::Log(format!(
+                    "topic {}: message encoding {other:?} is neither json nor protobuf",
+                    msg.channel.topic
+                )));
+            }
+        };
         topics
             .entry(msg.channel.topic.clone())
             .or_default()
@@ -476,7 +753,8 @@ fn collect(buf: &[u8], lenient: bool) -> Result<(Topics, bool)> {
     Ok((topics, true))
 }
 
-/// Reads every message of a finished log: topic → messages (JSON values), in file order.
+/// Reads every message of a finished log, JSON or protobuf: topic → messages (JSON
+/// values), in file order. The 3-D scene topics (`/tf`, `/scene`) are left out.
 pub fn read_log(path: impl AsRef<Path>) -> Result<Topics> {
     let buf = std::fs::read(path)?;
     mcap::read::footer(&buf)?;

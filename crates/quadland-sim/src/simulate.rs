@@ -4,7 +4,8 @@
 use crate::Result;
 use crate::controller::{self, Frame, StepRecord};
 use crate::log::{
-    ControlMsg, EstimateMsg, LogMeta, Logger, ModeMsg, ReferenceMsg, SensorsMsg, TruthMsg,
+    ControlMsg, EstimateMsg, LogMeta, LogOptions, Logger, ModeMsg, ReferenceMsg, SensorsMsg,
+    TruthMsg,
 };
 use crate::plant::{Contact, Plant, PlantState};
 use crate::platform::Platform;
@@ -310,6 +311,17 @@ pub fn simulate_with(
     log: Option<&Path>,
     stop: Option<&AtomicBool>,
 ) -> Result<SimResult> {
+    simulate_logged(scenario, seed, log, &LogOptions::default(), stop)
+}
+
+/// [`simulate_with`] with the log's [`LogOptions`] (its format: protobuf or JSON).
+pub fn simulate_logged(
+    scenario: &Scenario,
+    seed: u64,
+    log: Option<&Path>,
+    log_options: &LogOptions,
+    stop: Option<&AtomicBool>,
+) -> Result<SimResult> {
     scenario.validate()?;
     let platform = Platform::new(&scenario.platform, seed)?;
     let mut plant = Plant::new(scenario.plant)?;
@@ -327,7 +339,7 @@ pub fn simulate_with(
                 .insert("version".into(), env!("CARGO_PKG_VERSION").into());
             meta.extra
                 .insert("controller".into(), format!("{:?}", scenario.controller));
-            Some(Logger::create(p, &meta)?)
+            Some(Logger::create_with_options(p, &meta, log_options)?)
         }
         None => None,
     };

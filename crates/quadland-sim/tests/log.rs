@@ -2,16 +2,30 @@
 //! metadata and attachment, recovery of an unfinished file.
 
 use quadland_sim::log::{
-    ControlMsg, EstimateMsg, LogMessage, LogMeta, LogOptions, Logger, METADATA_NAME, ModeMsg,
-    ReferenceMsg, SCENARIO_ATTACHMENT, SensorsMsg, TOPICS, TruthMsg, read_log, read_log_info,
-    recover_log, to_columns, to_nanos,
+    ControlMsg, EstimateMsg, LogFormat, LogMessage, LogMeta, LogOptions, Logger, METADATA_NAME,
+    ModeMsg, ReferenceMsg, SCENARIO_ATTACHMENT, SensorsMsg, TOPICS, TruthMsg, proto_fields,
+    read_log, read_log_info, recover_log, to_columns, to_nanos,
 };
+use quadland_sim::log_proto::decode_to_json;
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("quadland-sim-{}-{name}.mcap", std::process::id()))
+}
+
+/// A message's payload as JSON, through its channel's encoding: JSON as written, protobuf
+/// through the crate's decoder of its `quadland` schema; `None` for the 3-D scene topics.
+fn decode(msg: &mcap::Message<'_>) -> Option<Value> {
+    match msg.channel.message_encoding.as_str() {
+        "json" => Some(serde_json::from_slice(&msg.data).unwrap()),
+        "protobuf" => {
+            let fields = proto_fields(&msg.channel.schema.as_ref()?.name)?;
+            Some(decode_to_json(fields, &msg.data).unwrap())
+        }
+        other => panic!("encoding {other}"),
+    }
 }
 
 fn truth(k: usize) -> TruthMsg {
@@ -84,14 +98,29 @@ fn mode() -> ModeMsg {
 
 const SCENARIO: &str = "name = \"paper-vi-d\"\n[platform]\nkind = \"still\"\n";
 
-fn write_small(path: &PathBuf) -> u64 {
+/// Messages `write_small` writes beside its 204: in a protobuf log the scene update and a
+/// frame transform per truth (100, 20 ms apart: each one is due,
+/// `log_scene::TF_PERIOD_NS`); the reference comes at t = 0.5 s, when a truth has just
+/// written the transforms, so it waits for the next truth's.
+fn scene_messages(format: LogFormat) -> u64 {
+    match format {
+        LogFormat::Json => 0,
+        LogFormat::Protobuf => 1 + 100,
+    }
+}
+
+fn write_small(path: &PathBuf, format: LogFormat) -> u64 {
     let meta = LogMeta {
         scenario: "paper-vi-d".into(),
         seed: 42,
         scenario_toml: Some(SCENARIO.into()),
         extra: BTreeMap::from([("controller".to_string(), "arc".to_string())]),
     };
-    let mut log = Logger::create(path, &meta).unwrap();
+    let opts = LogOptions {
+        format,
+        ..LogOptions::default()
+    };
+    let mut log = Logger::create_with_options(path, &meta, &opts).unwrap();
     for k in 0..100 {
         log.write(&truth(k)).unwrap();
         log.write(&sensors(k)).unwrap();
@@ -101,39 +130,77 @@ fn write_small(path: &PathBuf) -> u64 {
     log.write(&control()).unwrap();
     log.write(&mode()).unwrap();
     let summary = log.finish().unwrap();
-    assert_eq!(summary.messages, 204);
+    assert_eq!(summary.messages, 204 + scene_messages(format));
     summary.messages
 }
 
 #[test]
-fn round_trip_through_the_mcap_reader() {
-    let path = tmp("roundtrip");
-    write_small(&path);
+fn round_trip_through_the_mcap_reader_json() {
+    round_trip_through_the_mcap_reader(LogFormat::Json);
+}
+
+#[test]
+fn round_trip_through_the_mcap_reader_protobuf() {
+    round_trip_through_the_mcap_reader(LogFormat::Protobuf);
+}
+
+fn round_trip_through_the_mcap_reader(format: LogFormat) {
+    let path = tmp(&format!("roundtrip-{format:?}"));
+    write_small(&path, format);
     let buf = std::fs::read(&path).unwrap();
 
-    // Summary: six channels with JSON encoding and a jsonschema schema each.
+    // Summary: six quadland channels, each with its schema (JSON: jsonschema; protobuf: a
+    // FileDescriptorSet of `quadland.<Name>`), and in protobuf the two scene channels with
+    // Foxglove's schemas.
     let summary = mcap::Summary::read(&buf)
         .unwrap()
         .expect("finished file has a summary");
     let stats = summary.stats.as_ref().unwrap();
-    assert_eq!(stats.message_count, 204);
-    assert_eq!(stats.channel_count, 6);
-    assert_eq!(stats.schema_count, 6);
+    let scene = scene_messages(format);
+    let scene_channels = if scene > 0 { 2 } else { 0 };
+    assert_eq!(stats.message_count, 204 + scene);
+    assert_eq!(stats.channel_count, 6 + scene_channels);
+    assert_eq!(u32::from(stats.schema_count), 6 + scene_channels);
     assert_eq!(stats.metadata_count, 1);
     assert_eq!(stats.attachment_count, 1);
     assert!(stats.chunk_count >= 1);
     assert_eq!(stats.message_end_time, to_nanos(1.98).unwrap());
     let mut counts = BTreeMap::new();
     for (id, ch) in &summary.channels {
-        assert_eq!(ch.message_encoding, "json");
         let schema = ch.schema.as_ref().unwrap();
-        assert_eq!(schema.encoding, "jsonschema");
+        counts.insert(ch.topic.clone(), stats.channel_message_counts[id]);
+        match (format, ch.topic.as_str()) {
+            (LogFormat::Protobuf, "/tf") => {
+                assert_eq!(schema.name, "foxglove.FrameTransforms");
+                continue;
+            }
+            (LogFormat::Protobuf, "/scene") => {
+                assert_eq!(schema.name, "foxglove.SceneUpdate");
+                continue;
+            }
+            _ => {}
+        }
         let (_, name, text) = TOPICS.iter().find(|(t, _, _)| *t == ch.topic).unwrap();
         assert_eq!(schema.name, *name);
-        assert_eq!(&schema.data[..], text.as_bytes());
-        counts.insert(ch.topic.clone(), stats.channel_message_counts[id]);
+        match format {
+            LogFormat::Json => {
+                assert_eq!(ch.message_encoding, "json");
+                assert_eq!(schema.encoding, "jsonschema");
+                assert_eq!(&schema.data[..], text.as_bytes());
+            }
+            LogFormat::Protobuf => {
+                assert_eq!(ch.message_encoding, "protobuf");
+                assert_eq!(schema.encoding, "protobuf");
+                let set =
+                    <prost_types::FileDescriptorSet as prost::Message>::decode(&schema.data[..])
+                        .unwrap();
+                let file = &set.file[0];
+                let full = format!("{}.{}", file.package(), file.message_type[0].name());
+                assert_eq!(full, *name);
+            }
+        }
     }
-    let want: BTreeMap<String, u64> = [
+    let mut want: BTreeMap<String, u64> = [
         ("/truth", 100),
         ("/sensors", 100),
         ("/estimate", 1),
@@ -144,6 +211,10 @@ fn round_trip_through_the_mcap_reader() {
     .into_iter()
     .map(|(t, n)| (t.to_string(), n))
     .collect();
+    if scene > 0 {
+        want.insert("/tf".into(), 100);
+        want.insert("/scene".into(), 1);
+    }
     assert_eq!(counts, want);
 
     // Messages: time stamps in ns from sim time, payloads decode to what was written.
@@ -152,7 +223,7 @@ fn round_trip_through_the_mcap_reader() {
         let msg = msg.unwrap();
         assert_eq!(msg.log_time, msg.publish_time);
         if msg.channel.topic == "/truth" {
-            let m: TruthMsg = serde_json::from_slice(&msg.data).unwrap();
+            let m: TruthMsg = serde_json::from_value(decode(&msg).unwrap()).unwrap();
             assert_eq!(msg.log_time, to_nanos(m.t).unwrap());
             assert_eq!(msg.sequence as usize, truths.len() + 1);
             truths.push(m);
@@ -324,6 +395,7 @@ fn bad_time_stamps_are_refused() {
     assert_eq!(to_nanos(1.5).unwrap(), 1_500_000_000);
     let path = tmp("badtime");
     let mut log = Logger::create(&path, &LogMeta::new("bad", 0)).unwrap();
+    let before = log.message_count();
     assert!(
         log.write(&TruthMsg {
             t: -1.0,
@@ -331,7 +403,7 @@ fn bad_time_stamps_are_refused() {
         })
         .is_err()
     );
-    assert_eq!(log.message_count(), 0);
+    assert_eq!(log.message_count(), before);
     log.finish().unwrap();
     std::fs::remove_file(&path).unwrap();
 }
@@ -586,12 +658,15 @@ fn read_back(path: &PathBuf) -> BTreeMap<String, Vec<Logged>> {
     let mut out: BTreeMap<String, Vec<Logged>> = BTreeMap::new();
     for msg in mcap::MessageStream::new(&buf).unwrap() {
         let msg = msg.unwrap();
+        let Some(data) = decode(&msg) else {
+            continue; // the 3-D scene
+        };
         out.entry(msg.channel.topic.clone())
             .or_default()
             .push(Logged {
                 log_time: msg.log_time,
                 publish_time: msg.publish_time,
-                data: serde_json::from_slice(&msg.data).unwrap(),
+                data,
             });
     }
     // The crate's reader gives the same payloads.

@@ -499,6 +499,7 @@ def simulate(
     seed: Optional[int] = None,
     log: Optional[_Scenario] = None,
     overrides: Optional[Mapping[str, _OverrideValue]] = None,
+    log_format: str = "protobuf",
 ) -> SimResult: ...
 # sweep(): one array per column of quadland_sim::SweepRow, nested structs flattened in:
 # index, seed, the drawn inputs (hs, tp, gamma — NaN for a deck that is not a sea —,

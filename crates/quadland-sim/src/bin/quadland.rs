@@ -1,7 +1,7 @@
 //! `quadland`: run the paper's scenarios, Monte Carlo sweeps and figures.
 
 use clap::{Parser, Subcommand};
-use quadland_sim::{Scenario, Summary, simulate_with, sweep};
+use quadland_sim::{LogOptions, Scenario, Summary, simulate_logged, sweep};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -73,6 +73,13 @@ enum Cmd {
         /// Do not write a log.
         #[arg(long)]
         no_log: bool,
+        /// The log's message encoding: `protobuf` (compact, fast, with Foxglove's 3-D scene
+        /// topics /tf and /scene) or `json` (JSON Schema per topic, readable anywhere).
+        #[arg(long, value_name = "FORMAT", default_value = "protobuf", value_parser = ["protobuf", "json"])]
+        log_format: String,
+        /// The log's chunk compression: `lz4` (fast), `zstd` (smaller files) or `none`.
+        #[arg(long, value_name = "CODEC", default_value = "lz4", value_parser = ["lz4", "zstd", "none"])]
+        log_compression: String,
     },
     /// Monte Carlo campaign around a scenario: scoreboard per deck-motion envelope, CSV per run.
     ///
@@ -306,6 +313,8 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             sets,
             log,
             no_log,
+            log_format,
+            log_compression,
         } => {
             let sc = load(scenario, file, &sets)?;
             let seed = seed.unwrap_or(sc.seed);
@@ -324,7 +333,12 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
                 outln!("overrides applied:      {}", sets.join(", "));
             }
             let t0 = std::time::Instant::now();
-            let r = simulate_with(&sc, seed, log.as_deref(), Some(&stop))?;
+            let log_options = LogOptions {
+                format: log_format.parse()?,
+                compression: log_compression.parse()?,
+                ..LogOptions::default()
+            };
+            let r = simulate_logged(&sc, seed, log.as_deref(), &log_options, Some(&stop))?;
             print_summary(&r.summary);
             outln!(
                 "wall time:              {:.2} s",
