@@ -6,7 +6,7 @@ use quadland_sim::log::{
     ModeMsg, ReferenceMsg, SCENARIO_ATTACHMENT, SensorsMsg, TOPICS, TruthMsg, proto_fields,
     read_log, read_log_info, recover_log, to_columns, to_nanos,
 };
-use quadland_sim::log_proto::decode_to_json;
+use quadland_sim::log_proto::{ProtoMessage, decode_to_json};
 use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
@@ -1134,4 +1134,45 @@ fn any_finite_f64_round_trips_bit_for_bit() {
         assert_eq!(r.to_bits(), v.to_bits(), "{v:e} read back as {r:e}");
         assert_eq!(a.to_bits(), (-*v).to_bits(), "{:e} read back as {a:e}", -*v);
     }
+}
+
+/// `docs/foxglove-layout.json` plots and lists only what a log holds: every `paths[].value`
+/// (`/topic.field`) and `topicPath` names a quadland topic and one of its fields, and its
+/// 3-D panel shows `/scene` in the `world` frame.
+#[test]
+fn the_foxglove_layout_names_only_logged_topics_and_fields() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/foxglove-layout.json");
+    let layout: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let fields: BTreeMap<&str, Vec<&str>> = [
+        (TruthMsg::TOPIC, TruthMsg::FIELDS),
+        (SensorsMsg::TOPIC, SensorsMsg::FIELDS),
+        (EstimateMsg::TOPIC, EstimateMsg::FIELDS),
+        (ReferenceMsg::TOPIC, ReferenceMsg::FIELDS),
+        (ControlMsg::TOPIC, ControlMsg::FIELDS),
+        (ModeMsg::TOPIC, ModeMsg::FIELDS),
+    ]
+    .into_iter()
+    .map(|(t, f)| (t, f.iter().map(|f| f.name).collect()))
+    .collect();
+    let panels = layout["configById"].as_object().unwrap();
+    let mut checked = 0;
+    for (id, config) in panels {
+        for p in config["paths"].as_array().into_iter().flatten() {
+            let value = p["value"].as_str().unwrap();
+            let (topic, field) = value.split_once('.').unwrap();
+            assert!(
+                fields.get(topic).is_some_and(|f| f.contains(&field)),
+                "{id}: {value} is not a logged topic and field"
+            );
+            checked += 1;
+        }
+        if let Some(topic) = config["topicPath"].as_str() {
+            assert!(fields.contains_key(topic), "{id}: {topic}");
+        }
+    }
+    assert!(checked >= 8, "the layout plots {checked} series");
+    let three_d = &panels["3D!quadland"];
+    assert_eq!(three_d["followTf"], "world");
+    assert_eq!(three_d["topics"]["/scene"]["visible"], true);
 }
