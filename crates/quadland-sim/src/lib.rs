@@ -57,6 +57,7 @@ pub mod controller;
 pub mod error;
 pub mod figures;
 pub mod log;
+pub mod log_live;
 pub mod log_proto;
 pub mod log_scene;
 mod log_writer;

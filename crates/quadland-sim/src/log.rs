@@ -47,6 +47,7 @@
 //! ```
 
 use crate::error::{Result, SimError};
+use crate::log_live::{Live, LiveOptions};
 use crate::log_proto::{self, Field, ProtoMessage, proto_message};
 use crate::log_scene;
 use crate::log_writer::{BATCH_BYTES, Batch, Entry, Registration, Sink, WriterThread};
@@ -372,8 +373,10 @@ pub enum LogCompression {
 }
 
 /// Writer settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct LogOptions {
+    /// Also serve the run live over the Foxglove WebSocket protocol (default `None`).
+    pub live: Option<LiveOptions>,
     /// The message encoding (default [`LogFormat::Protobuf`]).
     pub format: LogFormat,
     /// The chunk compression (default [`LogCompression::Lz4`]).
@@ -388,6 +391,7 @@ pub struct LogOptions {
 impl Default for LogOptions {
     fn default() -> Self {
         Self {
+            live: None,
             format: LogFormat::Protobuf,
             compression: LogCompression::Lz4,
             chunk_size: 64 * 1024,
@@ -425,6 +429,8 @@ pub struct Logger {
     /// The 3-D scene's frames (protobuf logs): the newest deck, vehicle and reference
     /// heights.
     scene: Option<log_scene::Frames>,
+    /// The live view, when served.
+    live: Option<Live>,
 }
 
 impl std::fmt::Debug for Logger {
@@ -460,6 +466,9 @@ impl Logger {
         meta: &LogMeta,
         options: &LogOptions,
     ) -> Result<Self> {
+        if let Some(live) = &options.live {
+            live.validate()?;
+        }
         let path = path.as_ref().to_path_buf();
         let file = BufWriter::new(File::create(&path)?);
         let mut writer = WriteOptions::new()
@@ -496,9 +505,11 @@ impl Logger {
         }
         let mut sink = Sink::new(writer);
         let mut topics = Vec::with_capacity(8);
+        let mut registrations = Vec::with_capacity(8);
         let mut add = |topic: &'static str, r: Registration| -> Result<()> {
             sink.register(&r)?;
             topics.push(topic);
+            registrations.push(r);
             Ok(())
         };
         add(TruthMsg::TOPIC, registration::<TruthMsg>(options.format))?;
@@ -534,7 +545,12 @@ impl Logger {
                 )?;
             }
         }
+        let live = match options.live {
+            Some(o) => Some(Live::start(o, &registrations)?),
+            None => None,
+        };
         let mut logger = Self {
+            live,
             thread: Some(WriterThread::spawn(sink)?),
             topics,
             path,
@@ -545,6 +561,15 @@ impl Logger {
         };
         if scene {
             let update = log_scene::scene_update();
+            if let Some(live) = logger.live.as_mut() {
+                let slot = logger
+                    .topics
+                    .iter()
+                    .position(|t| *t == log_scene::SCENE_TOPIC);
+                if let Some(slot) = slot {
+                    live.keep_scene(slot, &update);
+                }
+            }
             logger.push(log_scene::SCENE_TOPIC, 0, |buf| {
                 buf.extend_from_slice(&update);
                 Ok(())
@@ -558,7 +583,11 @@ impl Logger {
         let slot = match self.topics.iter().position(|t| *t == M::TOPIC) {
             Some(i) => i,
             None => {
-                self.thread()?.register(registration::<M>(self.format))?;
+                let r = registration::<M>(self.format);
+                if let Some(live) = self.live.as_mut() {
+                    live.add(&r)?;
+                }
+                self.thread()?.register(r)?;
                 self.topics.push(M::TOPIC);
                 self.topics.len() - 1
             }
@@ -598,6 +627,11 @@ impl Logger {
             self.batch.data.truncate(start);
             return Err(e);
         }
+        if let Some(live) = self.live.as_mut() {
+            if let Some(data) = self.batch.data.get(start..) {
+                live.publish(usize::from(slot), log_time, data);
+            }
+        }
         self.batch.entries.push(Entry {
             slot,
             log_time,
@@ -615,8 +649,12 @@ impl Logger {
         if self.batch.entries.is_empty() {
             return Ok(());
         }
-        let batch = std::mem::replace(&mut self.batch, Batch::with_capacity());
-        self.thread()?.messages(batch)
+        let thread = self
+            .thread
+            .as_ref()
+            .ok_or_else(|| SimError::Log("the log is finished".to_string()))?;
+        let batch = std::mem::replace(&mut self.batch, thread.empty_batch());
+        thread.messages(batch)
     }
 
     /// Writes one message on its topic, stamped with its sim time (and, in a protobuf log,
@@ -653,6 +691,11 @@ impl Logger {
     pub fn flush(&mut self) -> Result<()> {
         self.hand_over()?;
         self.thread()?.flush()
+    }
+
+    /// The live view's port (see [`LogOptions::live`]), when served.
+    pub fn live_port(&self) -> Option<u16> {
+        self.live.as_ref().map(Live::port)
     }
 
     /// Messages written so far.

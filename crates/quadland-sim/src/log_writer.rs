@@ -127,12 +127,16 @@ impl Sink {
     }
 }
 
-fn run(mut sink: Sink, jobs: Receiver<Job>) -> Result<usize> {
+fn run(mut sink: Sink, jobs: Receiver<Job>, spare: SyncSender<Batch>) -> Result<usize> {
     let mut failed: Option<SimError> = None;
     for job in jobs {
         match job {
-            Job::Messages(batch) if failed.is_none() => {
+            Job::Messages(mut batch) if failed.is_none() => {
                 failed = sink.write(&batch).err();
+                // Back to the logger, its memory already paged in.
+                batch.data.clear();
+                batch.entries.clear();
+                let _ = spare.try_send(batch);
             }
             Job::Register(r) if failed.is_none() => failed = sink.register(&r).err(),
             Job::Flush(ack) => {
@@ -158,6 +162,8 @@ fn run(mut sink: Sink, jobs: Receiver<Job>) -> Result<usize> {
 /// The thread and its queue.
 pub(crate) struct WriterThread {
     tx: Option<SyncSender<Job>>,
+    /// Written batches, for reuse.
+    spare: Receiver<Batch>,
     handle: Option<JoinHandle<Result<usize>>>,
 }
 
@@ -165,11 +171,13 @@ impl WriterThread {
     /// Starts the thread on `sink` (its channels registered).
     pub(crate) fn spawn(sink: Sink) -> Result<Self> {
         let (tx, rx) = mpsc::sync_channel(QUEUE);
+        let (spare_tx, spare) = mpsc::sync_channel(QUEUE + 1);
         let handle = std::thread::Builder::new()
             .name("quadland-log".into())
-            .spawn(move || run(sink, rx))?;
+            .spawn(move || run(sink, rx, spare_tx))?;
         Ok(Self {
             tx: Some(tx),
+            spare,
             handle: Some(handle),
         })
     }
@@ -184,6 +192,13 @@ impl WriterThread {
     /// Queues a batch.
     pub(crate) fn messages(&self, batch: Batch) -> Result<()> {
         self.send(Job::Messages(batch))
+    }
+
+    /// An empty batch: a written one back from the thread, or a new one.
+    pub(crate) fn empty_batch(&self) -> Batch {
+        self.spare
+            .try_recv()
+            .unwrap_or_else(|_| Batch::with_capacity())
     }
 
     /// Queues a channel registration.

@@ -1,6 +1,7 @@
 //! `quadland`: run the paper's scenarios, Monte Carlo sweeps and figures.
 
 use clap::{Parser, Subcommand};
+use quadland_sim::log_live::LiveOptions;
 use quadland_sim::{LogOptions, Scenario, Summary, simulate_logged, sweep};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -80,6 +81,21 @@ enum Cmd {
         /// The log's chunk compression: `lz4` (fast), `zstd` (smaller files) or `none`.
         #[arg(long, value_name = "CODEC", default_value = "lz4", value_parser = ["lz4", "zstd", "none"])]
         log_compression: String,
+        /// Also serve the run live on ws://127.0.0.1:PORT (the Foxglove WebSocket protocol:
+        /// in Foxglove, Open connection → Foxglove WebSocket; layout docs/foxglove-layout.json),
+        /// every topic of the log, paced by --speed.
+        #[arg(long, conflicts_with = "no_log")]
+        live: bool,
+        /// Port of the live view (0: any free port, printed at the start).
+        #[arg(long, value_name = "PORT", default_value_t = 8765, requires = "live")]
+        live_port: u16,
+        /// Sim seconds per wall-clock second in the live view (> 0; `inf`: unpaced).
+        #[arg(long, value_name = "X", default_value_t = 1.0, requires = "live")]
+        speed: f64,
+        /// Start only once a viewer has subscribed to every topic (at most 60 s), so that it
+        /// sees the whole run.
+        #[arg(long, requires = "live")]
+        live_wait: bool,
     },
     /// Monte Carlo campaign around a scenario: scoreboard per deck-motion envelope, CSV per run.
     ///
@@ -146,6 +162,14 @@ enum Cmd {
         /// Scenario name.
         name: String,
     },
+}
+
+/// Prints the live view's address (and flushes: a script may be waiting for it).
+fn announce_live(port: u16) {
+    outln!(
+        "live:                   ws://127.0.0.1:{port} (Foxglove: Open connection → Foxglove WebSocket)"
+    );
+    stdout_result(std::io::Write::flush(&mut std::io::stdout()));
 }
 
 fn load(
@@ -315,6 +339,10 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             no_log,
             log_format,
             log_compression,
+            live,
+            live_port,
+            speed,
+            live_wait,
         } => {
             let sc = load(scenario, file, &sets)?;
             let seed = seed.unwrap_or(sc.seed);
@@ -336,6 +364,12 @@ fn real_main() -> Result<ExitCode, Box<dyn std::error::Error>> {
             let log_options = LogOptions {
                 format: log_format.parse()?,
                 compression: log_compression.parse()?,
+                live: live.then_some(LiveOptions {
+                    announce: Some(announce_live),
+                    port: live_port,
+                    speed,
+                    wait_for_viewer: live_wait,
+                }),
                 ..LogOptions::default()
             };
             let r = simulate_logged(&sc, seed, log.as_deref(), &log_options, Some(&stop))?;
