@@ -118,6 +118,15 @@ fn bench_type<T: Real>(c: &mut Criterion, ty: &str) {
         })
     });
 
+    // --- One plan on a still deck (the problem Ruckig solves; benches/ruckig_compare.py) ---
+    let still = PlatformState::new(T::zero(), T::zero(), T::zero());
+    let mut limits = cfg.limits;
+    limits.decel_reserve = T::zero();
+    let planner = TrajectoryGenerator::new(limits).expect("limits");
+    c.bench_function(&format!("generator_plan_still_deck/{ty}"), |b| {
+        b.iter(|| black_box(planner.plan_from(black_box(lit(3.0)), T::zero(), &still)))
+    });
+
     // --- ARC controller ---
     c.bench_function(&format!("arc_step/{ty}"), |b| {
         let mut arc = ArcController::new(cfg.arc).expect("params");

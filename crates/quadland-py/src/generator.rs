@@ -112,6 +112,18 @@ impl TrajectoryGenerator {
         Ok(Plan { inner })
     }
 
+    /// The landing planned from (z, z_dot) with this generator's limits, without starting
+    /// or changing it (the plan start() would follow): phase, accel_end, decel_start and
+    /// touchdown in seconds from (z, z_dot). Raises ValueError for non-finite input or a
+    /// start the limits cannot land from.
+    fn plan_from(&self, z: f64, z_dot: f64, platform: PyRef<'_, PlatformState>) -> PyResult<Plan> {
+        let inner = self
+            .inner
+            .plan_from(z, z_dot, &platform.inner)
+            .map_err(gen_err)?;
+        Ok(Plan { inner })
+    }
+
     /// Forgets the landing (start() must be called again).
     fn reset(&mut self) {
         self.inner.reset();
