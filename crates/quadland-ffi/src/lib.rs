@@ -54,6 +54,7 @@ pub use error::*;
 pub use types::*;
 
 use core::ffi::c_char;
+use core::mem::MaybeUninit;
 use quadland_core::{Lander, LanderConfig, ModeChange};
 
 /// Version of this C ABI: changes whenever a struct's layout or a function's signature
@@ -208,18 +209,22 @@ pub unsafe extern "C" fn quadland_lander_init(
     }
     // SAFETY: non-NULL and valid by the caller's guarantee; QuadlandConfig is Copy.
     let cfg = LanderConfig::<f32>::from(unsafe { &*config });
-    match Lander::new(cfg) {
-        Ok(l) => {
-            let inner = Inner {
-                magic: MAGIC,
-                lander: l,
-                last_change: None,
-            };
-            // SAFETY: non-NULL, aligned (checked) and QUADLAND_LANDER_SIZE writable bytes
-            // (the caller's guarantee) hold an `Inner` (size and alignment asserted at
-            // compile time). `Inner` has no drop glue, so overwriting an earlier lander
-            // leaks nothing.
-            unsafe { lander.cast::<Inner>().write(inner) };
+    let inner = lander.cast::<Inner>();
+    // SAFETY: `inner` is non-NULL, aligned (checked) and QUADLAND_LANDER_SIZE writable bytes
+    // (the caller's guarantee) hold an `Inner` (size and alignment asserted at compile
+    // time); the field pointer is taken without a reference to the (maybe uninitialised)
+    // storage, and a `MaybeUninit` may be uninitialised. The Lander is built in place
+    // (`Lander::new_in`: no Lander-sized temporary on the caller's stack) and only once
+    // the configuration has passed every check, so a failed init changes nothing. `Inner`
+    // has no drop glue, so overwriting an earlier lander leaks nothing.
+    let slot = unsafe { &mut *(&raw mut (*inner).lander).cast::<MaybeUninit<Lander<f32>>>() };
+    match Lander::new_in(slot, cfg) {
+        Ok(_) => {
+            // SAFETY: as above; the magic is written last.
+            unsafe {
+                (&raw mut (*inner).last_change).write(None);
+                (&raw mut (*inner).magic).write(MAGIC);
+            }
             QuadlandStatus::Ok
         }
         Err(e) => fail(QuadlandError::from_lander(&e)),

@@ -114,9 +114,7 @@ impl XorShift32 {
 /// a static, not on the control task's stack. `None` if the configuration is refused.
 #[inline(never)]
 pub fn make_lander(slot: &mut MaybeUninit<Lander<f32>>) -> Option<&mut Lander<f32>> {
-    Lander::<f32>::new(LanderConfig::default())
-        .ok()
-        .map(|l| slot.write(l))
+    Lander::<f32>::new_in(slot, LanderConfig::default()).ok()
 }
 
 /// Runs the scenario on a freshly built `lander` (see [`make_lander`]).

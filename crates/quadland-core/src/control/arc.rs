@@ -248,14 +248,19 @@ impl<T: Real> ArcController<T> {
     /// A controller with θ̂ at its initial value; fails if `params` breaks a bound.
     pub fn new(params: ArcConfig<T>) -> Result<Self, ConfigError> {
         params.validate()?;
+        Ok(Self::new_unchecked(params))
+    }
+
+    /// [`Self::new`] with `params` already validated.
+    pub(crate) fn new_unchecked(params: ArcConfig<T>) -> Self {
         let (theta_min, theta_max) = params.theta_bounds();
-        Ok(Self {
+        Self {
             params,
             theta_min,
             theta_max,
             theta_hat: params.initial_theta_hat(),
             adapt: params.adapt,
-        })
+        }
     }
 
     /// One control period (eqs. 6–11): the thrust for the next `dt` seconds, given the

@@ -293,6 +293,12 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     /// An empty initializer. Fails if the configuration is invalid or `W·dt < 1/f_min`
     /// (the window could never span one period of the lowest frequency).
     pub fn new(cfg: HoverInitConfig<T>) -> Result<Self, ConfigError> {
+        Self::check(&cfg)?;
+        Ok(Self::new_unchecked(cfg))
+    }
+
+    /// What [`Self::new`] checks.
+    pub(crate) fn check(cfg: &HoverInitConfig<T>) -> Result<(), ConfigError> {
         cfg.validate()?;
         if T::from_count(W) * cfg.dt * cfg.f_min < T::one() {
             return Err(ConfigError::new(
@@ -301,7 +307,14 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 ">= 1/(W dt), the window length",
             ));
         }
-        Ok(Self {
+        Ok(())
+    }
+
+    /// [`Self::new`] with `cfg` already checked (infallible, so that it can be built in
+    /// place).
+    #[inline(always)]
+    pub(crate) fn new_unchecked(cfg: HoverInitConfig<T>) -> Self {
+        Self {
             cfg,
             buf: [Sample::zero(); W],
             head: 0,
@@ -311,7 +324,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             dv: T::zero(),
             bin_elapsed: T::zero(),
             bin_y: None,
-        })
+        }
     }
 
     /// The configuration.

@@ -90,6 +90,7 @@ struct Fit<T: Real> {
 }
 
 impl<T: Real> Fit<T> {
+    #[inline(always)]
     fn new() -> Self {
         Self {
             m: [T::zero(); NTRI],
@@ -159,6 +160,7 @@ impl<T: Real> Default for LatencyEstimator<T> {
 
 impl<T: Real> LatencyEstimator<T> {
     /// No blocks yet.
+    #[inline(always)]
     pub fn new() -> Self {
         Self {
             t: T::zero(),

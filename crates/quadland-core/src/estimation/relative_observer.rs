@@ -217,7 +217,13 @@ impl<T: Real> RelativeObserver<T> {
     /// An observer with no state yet; the first relative distance seeds it.
     pub fn new(config: RelativeObserverConfig<T>) -> Result<Self, ConfigError> {
         config.validate()?;
-        Ok(Self {
+        Ok(Self::new_unchecked(config))
+    }
+
+    /// [`Self::new`] with `config` already validated.
+    #[inline(always)]
+    pub(crate) fn new_unchecked(config: RelativeObserverConfig<T>) -> Self {
+        Self {
             config,
             x: SVector::zeros(),
             p: SMatrix::identity(),
@@ -238,7 +244,7 @@ impl<T: Real> RelativeObserver<T> {
             s_scale: T::zero(),
             scale_time: T::zero(),
             check: VelocityCheck::new(config.latency),
-        })
+        }
     }
 
     /// λ: the measured power of the whitened filter's innovations over their predicted

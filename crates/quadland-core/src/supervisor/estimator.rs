@@ -184,16 +184,28 @@ impl<T: Real> EstimatorStage<T> {
         }
     }
 
-    pub(super) fn new(config: &LanderConfig<T>) -> Result<Self, ConfigError> {
+    /// What building the stage checks (the relative observer's settings, then the hover
+    /// window's), in that order.
+    pub(super) fn check(config: &LanderConfig<T>) -> Result<(), ConfigError> {
+        Self::relative_config(&config.estimator).validate()?;
+        HoverInitializer::<T, HOVER_INIT_CAPACITY>::check(&Self::init_config(
+            &config.estimator,
+            config.init_window,
+        ))
+    }
+
+    /// The stage, `config` checked by [`Self::check`].
+    #[inline(always)]
+    pub(super) fn new_unchecked(config: &LanderConfig<T>) -> Self {
         let init_cfg = Self::init_config(&config.estimator, config.init_window);
-        let relative = RelativeObserver::new(Self::relative_config(&config.estimator))?;
-        Ok(Self {
+        let relative = RelativeObserver::new_unchecked(Self::relative_config(&config.estimator));
+        Self {
             config: config.estimator,
             init_window: config.init_window,
             observer: HoverObserver::new(config.hover_bandwidth)
                 .with_max_bias(config.hover_max_bias),
             deck_follower: HoverObserver::new(config.hover_bandwidth),
-            init: HoverInitializer::new(init_cfg)?,
+            init: HoverInitializer::new_unchecked(init_cfg),
             filter: Filter::Collecting(HoverWindow::new()),
             since_measurement: T::zero(),
             last_y: None,
@@ -205,7 +217,7 @@ impl<T: Real> EstimatorStage<T> {
             sigma_v_bin_time: T::zero(),
             ring_time: T::zero(),
             latency: LatencyEstimator::new(),
-        })
+        }
     }
 
     /// The range latency every estimator dates the range with, s.

@@ -74,6 +74,7 @@ use crate::supervisor::{Command, Diagnostics, LanderError, LandingRecord, Mode, 
 use crate::supervisor::{
     DeckObservation, DeckPrediction, LandingWindow, NotConsistent, Reason, Waiting,
 };
+use core::mem::MaybeUninit;
 
 /// The largest acceleration [`Lander::step`] accepts, m/s² (≈ 100 g: flight IMUs saturate
 /// at 16–32 g). A finite but absurd sample (a corrupted bus word) would otherwise enter the
@@ -156,20 +157,43 @@ pub struct Lander<T: Real> {
 impl<T: Real> Lander<T> {
     /// A Lander in Hover with the given configuration (validated).
     pub fn new(config: LanderConfig<T>) -> Result<Self, LanderError> {
+        Self::check(&config)?;
+        Ok(Self::new_unchecked(config))
+    }
+
+    /// [`Lander::new`] into caller-owned memory: the Lander is built in `slot` (a static,
+    /// the C ABI's storage), so that neither it nor a copy of it passes through the stack
+    /// of a small controller. An invalid `config` leaves `slot` as it was.
+    pub fn new_in(
+        slot: &mut MaybeUninit<Self>,
+        config: LanderConfig<T>,
+    ) -> Result<&mut Self, LanderError> {
+        Self::check(&config)?;
+        Ok(slot.write(Self::new_unchecked(config)))
+    }
+
+    /// Everything [`Lander::new`] checks, in its order.
+    fn check(config: &LanderConfig<T>) -> Result<(), LanderError> {
         config.validate()?;
-        let estimator = EstimatorStage::new(&config)?;
+        EstimatorStage::check(config)?;
         // Fails only on limits that `validate` accepted: checked here once, so that every
         // landing can build its generator from them.
         TrajectoryGenerator::new(config.limits)?;
-        let arc = ArcController::new(config.arc)?;
-        let window = LandingWindow::new(config.window)?;
+        config.arc.validate()?;
+        config.window.validate()?;
+        Ok(())
+    }
+
+    /// The Lander, `config` checked (infallible: built in place where it is stored).
+    #[inline(always)]
+    fn new_unchecked(config: LanderConfig<T>) -> Self {
         let g: T = lit(GRAVITY);
-        Ok(Self {
+        Self {
             config,
             time: T::zero(),
-            estimator,
+            estimator: EstimatorStage::new_unchecked(&config),
             controller: Controller {
-                arc,
+                arc: ArcController::new_unchecked(config.arc),
                 last_thrust: config.arc.mass * g,
             },
             state: State::Hover { hold: None },
@@ -180,11 +204,11 @@ impl<T: Real> Lander<T> {
                 landing: None,
                 model_was_sound: false,
             },
-            window,
+            window: LandingWindow::new_unchecked(config.window),
             window_live: false,
             dt_mean: T::zero(),
             diagnostics: None,
-        })
+        }
     }
 
     /// The configuration in use.

@@ -430,11 +430,18 @@ impl<T: Real> LandingWindow<T> {
     /// A check with validated `config`, empty until the first [`Self::update`].
     pub fn new(config: LandingWindowConfig<T>) -> Result<Self, ConfigError> {
         config.validate()?;
-        let n = config.window;
-        let threshold = chi_square_quantile(n, config.false_refusal_probability) / T::from_count(n);
-        Ok(Self::empty(config, threshold))
+        Ok(Self::new_unchecked(config))
     }
 
+    /// [`Self::new`] with `config` already validated.
+    #[inline(always)]
+    pub(crate) fn new_unchecked(config: LandingWindowConfig<T>) -> Self {
+        let n = config.window;
+        let threshold = chi_square_quantile(n, config.false_refusal_probability) / T::from_count(n);
+        Self::empty(config, threshold)
+    }
+
+    #[inline(always)]
     fn empty(config: LandingWindowConfig<T>, threshold: T) -> Self {
         Self {
             config,
