@@ -36,7 +36,10 @@ def generator() -> quadland.TrajectoryGenerator:
     return quadland.TrajectoryGenerator(V_MAX, A_MIN, A_MAX, decel_reserve=0.0)
 
 
-def ruckig_input(z0: float, v0: float) -> ruckig.InputParameter:
+def ruckig_input(z0: float, v0: float, v_max: float = V_MAX, a_min: float = A_MIN,
+                 a_max: float = A_MAX) -> ruckig.InputParameter:
+    """The problem for Ruckig: from (z0, v0) to rest at 0, |v| <= v_max,
+    a_min <= a <= a_max, no jerk bound."""
     inp = ruckig.InputParameter(1)
     inp.current_position = [z0]
     inp.current_velocity = [v0]
@@ -44,10 +47,10 @@ def ruckig_input(z0: float, v0: float) -> ruckig.InputParameter:
     inp.target_position = [0.0]
     inp.target_velocity = [0.0]
     inp.target_acceleration = [0.0]
-    inp.max_velocity = [V_MAX]
-    inp.min_velocity = [-V_MAX]
-    inp.max_acceleration = [A_MAX]
-    inp.min_acceleration = [A_MIN]
+    inp.max_velocity = [v_max]
+    inp.min_velocity = [-v_max]
+    inp.max_acceleration = [a_max]
+    inp.min_acceleration = [a_min]
     inp.max_jerk = [math.inf]
     return inp
 

@@ -5,31 +5,24 @@ closed-form on this problem (accelerate, coast, decelerate), so they differ by r
 only: 1e-9 s is far above that and far below any physical difference (a tenth of a
 millimetre at 2 m/s is 5e-5 s)."""
 
-import math
+import pathlib
+import sys
 
 import pytest
 
 import quadland
 
 ruckig = pytest.importorskip("ruckig")
+# The benchmark's statement of the problem (benches/ruckig_compare.py), shared.
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[3] / "benches"))
+import ruckig_compare  # noqa: E402
 
-V_MAX, A_MIN, A_MAX = 2.0, -4.0, 5.5
+V_MAX, A_MIN, A_MAX = ruckig_compare.V_MAX, ruckig_compare.A_MIN, ruckig_compare.A_MAX
 
 
 def ruckig_duration(z0, v0, v_max=V_MAX, a_min=A_MIN, a_max=A_MAX):
-    inp = ruckig.InputParameter(1)
-    inp.current_position = [z0]
-    inp.current_velocity = [v0]
-    inp.current_acceleration = [0.0]
-    inp.target_position = [0.0]
-    inp.target_velocity = [0.0]
-    inp.target_acceleration = [0.0]
-    inp.max_velocity = [v_max]
-    inp.min_velocity = [-v_max]
-    inp.max_acceleration = [a_max]
-    inp.min_acceleration = [a_min]
-    inp.max_jerk = [math.inf]
     traj = ruckig.Trajectory(1)
+    inp = ruckig_compare.ruckig_input(z0, v0, v_max, a_min, a_max)
     assert ruckig.Ruckig(1).calculate(inp, traj) == ruckig.Result.Working
     return traj.duration
 

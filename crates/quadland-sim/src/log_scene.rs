@@ -163,6 +163,21 @@ fn color(r: f64, g: f64, b: f64, a: f64) -> Option<Color> {
     Some(Color { r, g, b, a })
 }
 
+/// A flat cylinder of `diameter` and `height`, m.
+fn disc(pose: Option<Pose>, diameter: f64, height: f64, color: Option<Color>) -> CylinderPrimitive {
+    CylinderPrimitive {
+        pose,
+        size: Some(Vector3 {
+            x: diameter,
+            y: diameter,
+            z: height,
+        }),
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color,
+    }
+}
+
 fn entity(frame: &str, id: &str) -> SceneEntity {
     SceneEntity {
         timestamp: Some(timestamp(0)),
@@ -200,30 +215,12 @@ pub fn scene_update() -> Vec<u8> {
         color: color(0.1, 0.35, 0.85, 1.0),
     });
     for (x, y) in [(0.2, 0.2), (-0.2, 0.2), (0.2, -0.2), (-0.2, -0.2)] {
-        vehicle.cylinders.push(CylinderPrimitive {
-            pose: pose(x, y, 0.1),
-            size: Some(Vector3 {
-                x: 0.2,
-                y: 0.2,
-                z: 0.01,
-            }),
-            bottom_scale: 1.0,
-            top_scale: 1.0,
-            color: color(0.2, 0.2, 0.2, 0.8),
-        });
+        let rotor = disc(pose(x, y, 0.1), 0.2, 0.01, color(0.2, 0.2, 0.2, 0.8));
+        vehicle.cylinders.push(rotor);
     }
     let mut reference = entity("reference", "reference");
-    reference.cylinders.push(CylinderPrimitive {
-        pose: pose(0.0, 0.0, 0.0),
-        size: Some(Vector3 {
-            x: 0.7,
-            y: 0.7,
-            z: 0.005,
-        }),
-        bottom_scale: 1.0,
-        top_scale: 1.0,
-        color: color(0.1, 0.8, 0.3, 0.5),
-    });
+    let ring = disc(pose(0.0, 0.0, 0.0), 0.7, 0.005, color(0.1, 0.8, 0.3, 0.5));
+    reference.cylinders.push(ring);
     SceneUpdate {
         deletions: Vec::new(),
         entities: vec![deck, vehicle, reference],
