@@ -213,6 +213,48 @@ pub struct RelativeObserver<T: Real> {
     check: VelocityCheck<T>,
 }
 
+/// The part of [`RelativeObserver`] that [`RelativeObserver::step_unchecked`] changes: a
+/// step that ends non-finite is undone from it.
+macro_rules! filter_state {
+    ($($field:ident: $ty:ty),* $(,)?) => {
+        #[derive(Clone, Copy)]
+        struct FilterState<T: Real> {
+            $($field: $ty),*
+        }
+
+        impl<T: Real> RelativeObserver<T> {
+            fn snapshot(&self) -> FilterState<T> {
+                FilterState { $($field: self.$field),* }
+            }
+
+            fn restore(&mut self, s: FilterState<T>) {
+                $(self.$field = s.$field;)*
+            }
+        }
+    };
+}
+
+filter_state!(
+    x: SVector<T, 3>,
+    p: SMatrix<T, 3, 3>,
+    xw: SVector<T, 3>,
+    pw: SMatrix<T, 3, 3>,
+    lag_y2: T,
+    lag_v2: T,
+    initialized: bool,
+    last_accel: T,
+    since_sample: T,
+    nu_mean: T,
+    nu_power: T,
+    colour: T,
+    jerk_gain: T,
+    sample_interval: T,
+    settling: T,
+    nu2_scale: T,
+    s_scale: T,
+    scale_time: T,
+);
+
 impl<T: Real> RelativeObserver<T> {
     /// An observer with no state yet; the first relative distance seeds it.
     pub fn new(config: RelativeObserverConfig<T>) -> Result<Self, ConfigError> {
@@ -402,13 +444,11 @@ impl<T: Real> RelativeObserver<T> {
         if let Some(y) = y {
             check_input("rel_distance", y)?;
         }
-        let before = *self;
+        // The filters' state only (≈ 40 scalars): the velocity check is stepped after the
+        // test, so a refused step never touches it (a copy of the whole observer, ring
+        // included, would put 1.2 KB on a controller's stack).
+        let before = self.snapshot();
         let accepted = self.step_unchecked(dt, accel, y);
-        let sample = match y {
-            Some(y) if accepted && self.initialized => Some((y, self.x.y)),
-            _ => None,
-        };
-        self.check.step(dt, accel, sample);
         let finite = |x: &SVector<T, 3>, p: &SMatrix<T, 3, 3>| {
             x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())
         };
@@ -421,11 +461,16 @@ impl<T: Real> RelativeObserver<T> {
         {
             // Only an overflow of absurd (validated-finite) inputs gets here: keep the
             // state it would have corrupted.
-            *self = before;
+            self.restore(before);
             return Err(InputError::NonFinite {
                 name: "relative observer state",
             });
         }
+        let sample = match y {
+            Some(y) if accepted && self.initialized => Some((y, self.x.y)),
+            _ => None,
+        };
+        self.check.step(dt, accel, sample);
         Ok(accepted)
     }
 
@@ -616,6 +661,33 @@ fn reseed_height<T: Real>(x: &mut SVector<T, 3>, p: &mut SMatrix<T, 3, 3>, y: T,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `FilterState` holds every field a step changes besides the velocity check (which
+    /// is stepped after the finiteness test): two observers with different histories are
+    /// equal once one takes the other's filter state and check. A field added to the
+    /// observer and changed by a step, but missing from `FilterState`, fails this.
+    #[test]
+    fn the_filter_state_is_everything_a_step_changes() {
+        let mut a = RelativeObserver::new(cfg()).unwrap();
+        let mut b = a;
+        for k in 0..600 {
+            let t = k as f64 * 0.01;
+            a.step(
+                0.01,
+                0.3 * (1.3 * t).sin(),
+                (k % 2 == 0).then(|| 2.0 - 0.1 * (0.9 * t).sin()),
+            )
+            .unwrap();
+        }
+        for k in 0..250 {
+            b.step(0.01, -0.2, (k % 3 == 0).then_some(1.5 + 0.001 * k as f64))
+                .unwrap();
+        }
+        assert_ne!(a, b);
+        b.restore(a.snapshot());
+        b.check = a.check;
+        assert_eq!(a, b);
+    }
 
     fn cfg() -> RelativeObserverConfig<f64> {
         RelativeObserverConfig {
