@@ -693,11 +693,6 @@ impl Logger {
         self.thread()?.flush()
     }
 
-    /// The live view's port (see [`LogOptions::live`]), when served.
-    pub fn live_port(&self) -> Option<u16> {
-        self.live.as_ref().map(Live::port)
-    }
-
     /// Messages written so far.
     pub fn message_count(&self) -> u64 {
         self.messages

@@ -100,9 +100,9 @@ impl std::fmt::Debug for Live {
 }
 
 impl Live {
-    /// Starts the server on 127.0.0.1 and advertises the log's channels.
+    /// Starts the server on 127.0.0.1 and advertises the log's channels. `options` are
+    /// validated by the caller (the logger, before it creates its file).
     pub(crate) fn start(options: LiveOptions, registrations: &[Registration]) -> Result<Self> {
-        options.validate()?;
         let context = Context::new();
         let mut channels = Vec::with_capacity(registrations.len());
         for r in registrations {
