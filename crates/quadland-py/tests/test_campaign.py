@@ -146,7 +146,11 @@ def test_progress_is_reported_up_to_n() -> None:
         done = [d for d, _ in seen]
         assert done == sorted(done) and done[-1] == 12
         assert all(n == 12 for _, n in seen)
-    assert [d for d, _ in seen_exec] == [5, 10, 12]
+    # One report per chunk (5, 5, 2 runs) as each completes: the chunks finish in any
+    # order (concurrent.futures.as_completed), so the increments are the chunk sizes in
+    # some order (5, 7, 12 is as right as 5, 10, 12).
+    done = [d for d, _ in seen_exec]
+    assert sorted(b - a for a, b in zip([0] + done, done)) == [2, 5, 5]
 
 
 def test_an_interrupt_cancels_the_outstanding_chunks() -> None:
