@@ -94,6 +94,10 @@ fn bench_type<T: Real>(c: &mut Criterion, ty: &str) {
     });
 
     // --- Trajectory generator: mean step over a whole landing from 3 m ---
+    // Each step gets the platform advanced to its start, as the estimator's prediction
+    // would be: a platform held at one phase (the same estimate every step) keeps the deck
+    // rising under the vehicle, and the landing never ends (this bench timed 3 000 Ω3
+    // steps of that until 2026-12-23, 8.5 µs a step).
     let cfg = LanderConfig::<T>::default();
     let w: T = lit(2.0 * std::f64::consts::PI * common::FREQ_HZ);
     let platform = PlatformState::new(T::zero(), lit(common::AMPLITUDE), w);
@@ -101,6 +105,20 @@ fn bench_type<T: Real>(c: &mut Criterion, ty: &str) {
     started
         .start(lit(3.0), T::zero(), &platform)
         .expect("feasible start");
+    let decks: Vec<PlatformState<T>> =
+        core::iter::successors(Some(platform), |p| Some(p.advanced(dt)))
+            .take(1_000)
+            .collect();
+    let mut check = started;
+    let landed = decks.iter().any(|p| {
+        let _ = check.step(dt, p);
+        check.phase() == Phase::Landed
+    });
+    assert!(
+        landed,
+        "the benched landing must end within {} steps",
+        decks.len()
+    );
     c.bench_function(&format!("generator_step/{ty}"), |b| {
         b.iter_custom(|iters| {
             let mut total = Duration::ZERO;
@@ -108,8 +126,11 @@ fn bench_type<T: Real>(c: &mut Criterion, ty: &str) {
             while left > 0 {
                 let mut g = started;
                 let t0 = Instant::now();
-                while left > 0 && g.phase() != Phase::Landed {
-                    let _ = black_box(g.step(black_box(dt), black_box(&platform)));
+                for p in &decks {
+                    if left == 0 || g.phase() == Phase::Landed {
+                        break;
+                    }
+                    let _ = black_box(g.step(black_box(dt), black_box(p)));
                     left -= 1;
                 }
                 total += t0.elapsed();

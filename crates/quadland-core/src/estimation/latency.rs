@@ -102,14 +102,22 @@ impl<T: Real> Fit<T> {
 
     fn push(&mut self, w: T, phi: &SVector<T, NREG>, x: T) {
         let x0 = *self.x0.get_or_insert(x);
-        let mut m = self.m.iter_mut();
-        for (i, &pi) in phi.iter().enumerate() {
+        // Row i of the packed triangle is m[off..off + NREG − i] against φ[i..]: one
+        // zipped slice pair per row, which the compiler vectorises (an element-wise iterator
+        // with a bound check per entry cost 27 instructions an entry, 42 % of a hover step).
+        let phis = phi.as_slice();
+        let mut rest: &mut [T] = &mut self.m;
+        for (i, &pi) in phis.iter().enumerate() {
             let wi = w * pi;
-            for &pj in phi.iter().skip(i) {
-                if let Some(m) = m.next() {
-                    *m += wi * pj;
-                }
+            let tail = phis.get(i..).unwrap_or(&[]);
+            let Some((row, next)) = core::mem::take(&mut rest).split_at_mut_checked(tail.len())
+            else {
+                break;
+            };
+            for (m, &pj) in row.iter_mut().zip(tail) {
+                *m += wi * pj;
             }
+            rest = next;
         }
         self.b += phi * (w * (x - x0));
         self.n += 1;

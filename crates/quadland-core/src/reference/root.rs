@@ -16,6 +16,16 @@
 
 use crate::scalar::{Real, lit};
 
+#[inline]
+fn fmax<T: Real>(a: T, b: T) -> T {
+    if a > b { a } else { b }
+}
+
+#[inline]
+fn fmin<T: Real>(a: T, b: T) -> T {
+    if a < b { a } else { b }
+}
+
 /// What the caller knows about the bracket's ends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Ends {
@@ -133,11 +143,30 @@ pub(crate) fn safe_newton<T: Real>(search: &Search<T>, mut f: impl FnMut(T) -> (
         } else {
             hi = x;
         }
-        let mut next = if dfx > T::zero() {
+        let scale = if lo.abs() > hi.abs() {
+            lo.abs()
+        } else {
+            hi.abs()
+        };
+        let tol = search.x_tol_abs + search.x_tol_rel * scale;
+        let newton = dfx > T::zero();
+        let mut next = if newton {
             x - fx / dfx
         } else {
             half * (lo + hi)
         };
+        // A Newton step within the tolerance has converged, whichever side of x it
+        // points to: it is taken (kept inside the bracket) and the search ends. Tested before
+        // the safeguard below, which would replace a sub-ulp step that lands on x (x being
+        // the end just narrowed) by a bisection of the whole remaining bracket, and Newton
+        // would then climb back in halvings: 20–50 evaluations instead of 3–4.
+        if newton && (next - x).abs() <= tol {
+            return Root {
+                x: fmin(fmax(next, lo), hi),
+                best,
+                outcome: Outcome::Settled,
+            };
+        }
         if !(next > lo && next < hi) {
             // Outside the open bracket: a presumed end not yet narrowed is tried (it may hold
             // the root, e.g. a clamped start), otherwise bisect.
@@ -149,12 +178,6 @@ pub(crate) fn safe_newton<T: Real>(search: &Search<T>, mut f: impl FnMut(T) -> (
                 half * (lo + hi)
             };
         }
-        let scale = if lo.abs() > hi.abs() {
-            lo.abs()
-        } else {
-            hi.abs()
-        };
-        let tol = search.x_tol_abs + search.x_tol_rel * scale;
         let settled = (next - x).abs() <= tol || hi - lo <= tol;
         x = next;
         if settled {
@@ -197,6 +220,28 @@ mod tests {
         });
         assert!(matches!(r.outcome, Outcome::Settled | Outcome::Converged));
         assert!((r.x - 2f64.sqrt()).abs() <= 8.0 * f64::EPSILON);
+    }
+
+    #[test]
+    fn newton_from_one_side_settles_in_a_few_evaluations() {
+        // A convex increasing f started above its root: every Newton iterate stays above,
+        // only `hi` narrows, and the last step is below an ulp. Newton's quadratic
+        // convergence from |x − r| ≤ 0.6 reaches rounding in ≤ 6 steps
+        // (0.6 → 0.13 → 6e-3 → 1.3e-5 → 6e-11 → 1.3e-21); the settled point must not be
+        // traded for a bisection of [0, x] (which took 30+ evaluations to climb back).
+        for (k, start) in [2.0, 1.5, 1.42, 1.4143].into_iter().enumerate() {
+            let mut n = 0;
+            let r = safe_newton(&search(0.0, 2.0, start, Ends::Verified), |x| {
+                n += 1;
+                (x * x - 2.0 - 1e-3 * k as f64, 2.0 * x)
+            });
+            let root = (2.0 + 1e-3 * k as f64).sqrt();
+            assert!(n <= 7, "start {start}: {n} evaluations");
+            assert!(
+                (r.x - root).abs() <= 8.0 * f64::EPSILON,
+                "start {start}: {r:?}"
+            );
+        }
     }
 
     #[test]
