@@ -65,6 +65,21 @@ const NREG: usize = DEGREE + 3;
 /// The normal matrix's upper triangle, packed row by row.
 const NTRI: usize = NREG * (NREG + 1) / 2;
 
+/// Bonnet's coefficients ((2k − 1)/k, (k − 1)/k) for k = 0…[`DEGREE`] (entries 0 and 1 are
+/// not used: P0 = 1, P1 = x). Evaluated by the compiler: an index out of range would be a
+/// build error, not a panic.
+#[allow(clippy::indexing_slicing)]
+const BONNET: [(f64, f64); DEGREE + 1] = {
+    let mut t = [(0.0, 0.0); DEGREE + 1];
+    let mut k = 2;
+    while k <= DEGREE {
+        let kf = k as f64;
+        t[k] = ((2.0 * kf - 1.0) / kf, (kf - 1.0) / kf);
+        k += 1;
+    }
+    t
+};
+
 /// The latency estimate: mean L̂ and its standard error, s, over `blocks` blocks.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -261,19 +276,19 @@ impl<T: Real> LatencyEstimator<T> {
     }
 
     /// [P0(x) … P16(x), cos ω t, sin ω t] with x = 2τ/T − 1 (τ the time into the block),
-    /// by Bonnet's recurrence (n+1)·P_{n+1} = (2n+1)·x·P_n − n·P_{n−1}.
+    /// by Bonnet's recurrence P_k = ((2k−1)/k)·x·P_{k−1} − ((k−1)/k)·P_{k−2}, its two
+    /// coefficients per degree precomputed ([`BONNET`]): the recurrence is a dependent
+    /// chain, and a division per degree made it 15 divisions long.
     fn regressors(tau: T, t: T, block: T) -> SVector<T, NREG> {
         let x = lit::<T>(2.0) * tau / block - T::one();
         let (s, c) = (Self::omega() * t).sincos();
         let (mut p_prev, mut p) = (T::one(), x);
-        let mut n = T::zero();
         SVector::<T, NREG>::from_fn(|k, _| match k {
             0 => T::one(),
             1 => x,
             k if k <= DEGREE => {
-                // P_k from P_{k−1} (p) and P_{k−2} (p_prev): n = k − 1.
-                n = lit(f64::from(u32::try_from(k).unwrap_or(0)) - 1.0);
-                let next = ((n + n + T::one()) * x * p - n * p_prev) / (n + T::one());
+                let (a, b) = BONNET.get(k).copied().unwrap_or((0.0, 0.0));
+                let next = lit::<T>(a) * x * p - lit::<T>(b) * p_prev;
                 (p_prev, p) = (p, next);
                 next
             }
@@ -282,11 +297,15 @@ impl<T: Real> LatencyEstimator<T> {
         })
     }
 
-    /// The 4-term Blackman–Harris weight at τ/T.
+    /// The 4-term Blackman–Harris weight at τ/T, cos 2p and cos 3p from cos p by the
+    /// Chebyshev identities (2c² − 1, (4c² − 3)·c): one cosine a sample, not three.
     fn window(tau: T, block: T) -> T {
-        let p = T::two_pi() * tau / block;
-        lit::<T>(0.35875) - lit::<T>(0.48829) * p.cosine() + lit::<T>(0.14128) * (p + p).cosine()
-            - lit::<T>(0.01168) * (p + p + p).cosine()
+        let c = (T::two_pi() * tau / block).cosine();
+        let c2 = c * c;
+        let cos2 = c2 + c2 - T::one();
+        let cos3 = (lit::<T>(4.0) * c2 - lit::<T>(3.0)) * c;
+        lit::<T>(0.35875) - lit::<T>(0.48829) * c + lit::<T>(0.14128) * cos2
+            - lit::<T>(0.01168) * cos3
     }
 
     fn close_block(&mut self) -> bool {
@@ -339,6 +358,40 @@ mod tests {
             e.step(dt, a, y);
         }
         e.estimate().expect("enough blocks")
+    }
+
+    #[test]
+    fn the_regressors_are_legendre_polynomials_and_the_window_is_blackman_harris() {
+        // Against the defining forms: P_k(1) = 1, P_k(−1) = (−1)^k, P2 = (3x² − 1)/2,
+        // P3 = (5x³ − 3x)/2, and against the three-division recurrence at every degree;
+        // the window against its three cosines. Both to rounding (16 recurrence steps of
+        // values ≤ 1: 1e-13 is 450 ε).
+        let block = BLOCK_TIME;
+        for &x0 in &[-1.0, -0.73, -0.2, 0.0, 0.31, 0.9, 1.0] {
+            let tau = (x0 + 1.0) * block / 2.0;
+            let phi = LatencyEstimator::<f64>::regressors(tau, 0.0, block);
+            // The x the regressors use (τ → x rounds).
+            let x = phi[1];
+            assert!((x - x0).abs() < 1e-15);
+            let (mut pm, mut p) = (1.0, x);
+            for k in 2..=DEGREE {
+                let n = (k - 1) as f64;
+                (pm, p) = (p, ((2.0 * n + 1.0) * x * p - n * pm) / (n + 1.0));
+                assert!((phi[k] - p).abs() < 1e-13, "P{k}({x}): {} vs {p}", phi[k]);
+            }
+            assert!((phi[2] - (3.0 * x * x - 1.0) / 2.0).abs() < 1e-15);
+            assert!((phi[3] - (5.0 * x * x * x - 3.0 * x) / 2.0).abs() < 1e-15);
+            let p = std::f64::consts::TAU * tau / block;
+            let w =
+                0.35875 - 0.48829 * p.cos() + 0.14128 * (2.0 * p).cos() - 0.01168 * (3.0 * p).cos();
+            assert!((LatencyEstimator::<f64>::window(tau, block) - w).abs() < 1e-15);
+        }
+        let ends = LatencyEstimator::<f64>::regressors(block, 0.0, block);
+        let starts = LatencyEstimator::<f64>::regressors(0.0, 0.0, block);
+        for k in 0..=DEGREE {
+            assert!((ends[k] - 1.0).abs() < 1e-13);
+            assert!((starts[k] - if k % 2 == 0 { 1.0 } else { -1.0 }).abs() < 1e-13);
+        }
     }
 
     #[test]

@@ -279,7 +279,11 @@ impl<T: Real> Solver<T> {
             hi: seg,
             start,
             ends: Ends::Verified,
-            f_tol: T::zero(),
+            // |S| at the rounding floor is the switch: S itself is computed no better (it
+            // is quantised in ulps of z), and `resolve` treats it as zero. Asked for an
+            // exact zero, the search can bisect among points that are all at the floor
+            // (15 evaluations, each a t_s solve, where 2 suffice).
+            f_tol: Self::floor(sg.z, sg.p0),
             x_tol_abs: lit::<T>(2.0) * T::default_epsilon() * seg,
             x_tol_rel: T::zero(),
             max_iter: MAX_SWITCH_ITER,
