@@ -5,6 +5,8 @@
 //!   replays `N` more steps of that segment (capped at its length). Run under callgrind with
 //!   N and with 0: the difference over N is instructions per `Lander::step`
 //!   (benches/callgrind.sh does this).
+//! * `probe generator [REPS]` — the generator's step over one landing, each step timed
+//!   REPS times (default 50) from the same state and the best kept: mean and worst step.
 //! * `probe ukf <N>` — wall-clock ns per UKF predict+update (f64 and f32), best of 5 runs of
 //!   `N` steps, for benches/ukf_vs_filterpy.py.
 //!
@@ -67,6 +69,46 @@ fn ukf<T: Real>(ty: &str, n: usize) {
     println!("ukf_predict_update {ty} ns_per_step={best:.1} (best of 5 x {n} steps)");
 }
 
+/// Per-step time of the generator over one landing from 3 m over the bench platform
+/// (advanced to each step's start, as `generator_step` in `benches/step.rs`): each step is
+/// timed `reps` times from the same state (a copy) and its best taken, which removes the
+/// machine's interruptions but not the step's own cost; prints the mean and the worst
+/// step of the landing.
+fn generator<T: Real>(ty: &str, reps: usize) {
+    use quadland::core::{LanderConfig, Phase, PlatformState, TrajectoryGenerator};
+    let dt: T = lit(DT);
+    let cfg = LanderConfig::<T>::default();
+    let w: T = lit(2.0 * std::f64::consts::PI * common::FREQ_HZ);
+    let mut p = PlatformState::new(T::zero(), lit(common::AMPLITUDE), w);
+    let mut g = TrajectoryGenerator::new(cfg.limits).expect("limits");
+    g.start(lit(3.0), T::zero(), &p).expect("feasible start");
+    let mut times = Vec::new();
+    while g.phase() != Phase::Landed && times.len() < 1_000 {
+        let mut best = f64::INFINITY;
+        let mut next = g;
+        for _ in 0..reps.max(1) {
+            let mut h = g;
+            let t0 = Instant::now();
+            let r = black_box(h.step(black_box(dt), black_box(&p)));
+            best = best.min(t0.elapsed().as_secs_f64() * 1e9);
+            assert!(r.is_ok(), "the landing steps without error");
+            next = h;
+        }
+        times.push(best);
+        g = next;
+        p = p.advanced(dt);
+    }
+    let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
+    let (worst_k, worst) = times
+        .iter()
+        .enumerate()
+        .fold((0, 0.0f64), |a, (k, &t)| if t > a.1 { (k, t) } else { a });
+    println!(
+        "generator {ty}: {} steps to Landed, mean {mean:.0} ns, worst {worst:.0} ns (step {worst_k}), best of {reps} per step",
+        times.len()
+    );
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -82,6 +124,11 @@ fn main() {
                 _ => lander::<f64>(mode, n),
             }
         }
+        Some("generator") => {
+            let reps = arg(1).and_then(|s| s.parse().ok()).unwrap_or(50);
+            generator::<f64>("f64", reps);
+            generator::<f32>("f32", reps);
+        }
         Some("ukf") => {
             let n = arg(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
             ukf::<f64>("f64", n);
@@ -91,6 +138,7 @@ fn main() {
             lander::<f64>("hover", 10);
             lander::<f32>("landing", 10);
             ukf::<f64>("f64", 1_000);
+            generator::<f64>("f64", 1);
         }
     }
 }

@@ -65,21 +65,6 @@ const NREG: usize = DEGREE + 3;
 /// The normal matrix's upper triangle, packed row by row.
 const NTRI: usize = NREG * (NREG + 1) / 2;
 
-/// Bonnet's coefficients ((2k − 1)/k, (k − 1)/k) for k = 0…[`DEGREE`] (entries 0 and 1 are
-/// not used: P0 = 1, P1 = x). Evaluated by the compiler: an index out of range would be a
-/// build error, not a panic.
-#[allow(clippy::indexing_slicing)]
-const BONNET: [(f64, f64); DEGREE + 1] = {
-    let mut t = [(0.0, 0.0); DEGREE + 1];
-    let mut k = 2;
-    while k <= DEGREE {
-        let kf = k as f64;
-        t[k] = ((2.0 * kf - 1.0) / kf, (kf - 1.0) / kf);
-        k += 1;
-    }
-    t
-};
-
 /// The latency estimate: mean L̂ and its standard error, s, over `blocks` blocks.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -276,9 +261,11 @@ impl<T: Real> LatencyEstimator<T> {
     }
 
     /// [P0(x) … P16(x), cos ω t, sin ω t] with x = 2τ/T − 1 (τ the time into the block),
-    /// by Bonnet's recurrence P_k = ((2k−1)/k)·x·P_{k−1} − ((k−1)/k)·P_{k−2}, its two
-    /// coefficients per degree precomputed ([`BONNET`]): the recurrence is a dependent
-    /// chain, and a division per degree made it 15 divisions long.
+    /// by Bonnet's recurrence P_k = ((2k−1)/k)·x·P_{k−1} − ((k−1)/k)·P_{k−2}. The
+    /// reciprocal 1/k does not depend on the recurrence: a division per degree inside it
+    /// made the dependent chain 15 divisions long. The counts are converted with
+    /// [`Real::from_count`]: an `f64` table converted to `f32` at run time would be a
+    /// software routine per coefficient on an FPU without doubles (the Cortex-M4F).
     fn regressors(tau: T, t: T, block: T) -> SVector<T, NREG> {
         let x = lit::<T>(2.0) * tau / block - T::one();
         let (s, c) = (Self::omega() * t).sincos();
@@ -287,8 +274,9 @@ impl<T: Real> LatencyEstimator<T> {
             0 => T::one(),
             1 => x,
             k if k <= DEGREE => {
-                let (a, b) = BONNET.get(k).copied().unwrap_or((0.0, 0.0));
-                let next = lit::<T>(a) * x * p - lit::<T>(b) * p_prev;
+                let kf = T::from_count(k);
+                let inv = T::one() / kf;
+                let next = (kf + kf - T::one()) * inv * x * p - (kf - T::one()) * inv * p_prev;
                 (p_prev, p) = (p, next);
                 next
             }
