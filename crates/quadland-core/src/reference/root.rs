@@ -1,6 +1,9 @@
 //! The one root finder of the reference stage: bounded, safeguarded Newton on an explicit
 //! bracket (Newton's step where it stays inside the bracket, bisection where it does not,
-//! in the manner of `rtsafe` and of Ruckig's `safeNewton`).
+//! in the manner of `rtsafe` and of Ruckig's `safeNewton`). As in `rtsafe`, a Newton step
+//! shorter than the argument tolerance ends the search, before the bracket safeguard looks
+//! at it: a converged step can land on the end just narrowed, and bisecting from there
+//! would throw the converged point away.
 //!
 //! All four searches of the solver use it:
 //! - t_s of eq. (17): the zero of the test trajectory's relative velocity ż'_a (eq. 16);
