@@ -413,6 +413,11 @@ impl<T: Real> EstimatorStage<T> {
     /// Counts the hover window while collecting (the initializer, fed every step, bins the
     /// control-rate samples by real time, [`HoverInitializer::push_timed`]) and, once
     /// `init_window` of data is in, fits the initial state and starts the UKF.
+    ///
+    /// Not inlined into [`Self::step`]: starting the UKF builds it (1.2 KB in `f32`) and
+    /// moves it into place, and inlined, those temporaries stayed in `step`'s frame below
+    /// every predict and update of the flight (the firmware's deepest call chain).
+    #[inline(never)]
     fn collect_hover(&mut self, dt: T) {
         let Filter::Collecting(w) = &mut self.filter else {
             return;
