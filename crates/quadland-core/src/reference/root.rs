@@ -19,13 +19,15 @@
 
 use crate::scalar::{Real, lit};
 
+/// The larger of a and b; b when either is NaN (the reference stage's comparisons).
 #[inline]
-fn fmax<T: Real>(a: T, b: T) -> T {
+pub(crate) fn fmax<T: Real>(a: T, b: T) -> T {
     if a > b { a } else { b }
 }
 
+/// The smaller of a and b; b when either is NaN.
 #[inline]
-fn fmin<T: Real>(a: T, b: T) -> T {
+pub(crate) fn fmin<T: Real>(a: T, b: T) -> T {
     if a < b { a } else { b }
 }
 

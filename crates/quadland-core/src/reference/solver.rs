@@ -8,7 +8,7 @@
 //! with a reserve, the re-solved one). Every search goes through
 //! [`safe_newton`](super::root::safe_newton).
 
-use super::root::{Ends, Outcome, Search, safe_newton};
+use super::root::{Ends, Outcome, Search, fmax, fmin, safe_newton};
 use crate::error::{InputError, check_input};
 use crate::estimation::PlatformState;
 use crate::reference::{GeneratorConfig, GeneratorError, InfeasibleReason, Phase, Plan};
@@ -59,16 +59,6 @@ struct Segment<'a, T> {
 fn kin<T: Real>(z: T, v: T, a: T, tau: T) -> (T, T) {
     let half: T = lit(0.5);
     (z + (v + half * a * tau) * tau, v + a * tau)
-}
-
-#[inline]
-fn fmax<T: Real>(a: T, b: T) -> T {
-    if a > b { a } else { b }
-}
-
-#[inline]
-fn fmin<T: Real>(a: T, b: T) -> T {
-    if a < b { a } else { b }
 }
 
 /// Rejects a NaN/Inf platform estimate (an input error, before any solve).
