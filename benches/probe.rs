@@ -69,34 +69,32 @@ fn ukf<T: Real>(ty: &str, n: usize) {
     println!("ukf_predict_update {ty} ns_per_step={best:.1} (best of 5 x {n} steps)");
 }
 
-/// Per-step time of the generator over one landing from 3 m over the bench platform
-/// (advanced to each step's start, as `generator_step` in `benches/step.rs`): each step is
+/// Per-step time of the generator over the benched landing ([`common::generator_landing`],
+/// the one `generator_step` in `benches/step.rs` times): each step is
 /// timed `reps` times from the same state (a copy) and its best taken, which removes the
 /// machine's interruptions but not the step's own cost; prints the mean and the worst
 /// step of the landing.
 fn generator<T: Real>(ty: &str, reps: usize) {
-    use quadland::core::{LanderConfig, Phase, PlatformState, TrajectoryGenerator};
+    use quadland::core::Phase;
     let dt: T = lit(DT);
-    let cfg = LanderConfig::<T>::default();
-    let w: T = lit(2.0 * std::f64::consts::PI * common::FREQ_HZ);
-    let mut p = PlatformState::new(T::zero(), lit(common::AMPLITUDE), w);
-    let mut g = TrajectoryGenerator::new(cfg.limits).expect("limits");
-    g.start(lit(3.0), T::zero(), &p).expect("feasible start");
+    let (mut g, decks) = common::generator_landing::<T>();
     let mut times = Vec::new();
-    while g.phase() != Phase::Landed && times.len() < 1_000 {
+    for p in &decks {
+        if g.phase() == Phase::Landed {
+            break;
+        }
         let mut best = f64::INFINITY;
         let mut next = g;
         for _ in 0..reps.max(1) {
             let mut h = g;
             let t0 = Instant::now();
-            let r = black_box(h.step(black_box(dt), black_box(&p)));
+            let r = black_box(h.step(black_box(dt), black_box(p)));
             best = best.min(t0.elapsed().as_secs_f64() * 1e9);
             assert!(r.is_ok(), "the landing steps without error");
             next = h;
         }
         times.push(best);
         g = next;
-        p = p.advanced(dt);
     }
     let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
     let (worst_k, worst) = times

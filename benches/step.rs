@@ -99,26 +99,7 @@ fn bench_type<T: Real>(c: &mut Criterion, ty: &str) {
     // rising under the vehicle, and the landing never ends (this bench timed 3 000 Ω3
     // steps of that until 2026-12-23, 8.5 µs a step).
     let cfg = LanderConfig::<T>::default();
-    let w: T = lit(2.0 * std::f64::consts::PI * common::FREQ_HZ);
-    let platform = PlatformState::new(T::zero(), lit(common::AMPLITUDE), w);
-    let mut started = TrajectoryGenerator::new(cfg.limits).expect("limits");
-    started
-        .start(lit(3.0), T::zero(), &platform)
-        .expect("feasible start");
-    let decks: Vec<PlatformState<T>> =
-        core::iter::successors(Some(platform), |p| Some(p.advanced(dt)))
-            .take(1_000)
-            .collect();
-    let mut check = started;
-    let landed = decks.iter().any(|p| {
-        let _ = check.step(dt, p);
-        check.phase() == Phase::Landed
-    });
-    assert!(
-        landed,
-        "the benched landing must end within {} steps",
-        decks.len()
-    );
+    let (started, decks) = common::generator_landing::<T>();
     c.bench_function(&format!("generator_step/{ty}"), |b| {
         b.iter_custom(|iters| {
             let mut total = Duration::ZERO;

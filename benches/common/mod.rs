@@ -9,6 +9,7 @@ use quadland::core::LanderConfig;
 use quadland::core::Real;
 use quadland::core::scalar::{lit, to_f64};
 use quadland::core::{EstimatorConfig, Lander, Mode};
+use quadland::core::{Phase, PlatformState, TrajectoryGenerator};
 use quadland::core::{PlatformMatrix, PlatformUkf, PlatformVector};
 use quadland_sim::plant::{Plant, PlantConfig};
 use quadland_sim::platform::{Platform, Sinusoid};
@@ -218,4 +219,36 @@ pub fn synthetic_y<T: Real>() -> Vec<T> {
     (0..10_000)
         .map(|k| lit(3.0 - platform.zd(k as f64 * DT) + noise.sample(&mut rng)))
         .collect()
+}
+
+/// The generator's benched landing: a generator started from 3 m at rest over the bench
+/// platform (A = [`AMPLITUDE`], f = [`FREQ_HZ`]), with the `LanderConfig::default()`
+/// limits, and the platform estimate at the start of each of the next 1 000 steps (the
+/// state advanced by [`DT`] each step, as the estimator's prediction would be; a deck held
+/// at one phase would rise under the vehicle for ever and the landing would never end).
+/// Checks that the landing ends within those steps.
+pub fn generator_landing<T: Real>() -> (TrajectoryGenerator<T>, Vec<PlatformState<T>>) {
+    let dt: T = lit(DT);
+    let w: T = lit(2.0 * std::f64::consts::PI * FREQ_HZ);
+    let platform = PlatformState::new(T::zero(), lit(AMPLITUDE), w);
+    let mut started =
+        TrajectoryGenerator::new(LanderConfig::<T>::default().limits).expect("limits");
+    started
+        .start(lit(3.0), T::zero(), &platform)
+        .expect("feasible start");
+    let decks: Vec<PlatformState<T>> =
+        core::iter::successors(Some(platform), |p| Some(p.advanced(dt)))
+            .take(1_000)
+            .collect();
+    let mut check = started;
+    let landed = decks.iter().any(|p| {
+        let _ = check.step(dt, p);
+        check.phase() == Phase::Landed
+    });
+    assert!(
+        landed,
+        "the benched landing must end within {} steps",
+        decks.len()
+    );
+    (started, decks)
 }
