@@ -232,13 +232,17 @@ def test_ctrl_c_interrupts_a_long_local_sweep() -> None:
 
 
 def test_ctrl_c_interrupts_a_long_simulation_and_leaves_a_complete_log(tmp_path) -> None:
+    # The landing request moved to the end: with the scenario's own request (at 1 000 s)
+    # the run lands and ends at 1 004 s whatever the duration, 0.6 s of wall time since the
+    # hover step got cheaper, so the child could finish before the signal (it did once).
+    # Hovering, the 10⁵ s take about 35 s.
     log = tmp_path / "long.mcap"
     dt, rc, err = _interrupt_after_start(
         f"""
         import quadland
         print("READY", flush=True)
         quadland.simulate("fig5-estimation", log={str(log)!r},
-                          overrides={{"duration": 100000.0}})
+                          overrides={{"duration": 100000.0, "land_request_at": 100000.0}})
         """
     )
     assert "KeyboardInterrupt" in err and rc != 0, err
