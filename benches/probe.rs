@@ -7,6 +7,9 @@
 //!   (benches/callgrind.sh does this).
 //! * `probe generator [REPS]` — the generator's step over one landing, each step timed
 //!   REPS times (default 50) from the same state and the best kept: mean and worst step.
+//! * `probe plan <N>` — `N` plans from 3 m at rest to a still deck (the Ruckig problem of
+//!   `generator_plan_still_deck`), in a function of its own (`plans`) to profile under
+//!   callgrind with `--toggle-collect='*plans*'`.
 //! * `probe ukf <N>` — wall-clock ns per UKF predict+update (f64 and f32), best of 5 runs of
 //!   `N` steps, for benches/ukf_vs_filterpy.py.
 //!
@@ -107,6 +110,26 @@ fn generator<T: Real>(ty: &str, reps: usize) {
     );
 }
 
+/// `n` still-deck plans, f64, from 3 m at rest (`generator_plan_still_deck`).
+#[inline(never)]
+fn plans(n: usize) -> f64 {
+    use quadland::core::{LanderConfig, PlatformState, TrajectoryGenerator};
+    let mut limits = LanderConfig::<f64>::default().limits;
+    limits.decel_reserve = 0.0;
+    let planner = TrajectoryGenerator::new(limits).expect("limits");
+    let still = PlatformState::stationary();
+    let mut sum = 0.0;
+    for _ in 0..n {
+        let plan = planner.plan_from(black_box(3.0), 0.0, black_box(&still));
+        sum += plan.map(|p| p.touchdown).unwrap_or(f64::NAN);
+    }
+    println!(
+        "plan f64: {n} still-deck plans, touchdown {:.12} s",
+        sum / n.max(1) as f64
+    );
+    sum
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -127,6 +150,10 @@ fn main() {
             generator::<f64>("f64", reps);
             generator::<f32>("f32", reps);
         }
+        Some("plan") => {
+            let n = arg(1).and_then(|s| s.parse().ok()).unwrap_or(1000);
+            black_box(plans(n));
+        }
         Some("ukf") => {
             let n = arg(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
             ukf::<f64>("f64", n);
@@ -137,6 +164,7 @@ fn main() {
             lander::<f32>("landing", 10);
             ukf::<f64>("f64", 1_000);
             generator::<f64>("f64", 1);
+            plans(10);
         }
     }
 }

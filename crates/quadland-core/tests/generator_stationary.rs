@@ -88,3 +88,64 @@ fn stationary_landing_time_is_the_closed_form_minimum() {
     );
     assert!(coast > 0 && triangle > 0 && n > 500);
 }
+
+/// Over a still deck the Ω1/Ω2→Ω3 switch is found in closed form, not by the search a moving
+/// deck needs (`Solver::still_crossing`). Both must give the same plan: the closed form at
+/// rest against the search over a deck that barely moves: ω = 0 at a height s = 0.7 m
+/// against ω = 1e-12 rad/s (ż_d ≤ 7e-13 m/s), and s = c = 0 against an amplitude of
+/// 1e-10 m at 0.2 Hz. Bound: the moving deck shifts the deck's height over the landing
+/// (≤ 10 s here) by ≤ 1e-10 m, and every event time depends on it through a slope of
+/// 1/|ż| at the switch (|ż| ≥ 0.4 m/s over this grid: ≤ 3e-10 s), plus the search's 2ε
+/// relative tolerance: 1e-9 s holds with margin.
+#[test]
+fn the_still_deck_closed_form_agrees_with_the_search_over_a_nearly_still_deck() {
+    use quadland_core::{GeneratorConfig, PlatformState, plan_landing};
+    let mut n = 0;
+    let mut worst = 0.0f64;
+    for &h in &[0.2, 0.5, 1.0, 3.7, 10.0] {
+        for &v0f in &[-0.6, -0.2, 0.0, 0.3, 1.0] {
+            for &(v_max, a_min, a_max) in &[(1.0, -2.0, 3.0), (2.0, -4.0, 5.5), (3.0, -9.5, 4.0)] {
+                let lim = GeneratorConfig::new(v_max, a_min, a_max);
+                let v0 = v0f * v_max;
+                let omega = core::f64::consts::TAU * 0.2;
+                let pairs = [
+                    (
+                        PlatformState::new(0.7, 0.0, 0.0),
+                        PlatformState::new(0.7, 0.0, 1e-12),
+                    ),
+                    (
+                        PlatformState::new(0.0, 0.0, omega),
+                        PlatformState::new(0.0, 1e-10, omega),
+                    ),
+                ];
+                for (k, (p, moving)) in pairs.iter().enumerate() {
+                    assert!(p.is_still() && !moving.is_still());
+                    let z0 = p.zd() + h;
+                    let plan = plan_landing(&lim, z0, v0, p);
+                    let reference = plan_landing(&lim, z0, v0, moving);
+                    match (plan, reference) {
+                        (Ok(a), Ok(b)) => {
+                            assert_eq!(a.phase, b.phase, "h {h} v0 {v0} deck {k}");
+                            for (x, y) in [
+                                (a.accel_end, b.accel_end),
+                                (a.decel_start, b.decel_start),
+                                (a.touchdown, b.touchdown),
+                            ] {
+                                worst = worst.max((x - y).abs());
+                                assert!(
+                                    (x - y).abs() <= 1e-9,
+                                    "h {h} v0 {v0} deck {k}: {a:?} vs {b:?}"
+                                );
+                            }
+                            n += 1;
+                        }
+                        (Err(a), Err(b)) => assert_eq!(a, b, "h {h} v0 {v0} deck {k}"),
+                        (a, b) => panic!("h {h} v0 {v0} deck {k}: still {a:?}, moving {b:?}"),
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("still vs nearly still: {n} plans, worst |difference| {worst:e} s");
+    assert!(n > 100);
+}

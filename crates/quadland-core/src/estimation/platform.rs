@@ -75,6 +75,12 @@ impl<T: Real> PlatformState<T> {
         }
     }
 
+    /// `true` for a deck at rest: ω = 0 (at height s) or s = c = 0 (at its mean). Then
+    /// [`Self::advanced`] leaves the state as it is, bit for bit (sin 0 = 0, cos 0 = 1).
+    pub fn is_still(&self) -> bool {
+        self.omega == T::zero() || (self.s == T::zero() && self.c == T::zero())
+    }
+
     /// Amplitude A = √(s² + c²), m.
     pub fn amplitude(&self) -> T {
         (self.s * self.s + self.c * self.c).sqrt()

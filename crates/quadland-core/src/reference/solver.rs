@@ -61,6 +61,14 @@ fn kin<T: Real>(z: T, v: T, a: T, tau: T) -> (T, T) {
     (z + (v + half * a * tau) * tau, v + a * tau)
 }
 
+/// The platform `tau` seconds after `p`: [`PlatformState::advanced`], or `p` itself over a
+/// still deck (`still` = [`PlatformState::is_still`] of `p`, tested once by the caller), where
+/// the rotation is the identity and its `sin_cos` is the larger part of a still-deck plan.
+#[inline]
+fn ahead<T: Real>(p: &PlatformState<T>, still: bool, tau: T) -> PlatformState<T> {
+    if still { *p } else { p.advanced(tau) }
+}
+
 /// Rejects a NaN/Inf platform estimate (an input error, before any solve).
 pub(crate) fn check_platform_input<T: Real>(p: &PlatformState<T>) -> Result<(), InputError> {
     check_input("platform.s", p.s)?;
@@ -145,7 +153,7 @@ impl<T: Real> Solver<T> {
             max_iter: MAX_TS_ITER,
         };
         let root = safe_newton(&search, |a| {
-            let (ts, sa) = plan.with_decel(a).switching(z, v, p);
+            let (ts, sa) = plan.with_decel(a).switching_search(z, v, p);
             (sa, lit::<T>(0.5) * ts * ts)
         });
         match root.outcome {
@@ -199,7 +207,10 @@ impl<T: Real> Solver<T> {
     fn touchdown_of(&self, z: T, v: T, p: &PlatformState<T>) -> (T, T) {
         let (ts, s) = self.switching(z, v, p);
         if s >= -Self::floor(z, p) {
-            (ts, v + self.lim.a_max * ts - p.advanced(ts).zd_dot())
+            (
+                ts,
+                v + self.lim.a_max * ts - ahead(p, p.is_still(), ts).zd_dot(),
+            )
         } else {
             self.impact(z, v, p, ts)
         }
@@ -211,7 +222,26 @@ impl<T: Real> Solver<T> {
     /// the stage docs), started from the local estimate −ż_a/(a_max − z̈̂_d). Requires
     /// a_max > A·ω² (checked by [`GeneratorConfig::check_platform`]). A non-finite
     /// evaluation gives a non-finite S, which every caller refuses.
+    ///
+    /// Over a still deck ([`PlatformState::is_still`]) ż'_a is linear and t_s = −ż_a/a_max in
+    /// closed form; the test for it is made here, once a step, and not in the searches that
+    /// evaluate S many times along a moving deck ([`Self::switching_search`]).
     pub(crate) fn switching(&self, z: T, v: T, p: &PlatformState<T>) -> (T, T) {
+        if p.is_still() {
+            let va = v - p.zd_dot();
+            if va >= T::zero() {
+                return (T::zero(), z - p.zd());
+            }
+            let a = self.lim.a_max;
+            let tau = -va / a;
+            (tau, z + (v + lit::<T>(0.5) * a * tau) * tau - p.zd())
+        } else {
+            self.switching_search(z, v, p)
+        }
+    }
+
+    /// [`Self::switching`] by the search, for any deck.
+    pub(crate) fn switching_search(&self, z: T, v: T, p: &PlatformState<T>) -> (T, T) {
         let a = self.lim.a_max;
         let za = z - p.zd();
         let va = v - p.zd_dot();
@@ -292,7 +322,7 @@ impl<T: Real> Solver<T> {
     /// (t_s, S) at offset x along the segment `sg`.
     fn switching_along(&self, sg: &Segment<'_, T>, x: T) -> (T, T) {
         let (zx, vx) = kin(sg.z, sg.v, sg.a, x);
-        self.switching(zx, vx, &sg.p0.advanced(sg.t0 + x))
+        self.switching_search(zx, vx, &sg.p0.advanced(sg.t0 + x))
     }
 
     /// The first instant in [0, seg] where S reaches 0 along the Ω1/Ω2 segment `sg`, if any.
@@ -303,7 +333,8 @@ impl<T: Real> Solver<T> {
     /// L = (a_max − a)·(v_max + A|ω|)/(a_max − A·ω²), so S cannot reach 0 within S/L: the
     /// segment is marched in steps max(S/L, seg/256) (≤ 257 evaluations; the seg/256 floor
     /// could miss an S ≤ 0 excursion shorter than seg/256 that starts within L·seg/256 of
-    /// zero), and the bracketed instant is refined by [`Self::switch_instant`]. `s_start`
+    /// zero), and the bracketed instant is refined by [`Self::switch_instant`]. Over a still
+    /// deck the crossing is in closed form ([`Self::still_crossing`]). `s_start`
     /// is S at the segment's start when the caller already has it.
     fn first_crossing(
         &self,
@@ -311,10 +342,10 @@ impl<T: Real> Solver<T> {
         seg: T,
         s_start: Option<T>,
     ) -> Result<Option<T>, InfeasibleReason> {
-        let p = sg.p0.advanced(sg.t0);
+        let still = sg.p0.is_still();
         let mut s_prev = match s_start {
             Some(s) => s,
-            None => self.switching(sg.z, sg.v, &p).1,
+            None => self.switching(sg.z, sg.v, &ahead(sg.p0, still, sg.t0)).1,
         };
         if !s_prev.is_finite() {
             return Err(InfeasibleReason::NumericalFailure);
@@ -322,6 +353,12 @@ impl<T: Real> Solver<T> {
         if s_prev <= T::zero() {
             return Ok(Some(T::zero()));
         }
+        if still {
+            if let Some(x) = self.still_crossing(sg, s_prev) {
+                return Ok((x <= seg).then_some(x));
+            }
+        }
+        let p = sg.p0.advanced(sg.t0);
         let a_max = self.lim.a_max;
         let lip =
             (a_max - sg.a) * (self.lim.v_max + p.peak_speed()) / (a_max - p.peak_acceleration());
@@ -355,6 +392,46 @@ impl<T: Real> Solver<T> {
         } else {
             Err(InfeasibleReason::NumericalFailure)
         }
+    }
+
+    /// [`Self::first_crossing`] over a still deck, in closed form: the offset x ≥ 0 at which
+    /// S reaches 0 along the segment `sg` from S = `s0` > 0 at its start, or `None` where the
+    /// closed form does not apply (the general search then runs).
+    ///
+    /// With the deck at rest at h, S = z_a − ż²/(2a) for ż < 0 (t_s = −ż/a, eqs. 16–17 with
+    /// ż_d = z̈_d = 0, a the deceleration in use) and S = z_a for ż ≥ 0.
+    /// - Coasting (ż = v < 0 constant), S falls at the rate |v|: x = S/|v|.
+    /// - Accelerating at a_min = −b < 0, ż² − v² = 2b·(z − z(x)) along the segment, and S = 0
+    ///   where the arc meets the deceleration parabola z_a = ż²/(2a): there ż_s² =
+    ///   a·(v² + 2b·z_a)/(a + b) and x = (|ż_s| + v)/b. For v < 0 the sum cancels near the
+    ///   switch, so it is taken from ż_s² − v² = 2ab·S/(a + b): x = 2a·S/((a + b)(|ż_s| − v)).
+    ///
+    /// This is the exact root of the same S the search brackets, so the phase logic is the
+    /// one of the moving deck (a plan over a still deck is the Ruckig problem, which this
+    /// makes two t_s solves instead of a march and a refinement).
+    fn still_crossing(&self, sg: &Segment<'_, T>, s0: T) -> Option<T> {
+        let a = self.lim.a_max;
+        let v = sg.v;
+        let x = if sg.a == T::zero() {
+            if v >= T::zero() {
+                return None;
+            }
+            s0 / -v
+        } else if sg.a < T::zero() {
+            let b = -sg.a;
+            let two: T = lit(2.0);
+            if v < T::zero() {
+                let root = (v * v + two * a * b * s0 / (a + b)).sqrt();
+                two * a * s0 / ((a + b) * (root - v))
+            } else {
+                let za = sg.z - sg.p0.zd();
+                let root = (a * (v * v + two * b * za) / (a + b)).sqrt();
+                (root + v) / b
+            }
+        } else {
+            return None;
+        };
+        (x.is_finite() && x >= T::zero()).then_some(x)
     }
 
     /// The phase at the start of a step (or of a plan) from the state and the current
@@ -435,6 +512,7 @@ impl<T: Real> Solver<T> {
         };
         let mut t = T::zero();
         let mut finished = false;
+        let still = p0.is_still();
         // S at the start of the horizon, valid for the first segment only (t = 0, where
         // p0.advanced(0) = p0 exactly: sin 0 = 0, cos 0 = 1).
         let mut s_start = Some(s0);
@@ -456,7 +534,7 @@ impl<T: Real> Solver<T> {
                     } else {
                         // Coasting closes the gap at ≥ v_max − A·|ω| > 0, and S ≤ z_a:
                         // S < 0 surely before 2·z_a/(v_max − A|ω|) + 1 s.
-                        let p = p0.advanced(t);
+                        let p = ahead(p0, still, t);
                         let close = lim.v_max - p.peak_speed();
                         let za = fmax(z - p.zd(), T::zero());
                         (lit::<T>(2.0) * za / close + T::one(), false)
@@ -497,7 +575,7 @@ impl<T: Real> Solver<T> {
                     }
                 }
                 Phase::Decelerate => {
-                    let p = p0.advanced(t);
+                    let p = ahead(p0, still, t);
                     let (ts, _) = self.touchdown_of(z, v, &p);
                     match rem {
                         Some(r) if ts > r => {
@@ -509,7 +587,7 @@ impl<T: Real> Solver<T> {
                         }
                         _ => {
                             let (ze, ve) = kin(z, v, lim.a_max, ts);
-                            let pe = p0.advanced(t + ts);
+                            let pe = ahead(p0, still, t + ts);
                             t += ts;
                             out.touchdown = Some((t, ze - pe.zd(), ve - pe.zd_dot()));
                             z = pe.zd();
