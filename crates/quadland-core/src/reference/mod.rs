@@ -38,6 +38,13 @@
 //! A per-sample decision would chatter on the switching curve, land early and dip below the
 //! platform; the exact integration does neither.
 //!
+//! Over a still deck ([`PlatformState::is_still`](crate::estimation::PlatformState::is_still):
+//! ω = 0, or s = c = 0) the test trajectory's ż'_a is linear, t_s = −ż_a/a_max, and the
+//! Ω1/Ω2→Ω3 instant is where the Ω1 parabola or the Ω2 line meets the deceleration parabola
+//! z_a = ż²/(2·a_max): both in closed form, the same phase logic around them (the problem
+//! Ruckig solves with an unbounded jerk; a plan is then two t_s evaluations, not a march and
+//! a Newton refinement of S).
+//!
 //! ## The test trajectory and t_s (eqs. 16, 17)
 //! From a state (z_r, ż_r) and the platform estimate at time t, full deceleration gives
 //! z'_a(τ) = z_r + ż_r τ + ½ a_max τ² − ẑ_d(t+τ) (eq. 16; the printed form has ż_d where
