@@ -289,6 +289,58 @@ pub struct HoverInitializer<T: Real, const W: usize> {
 /// r ≈ c0 + c1 u + c2 u² + p sin ωτ + q cos ωτ, u = τ/span.
 type LinFit<T> = (T, SVector<T, 5>);
 
+/// The normal equations Σ φφᵀ, Σ r·φ of the fit of r on φ = [1, u, u², sin ωτ, cos ωτ]
+/// (u = τ·`inv_span`) over `data` = (τ, r), given their [1, u, u²] block `a_trend` and
+/// Σ r·[1, u, u²] `b_trend` over the same data (the trend fit's normal equations).
+///
+/// Those do not depend on ω, so only the 11 sums with sin or cos are formed here, each as a
+/// rank-one update per sample would form it (`ger(1, φ, φ, 1)`: entry (i, j) gets φ_j·φ_i
+/// added, in the order of the samples; `axpy(r, φ, 1)` likewise), so the result is the full
+/// update's bit for bit (tested). The grid scan calls this once per frequency; it was 31 sums
+/// a sample and most of a hover fit's cost (5.5 M instructions on the Cortex-M4F).
+fn sinusoid_normals<T: Real>(
+    data: impl Iterator<Item = (T, T)>,
+    omega: T,
+    inv_span: T,
+    a_trend: &SMatrix<T, 3, 3>,
+    b_trend: &SVector<T, 3>,
+) -> (SMatrix<T, 5, 5>, SVector<T, 5>) {
+    let zero = T::zero();
+    let (mut s1, mut su, mut suu, mut ss) = (zero, zero, zero, zero);
+    let (mut c1, mut cu, mut cuu, mut sc, mut cc) = (zero, zero, zero, zero, zero);
+    let (mut rs, mut rc) = (zero, zero);
+    for (tau, r) in data {
+        let u = tau * inv_span;
+        let uu = u * u;
+        let (s, c) = (omega * tau).sincos();
+        // φ_0 = 1: its products are exact.
+        s1 = s + s1;
+        su = u * s + su;
+        suu = uu * s + suu;
+        ss = s * s + ss;
+        c1 = c + c1;
+        cu = u * c + cu;
+        cuu = uu * c + cuu;
+        sc = s * c + sc;
+        cc = c * c + cc;
+        rs = r * s + rs;
+        rc = r * c + rc;
+    }
+    let t = a_trend;
+    #[rustfmt::skip]
+    let a = SMatrix::<T, 5, 5>::new(
+        t.m11, t.m12, t.m13, s1,  c1,
+        t.m21, t.m22, t.m23, su,  cu,
+        t.m31, t.m32, t.m33, suu, cuu,
+        s1,    su,    suu,   ss,  sc,
+        c1,    cu,    cuu,   sc,  cc,
+    );
+    (
+        a,
+        SVector::<T, 5>::new(b_trend.x, b_trend.y, b_trend.z, rs, rc),
+    )
+}
+
 impl<T: Real, const W: usize> HoverInitializer<T, W> {
     /// An empty initializer. Fails if the configuration is invalid or `W·dt < 1/f_min`
     /// (the window could never span one period of the lowest frequency).
@@ -526,8 +578,9 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         // The polynomial part in the scaled time u = τ/span ∈ [−1, 0] (conditioning, f32).
         let inv_span = T::one() / span;
 
-        // Trend-only fit (RSS₀): constant, velocity and bias parabola.
-        let rss0 = {
+        // Trend-only fit (RSS₀): constant, velocity and bias parabola. Its normal equations
+        // are also the ω-independent block of every sinusoid fit below.
+        let (a_trend, b_trend, rr) = {
             let mut a = SMatrix::<T, 3, 3>::zeros();
             let mut b = SVector::<T, 3>::zeros();
             let mut rr = T::zero();
@@ -538,22 +591,19 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 b.axpy(r, &phi, T::one());
                 rr += r * r;
             }
-            let th = Cholesky::new(a).ok_or(HoverInitError::Singular)?.solve(&b);
-            rr - b.dot(&th)
+            (a, b, rr)
+        };
+        let rss0 = {
+            let th = Cholesky::new(a_trend)
+                .ok_or(HoverInitError::Singular)?
+                .solve(&b_trend);
+            rr - b_trend.dot(&th)
         };
 
+        // The least-squares fit of r on φ = [1, u, u², sin ωτ, cos ωτ] at one ω
+        // (`sinusoid_normals`: the trend fit's sums are its ω-independent block).
         let lin = |omega: T| -> Option<LinFit<T>> {
-            let mut a = SMatrix::<T, 5, 5>::zeros();
-            let mut b = SVector::<T, 5>::zeros();
-            let mut rr = T::zero();
-            for (tau, r) in data() {
-                let u = tau * inv_span;
-                let (s, c) = (omega * tau).sincos();
-                let phi = SVector::<T, 5>::new(T::one(), u, u * u, s, c);
-                a.ger(T::one(), &phi, &phi, T::one());
-                b.axpy(r, &phi, T::one());
-                rr += r * r;
-            }
+            let (a, b) = sinusoid_normals(data(), omega, inv_span, &a_trend, &b_trend);
             let th = Cholesky::new(a)?.solve(&b);
             let rss = rr - b.dot(&th);
             rss.is_finite().then_some((rss, th))
@@ -775,5 +825,75 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             f_stat,
             samples: n,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The trend block and the full normal equations by a rank-one update per sample, as
+    /// the fit formed them before `sinusoid_normals`.
+    fn full<T: Real>(data: &[(T, T)], omega: T, inv_span: T) -> (SMatrix<T, 5, 5>, SVector<T, 5>) {
+        let mut a = SMatrix::<T, 5, 5>::zeros();
+        let mut b = SVector::<T, 5>::zeros();
+        for &(tau, r) in data {
+            let u = tau * inv_span;
+            let (s, c) = (omega * tau).sincos();
+            let phi = SVector::<T, 5>::new(T::one(), u, u * u, s, c);
+            a.ger(T::one(), &phi, &phi, T::one());
+            b.axpy(r, &phi, T::one());
+        }
+        (a, b)
+    }
+
+    fn trend<T: Real>(data: &[(T, T)], inv_span: T) -> (SMatrix<T, 3, 3>, SVector<T, 3>) {
+        let mut a = SMatrix::<T, 3, 3>::zeros();
+        let mut b = SVector::<T, 3>::zeros();
+        for &(tau, r) in data {
+            let u = tau * inv_span;
+            let phi = SVector::<T, 3>::new(T::one(), u, u * u);
+            a.ger(T::one(), &phi, &phi, T::one());
+            b.axpy(r, &phi, T::one());
+        }
+        (a, b)
+    }
+
+    fn check<T: Real>(seed: u64) {
+        let mut state = seed;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let span = 5.0 + 55.0 * next();
+        let n = 100 + (next() * 156.0) as usize;
+        let data: [(T, T); 256] = core::array::from_fn(|k| {
+            let tau = -span * (1.0 - k as f64 / n as f64);
+            (lit(tau), lit(0.3 * (next() - 0.5)))
+        });
+        let data = &data[..n];
+        let inv_span = T::one() / lit(span);
+        let (at, bt) = trend(data, inv_span);
+        for k in 0..20 {
+            let omega: T = lit(0.3 + 0.6 * k as f64);
+            let (a, b) = sinusoid_normals(data.iter().copied(), omega, inv_span, &at, &bt);
+            let (af, bf) = full(data, omega, inv_span);
+            for (x, y) in a.iter().chain(b.iter()).zip(af.iter().chain(bf.iter())) {
+                assert!(
+                    x == y && x.is_sign_negative() == y.is_sign_negative(),
+                    "seed {seed}, omega {k}: {a} {b} vs {af} {bf}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn sinusoid_normals_are_the_full_rank_one_updates_bit_for_bit() {
+        for seed in 1..40 {
+            check::<f64>(seed);
+            check::<f32>(seed);
+        }
     }
 }
