@@ -76,7 +76,8 @@ impl<T: Real> PlatformState<T> {
     }
 
     /// `true` for a deck at rest: ω = 0 (at height s) or s = c = 0 (at its mean). Then
-    /// [`Self::advanced`] leaves the state as it is, bit for bit (sin 0 = 0, cos 0 = 1).
+    /// [`Self::advanced`] leaves the state as it is (sin 0 = 0, cos 0 = 1; s = c = 0 rotates
+    /// to 0), up to the sign of a zero.
     pub fn is_still(&self) -> bool {
         self.omega == T::zero() || (self.s == T::zero() && self.c == T::zero())
     }
