@@ -113,11 +113,7 @@ fn generator<T: Real>(ty: &str, reps: usize) {
 /// `n` still-deck plans, f64, from 3 m at rest (`generator_plan_still_deck`).
 #[inline(never)]
 fn plans(n: usize) -> f64 {
-    use quadland::core::{LanderConfig, PlatformState, TrajectoryGenerator};
-    let mut limits = LanderConfig::<f64>::default().limits;
-    limits.decel_reserve = 0.0;
-    let planner = TrajectoryGenerator::new(limits).expect("limits");
-    let still = PlatformState::stationary();
+    let (planner, still) = common::still_deck_planner::<f64>();
     let mut sum = 0.0;
     for _ in 0..n {
         let plan = planner.plan_from(black_box(3.0), 0.0, black_box(&still));

@@ -11,9 +11,8 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use quadland::core::ArcController;
 use quadland::core::Lander;
 use quadland::core::LanderConfig;
-use quadland::core::TrajectoryGenerator;
 use quadland::core::scalar::lit;
-use quadland::core::{Phase, PlatformState, Real, Reference};
+use quadland::core::{Phase, Real, Reference};
 use std::hint::black_box;
 use std::ops::Range;
 use std::time::{Duration, Instant};
@@ -121,10 +120,7 @@ fn bench_type<T: Real>(c: &mut Criterion, ty: &str) {
     });
 
     // --- One plan on a still deck (the problem Ruckig solves; benches/ruckig_compare.py) ---
-    let still = PlatformState::new(T::zero(), T::zero(), T::zero());
-    let mut limits = cfg.limits;
-    limits.decel_reserve = T::zero();
-    let planner = TrajectoryGenerator::new(limits).expect("limits");
+    let (planner, still) = common::still_deck_planner::<T>();
     c.bench_function(&format!("generator_plan_still_deck/{ty}"), |b| {
         b.iter(|| black_box(planner.plan_from(black_box(lit(3.0)), T::zero(), &still)))
     });

@@ -252,3 +252,13 @@ pub fn generator_landing<T: Real>() -> (TrajectoryGenerator<T>, Vec<PlatformStat
     );
     (started, decks)
 }
+
+/// The still-deck planner of the Ruckig comparison (`generator_plan_still_deck`, `probe
+/// plan`, `benches/ruckig_compare.py`): the `LanderConfig::default()` limits without the
+/// deceleration reserve (the paper's generator, Ruckig's problem), and a deck at rest at 0.
+pub fn still_deck_planner<T: Real>() -> (TrajectoryGenerator<T>, PlatformState<T>) {
+    let mut limits = LanderConfig::<T>::default().limits;
+    limits.decel_reserve = T::zero();
+    let planner = TrajectoryGenerator::new(limits).expect("limits");
+    (planner, PlatformState::stationary())
+}
