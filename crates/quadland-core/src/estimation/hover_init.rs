@@ -289,6 +289,25 @@ pub struct HoverInitializer<T: Real, const W: usize> {
 /// r ≈ c0 + c1 u + c2 u² + p sin ωτ + q cos ωτ, u = τ/span.
 type LinFit<T> = (T, SVector<T, 5>);
 
+/// The normal equations Σ φφᵀ, Σ r·φ of the trend fit of r on φ = [1, u, u²]
+/// (u = τ·`inv_span`) over `data` = (τ, r), and Σ r².
+fn trend_normals<T: Real>(
+    data: impl Iterator<Item = (T, T)>,
+    inv_span: T,
+) -> (SMatrix<T, 3, 3>, SVector<T, 3>, T) {
+    let mut a = SMatrix::<T, 3, 3>::zeros();
+    let mut b = SVector::<T, 3>::zeros();
+    let mut rr = T::zero();
+    for (tau, r) in data {
+        let u = tau * inv_span;
+        let phi = SVector::<T, 3>::new(T::one(), u, u * u);
+        a.ger(T::one(), &phi, &phi, T::one());
+        b.axpy(r, &phi, T::one());
+        rr += r * r;
+    }
+    (a, b, rr)
+}
+
 /// The normal equations Σ φφᵀ, Σ r·φ of the fit of r on φ = [1, u, u², sin ωτ, cos ωτ]
 /// (u = τ·`inv_span`) over `data` = (τ, r), given their [1, u, u²] block `a_trend` and
 /// Σ r·[1, u, u²] `b_trend` over the same data (the trend fit's normal equations).
@@ -580,19 +599,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
 
         // Trend-only fit (RSS₀): constant, velocity and bias parabola. Its normal equations
         // are also the ω-independent block of every sinusoid fit below.
-        let (a_trend, b_trend, rr) = {
-            let mut a = SMatrix::<T, 3, 3>::zeros();
-            let mut b = SVector::<T, 3>::zeros();
-            let mut rr = T::zero();
-            for (tau, r) in data() {
-                let u = tau * inv_span;
-                let phi = SVector::<T, 3>::new(T::one(), u, u * u);
-                a.ger(T::one(), &phi, &phi, T::one());
-                b.axpy(r, &phi, T::one());
-                rr += r * r;
-            }
-            (a, b, rr)
-        };
+        let (a_trend, b_trend, rr) = trend_normals(data(), inv_span);
         let rss0 = {
             let th = Cholesky::new(a_trend)
                 .ok_or(HoverInitError::Singular)?
@@ -832,8 +839,8 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
 mod tests {
     use super::*;
 
-    /// The trend block and the full normal equations by a rank-one update per sample, as
-    /// the fit formed them before `sinusoid_normals`.
+    /// The full normal equations by a rank-one update per sample, as the fit formed them
+    /// before `sinusoid_normals`.
     fn full<T: Real>(data: &[(T, T)], omega: T, inv_span: T) -> (SMatrix<T, 5, 5>, SVector<T, 5>) {
         let mut a = SMatrix::<T, 5, 5>::zeros();
         let mut b = SVector::<T, 5>::zeros();
@@ -841,18 +848,6 @@ mod tests {
             let u = tau * inv_span;
             let (s, c) = (omega * tau).sincos();
             let phi = SVector::<T, 5>::new(T::one(), u, u * u, s, c);
-            a.ger(T::one(), &phi, &phi, T::one());
-            b.axpy(r, &phi, T::one());
-        }
-        (a, b)
-    }
-
-    fn trend<T: Real>(data: &[(T, T)], inv_span: T) -> (SMatrix<T, 3, 3>, SVector<T, 3>) {
-        let mut a = SMatrix::<T, 3, 3>::zeros();
-        let mut b = SVector::<T, 3>::zeros();
-        for &(tau, r) in data {
-            let u = tau * inv_span;
-            let phi = SVector::<T, 3>::new(T::one(), u, u * u);
             a.ger(T::one(), &phi, &phi, T::one());
             b.axpy(r, &phi, T::one());
         }
@@ -875,7 +870,7 @@ mod tests {
         });
         let data = &data[..n];
         let inv_span = T::one() / lit(span);
-        let (at, bt) = trend(data, inv_span);
+        let (at, bt, _) = trend_normals(data.iter().copied(), inv_span);
         for k in 0..20 {
             let omega: T = lit(0.3 + 0.6 * k as f64);
             let (a, b) = sinusoid_normals(data.iter().copied(), omega, inv_span, &at, &bt);
