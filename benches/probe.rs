@@ -10,6 +10,9 @@
 //! * `probe plan <N>` — `N` plans from 3 m at rest to a still deck (the Ruckig problem of
 //!   `generator_plan_still_deck`), in a function of its own (`plans`) to profile under
 //!   callgrind with `--toggle-collect='*plans*'`.
+//! * `probe fit <f32|f64>` — the one step of the hover trace that fits the hover window and
+//!   starts the UKF (the hover's worst step), replayed alone in `run_steps`: profile it
+//!   under callgrind with `--toggle-collect='*run_steps*'`.
 //! * `probe ukf <N>` — wall-clock ns per UKF predict+update (f64 and f32), best of 5 runs of
 //!   `N` steps, for benches/ukf_vs_filterpy.py.
 //!
@@ -54,6 +57,18 @@ fn run_steps<T: Real>(l: &mut quadland::core::Lander<T>, steps: &[common::Step<T
     for s in steps {
         let _ = black_box(l.step(black_box(s.dt), black_box(s.accel), black_box(s.y)));
     }
+}
+
+fn fit_step<T: Real>() {
+    let trace = common::hover_trace::<T>(HOVER_STEPS);
+    let k = trace.hover_ukf().start - 1;
+    let mut l = trace.lander_at(k);
+    run_steps(&mut l, &trace.steps[k..k + 1]);
+    assert!(
+        l.estimator_ready(),
+        "the replayed step did not start the UKF"
+    );
+    println!("fit: step {k} fitted the hover window and started the UKF");
 }
 
 fn ukf<T: Real>(ty: &str, n: usize) {
@@ -150,6 +165,10 @@ fn main() {
             let n = arg(1).and_then(|s| s.parse().ok()).unwrap_or(1000);
             black_box(plans(n));
         }
+        Some("fit") => match arg(1) {
+            Some("f32") => fit_step::<f32>(),
+            _ => fit_step::<f64>(),
+        },
         Some("ukf") => {
             let n = arg(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
             ukf::<f64>("f64", n);

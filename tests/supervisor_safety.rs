@@ -176,12 +176,22 @@ fn go_around_resets_theta() {
     assert_eq!(at_abort, Some(theta0));
 }
 
-/// 12b: a landing is not aborted by a single-step flicker of the feasibility rule: on a
-/// 9 cm, 1 Hz deck (A·ω² = 3.55 m/s², at the rule's line for a_max = 5.5) the refusal
-/// flickers; with `infeasible_persist = 0` some runs go around, with the default none do.
+/// 12b: the feasibility rule's hysteresis, and its safety. On a 9 cm, 1 Hz deck (A·ω² =
+/// 3.55 m/s², on the rule's line for a_max = 5.5) the estimate crosses the line back and
+/// forth; a refusal aborts only when it persists `infeasible_persist` (0.2 s), and never
+/// once the vehicle is committed to the deck (there the landing settles onto the deck
+/// instead). Over 12 runs (deck phases around the cycle, four noise seeds) the default aborts
+/// fewer landings for infeasibility than no hysteresis does, and every run, with or
+/// without it, ends safe: landed softly (≤ 0.15 m/s), or still airborne with no contact.
+/// Before the committed rule (at `386e3c4`), 2 of these 24 runs met the deck hard: at
+/// 0.77 m/s after a go-around 3.5 cm above the rising deck (no hysteresis), and at
+/// 0.72 m/s while coasting through a refusal just above it (the default; the coast keeps
+/// the last acceleration, −4 m/s² after an Ω1 re-plan). "No run aborts" is not
+/// a property of the design (an estimate above the line for 0.2 s is a refusal the rule
+/// must honour): the 3 runs this test had before passed by their phases.
 #[test]
-fn feasibility_flicker_does_not_abort() {
-    let run = |persist: f64, phase: f64| {
+fn feasibility_flicker_is_filtered_by_the_persistence() {
+    let run = |persist: f64, phase: f64, seed: u64| {
         // This deck sits at the generator's feasibility line, above the landing window's
         // envelope (A·ω² = 3.55 m/s² > ½·a_max): the window's acceleration share is opened
         // to a_max so that the generator's rule, not the window, is what is tested.
@@ -193,25 +203,52 @@ fn feasibility_flicker_does_not_abort() {
             },
             ..LanderConfig::default()
         };
-        let mut s = Sim::new(cfg, SensorConfig::default(), sine(0.09, 1.0, phase), DT, 1);
+        let mut s = Sim::new(
+            cfg,
+            SensorConfig::default(),
+            sine(0.09, 1.0, phase),
+            DT,
+            seed,
+        );
         s.lander.request_landing();
         s.run_until(60.0, |s| s.mode() == Mode::Off);
-        (aborts(&s), s.mode())
-    };
-    let mut flickered = 0;
-    for phase in [0.0, 1.0, 2.0] {
-        let (a, _) = run(0.0, phase);
-        flickered += a
+        let infeasible = aborts(&s)
             .iter()
             .filter(|r| matches!(r, Reason::Infeasible(_)))
             .count();
-        let (a, mode) = run(LanderConfig::<f64>::default().infeasible_persist, phase);
-        assert!(a.is_empty(), "phase {phase}: aborts {a:?}");
-        assert_eq!(mode, Mode::Off, "phase {phase}");
+        if s.mode() == Mode::Off {
+            assert_soft_touchdown(&s, "landed");
+        } else {
+            // Still airborne after 60 s (hovering, climbing out or on a later attempt): no
+            // contact at all.
+            assert!(
+                s.plant.touchdown().is_none() && s.mode() != Mode::Touchdown,
+                "phase {phase}, seed {seed}: {:?}, {:?}",
+                s.mode(),
+                s.plant.touchdown()
+            );
+        }
+
+        infeasible
+    };
+    let (mut without, mut with) = (0, 0);
+    for k in 0..12u32 {
+        let phase = core::f64::consts::TAU * f64::from(k) / 12.0;
+        let seed = 1 + u64::from(k % 4);
+        without += run(0.0, phase, seed);
+        with += run(
+            LanderConfig::<f64>::default().infeasible_persist,
+            phase,
+            seed,
+        );
     }
     assert!(
-        flickered > 0,
+        without > 0,
         "no flicker without hysteresis: the test would be vacuous"
+    );
+    assert!(
+        with < without,
+        "{with} aborts with the hysteresis, {without} without"
     );
 }
 

@@ -1,7 +1,7 @@
 //! The hover-window initialisation: accuracy on the paper's platform and its typed errors.
 mod ukf_common;
 use nalgebra::{Cholesky, SVector};
-use quadland_core::{HoverInitConfig, HoverInitError, HoverInitializer};
+use quadland_core::{FitJob, HoverInitConfig, HoverInitError, HoverInitializer};
 use ukf_common::*;
 
 fn truth_at_end(sc: &Scenario, steps: &[Step]) -> SVector<f64, 6> {
@@ -193,6 +193,75 @@ fn ring_buffer_keeps_the_newest_window() {
         nees < nees_bound() && e.z.abs() < 0.03 && (fit.frequency_hz() - 0.3).abs() < 0.009,
         "{e}"
     );
+}
+
+/// The fit spread over control steps (a [`FitJob`], one pass a push, the ring frozen under
+/// it, as the Lander runs it) is the fit of the window it started on, bit for bit: the same
+/// operations in the same order. It dates itself: `age` is the time pushed since its start
+/// and `gap_dz`, `gap_dv` the measured acceleration's double and single integral over that
+/// time from rest. The bound on those, 1e-12, is rounding: the initializer's clock, Δz and
+/// Δv and the reference here are sums of the same ≤ 100 terms of magnitude ≤ 3 in another
+/// association (≤ 100 · 3 · 2.2e-16 ≈ 7e-14 each). No bin closes while frozen; the open one
+/// closes at the first push after.
+#[test]
+fn a_fit_spread_over_steps_is_the_fit_of_its_window_and_dates_itself() {
+    for seed in 0..4 {
+        let sc = Scenario::paper(seed);
+        let steps = generate(&sc);
+        let mut cfg = HoverInitConfig::new(sc.dt, sc.q_accel);
+        cfg.f_min = 0.1;
+        let mut init = HoverInitializer::<f64, W>::new(cfg).unwrap();
+        let nh = (sc.hover_secs / sc.dt).round() as usize;
+        for s in &steps[..nh] {
+            init.push(s.accel, s.y).unwrap();
+        }
+        let at_once = init.fit().unwrap();
+        assert_eq!(
+            (at_once.age, at_once.gap_dz, at_once.gap_dv),
+            (0.0, 0.0, 0.0)
+        );
+        let mut job = FitJob::new(&init).unwrap();
+        init.freeze(true);
+        let held = init.len();
+        let (mut age, mut dz, mut dv) = (0.0, 0.0, 0.0);
+        let mut pushes = 0;
+        let spread = loop {
+            let s = &steps[nh + pushes];
+            pushes += 1;
+            init.push(s.accel, s.y).unwrap();
+            dz += dv * sc.dt + 0.5 * s.accel * sc.dt * sc.dt;
+            dv += s.accel * sc.dt;
+            age += sc.dt;
+            assert_eq!(init.len(), held, "a bin closed while frozen");
+            if let Some(done) = job.advance(&init, 1) {
+                break done.unwrap();
+            }
+        };
+        assert_eq!(spread.x0, at_once.x0, "seed {seed}");
+        assert_eq!(spread.p0, at_once.p0, "seed {seed}");
+        assert_eq!(
+            (spread.f_stat, spread.rms_residual, spread.samples),
+            (at_once.f_stat, at_once.rms_residual, at_once.samples)
+        );
+        // One pass a push: the trend, every grid frequency, the refinement's three fits,
+        // at least one Gauss–Newton sum, the three covariance passes, then the finish.
+        assert!(pushes > 60, "{pushes} pushes");
+        assert!((spread.age - age).abs() <= 1e-12, "{} vs {age}", spread.age);
+        assert!(
+            (spread.gap_dz - dz).abs() <= 1e-12,
+            "{} vs {dz}",
+            spread.gap_dz
+        );
+        assert!(
+            (spread.gap_dv - dv).abs() <= 1e-12,
+            "{} vs {dv}",
+            spread.gap_dv
+        );
+        init.freeze(false);
+        let s = &steps[nh + pushes];
+        init.push(s.accel, s.y).unwrap();
+        assert_eq!(init.len(), (held + 1).min(W));
+    }
 }
 
 #[test]

@@ -232,6 +232,14 @@ pub struct HoverFit<T: Real> {
     pub f_stat: T,
     /// Valid samples used.
     pub samples: usize,
+    /// How long before the last push x0 is dated, s: 0 for [`HoverInitializer::fit`];
+    /// for a [`FitJob`], the time since its start (the pushes made while it ran).
+    pub age: T,
+    /// The measured acceleration's double integral over `age`, from rest, m: the height
+    /// x0 must be carried over that time with beside ż·age and the bias's −½·b·age².
+    pub gap_dz: T,
+    /// The measured acceleration's integral over `age`, m/s.
+    pub gap_dv: T,
 }
 
 impl<T: Real> HoverFit<T> {
@@ -283,6 +291,8 @@ pub struct HoverInitializer<T: Real, const W: usize> {
     bin_elapsed: T,
     /// The newest y of the open bin, with its time and Δz, Δv.
     bin_y: Option<Sample<T>>,
+    /// No bin closes while a fit reads the ring ([`HoverInitializer::freeze`]).
+    frozen: bool,
 }
 
 /// Linear fit of the centred residuals at one ω: (RSS, [c0, c1, c2, p, q]) with
@@ -395,6 +405,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             dv: T::zero(),
             bin_elapsed: T::zero(),
             bin_y: None,
+            frozen: false,
         }
     }
 
@@ -434,6 +445,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         self.dv = T::zero();
         self.bin_elapsed = T::zero();
         self.bin_y = None;
+        self.frozen = false;
     }
 
     /// Time spanned by the samples held, s (0 with fewer than two).
@@ -505,7 +517,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         // The first tick at or past the nominal length (to a rounding tolerance of dt/1000,
         // so that five f32 steps of 0.01 close a 0.05 s bin): bins are never shorter than
         // `cfg.dt`, so W bins always span at least W·`cfg.dt`.
-        if self.bin_elapsed < self.cfg.dt - dt * lit(1e-3) {
+        if self.frozen || self.bin_elapsed < self.cfg.dt - dt * lit(1e-3) {
             return Ok(());
         }
         let sample = self.bin_y.take().unwrap_or(Sample {
@@ -562,19 +574,161 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
             .chain(a.iter().take(self.len))
     }
 
-    /// (τ, y − Δz) of the samples with a measurement, oldest first; τ = t − now ≤ 0 is the
-    /// real time of the sample relative to the last [`HoverInitializer::push_timed`].
-    fn valid(&self) -> impl Iterator<Item = (T, T)> + '_ {
-        let now = self.t;
+    /// (τ, y − Δz) of the samples with a measurement, oldest first; τ = t − `now` is the
+    /// real time of the sample relative to `now` on the initializer's clock (the last
+    /// [`HoverInitializer::push_timed`] when a fit starts).
+    fn valid_at(&self, now: T) -> impl Iterator<Item = (T, T)> + '_ {
         self.chrono()
             .filter_map(move |s| s.y.map(|y| (s.t - now, y - s.dz)))
     }
 
-    /// Fits the initial state from the samples held (see the module docs).
+    /// Fits the initial state from the samples held (see the module docs): a [`FitJob`]
+    /// run to its end at once. Its x0 is dated at the last push (`age` 0).
     pub fn fit(&self) -> Result<HoverFit<T>, HoverInitError> {
-        let cfg = &self.cfg;
-        let (n, mean, tau_min) = self
-            .valid()
+        let mut job = FitJob::new(self)?;
+        loop {
+            if let Some(done) = job.advance(self, usize::MAX) {
+                return done;
+            }
+        }
+    }
+
+    /// Holds the samples a [`FitJob`] reads (`true`) or releases them (`false`). While
+    /// frozen, [`HoverInitializer::push_timed`] goes on integrating Δz, Δv and dating the
+    /// newest y, but closes no bin, so neither the ring nor its clock's origin changes
+    /// under the fit; released, the open bin closes at the next push (one bin as long as
+    /// the freeze, holding its newest y).
+    pub fn freeze(&mut self, frozen: bool) {
+        self.frozen = frozen;
+    }
+
+    /// `true` while [`HoverInitializer::freeze`] holds the samples.
+    pub fn is_frozen(&self) -> bool {
+        self.frozen
+    }
+}
+
+/// Passes over the hover window a Lander makes per control step while it fits the
+/// window ([`FitJob::advance`]). A pass is one sum over the window's samples: the trend
+/// fit, one frequency of the coarse scan (a sine, a cosine and 11 sums a sample), one of
+/// the refinement's three fits, one Gauss–Newton normal-equation sum (a 6×6 rank-one
+/// update a sample) or one of the covariance's three. The default window (12.5 s, 250
+/// samples, 57 frequencies) takes about 70 passes, so the fit spreads over about 70
+/// steps (0.7 s at 100 Hz) and no step makes more than one pass: on a Cortex-M4F about
+/// 50 000–80 000 instructions, where the whole fit in one step was 4.9 million (29 ms at
+/// 168 MHz, three periods of a 100 Hz loop).
+pub const FIT_PASSES_PER_STEP: usize = 1;
+
+/// What a fit's first two passes over the frozen window give, fixed for the rest of it:
+/// the window's clock, Δz and Δv when the fit started, the sample count and mean, the
+/// span, the trend fit's normal equations and the scan's grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Basis<T: Real> {
+    now: T,
+    dz: T,
+    dv: T,
+    n: usize,
+    mean: T,
+    tau_min: T,
+    span: T,
+    inv_span: T,
+    a_trend: SMatrix<T, 3, 3>,
+    b_trend: SVector<T, 3>,
+    rr: T,
+    rss0: T,
+    w_min: T,
+    step: T,
+    count: usize,
+}
+
+/// The Gauss–Newton normal equations JᵀJ, Jᵀe and the residual sum Σe² at one θ.
+type Normals<T> = (SMatrix<T, 6, 6>, SVector<T, 6>, T);
+
+/// Where a [`FitJob`] is: each variant is a piece of work of one pass over the window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stage<T: Real> {
+    /// The trend-only fit (RSS₀), whose normal equations every sinusoid fit shares.
+    Trend,
+    /// The coarse scan (step 1 of the module docs), at grid point `next`; the best so far.
+    Scan {
+        next: usize,
+        best: Option<(usize, T)>,
+    },
+    /// The parabolic refinement (step 2) around grid point `ib`: the RSS at its lower
+    /// and upper neighbours once formed.
+    Refine {
+        ib: usize,
+        rss_b: T,
+        rm: Option<T>,
+        rp: Option<T>,
+    },
+    /// Gauss–Newton (step 2) at θ (RSS `rss`), `iter` steps taken; `at` = the normal
+    /// equations at θ once formed.
+    Newton {
+        iter: u8,
+        theta: SVector<T, 6>,
+        rss: T,
+        at: Option<Normals<T>>,
+    },
+    /// The residuals' lag-1 autocorrelation at the final θ (steps 3–4 begin).
+    Autocorrelation {
+        theta: SVector<T, 6>,
+        at: Normals<T>,
+    },
+    /// The first pass of the integrated-accelerometer sandwich.
+    Sandwich {
+        theta: SVector<T, 6>,
+        at: Normals<T>,
+        rho: T,
+    },
+    /// Its second pass; `sums` = the first pass's (A, B) (`None` without accelerometer
+    /// noise).
+    SandwichSecond {
+        theta: SVector<T, 6>,
+        at: Normals<T>,
+        rho: T,
+        sums: Option<(SVector<T, 6>, SVector<T, 6>)>,
+    },
+    /// The covariance (`jkj` = the sandwich JᵀKJ), the significance tests and the state.
+    Finish {
+        theta: SVector<T, 6>,
+        at: Normals<T>,
+        rho: T,
+        jkj: SMatrix<T, 6, 6>,
+    },
+}
+
+/// The fit of [`HoverInitializer::fit`] done a few passes over the window at a time
+/// ([`FitJob::advance`]), so that a control loop can spread it over its steps. The samples
+/// must not change while it runs ([`HoverInitializer::freeze`]): the x0 it gives is dated
+/// at the push before [`FitJob::new`], and the fit says how far that is behind the last
+/// push ([`HoverFit::age`]). Run to its end on the same samples it gives
+/// [`HoverInitializer::fit`]'s result bit for bit (the same operations in the same order).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitJob<T: Real> {
+    basis: Basis<T>,
+    stage: Stage<T>,
+}
+
+/// r ≈ c0 + c1·u + c2·u² + p·sin ωτ + q·cos ωτ at θ = (c0, c1, c2, p, q, ω) and its
+/// Jacobian in θ.
+fn model<T: Real>(inv_span: T, theta: &SVector<T, 6>, tau: T) -> (T, SVector<T, 6>) {
+    let u = tau * inv_span;
+    let (s, c) = (theta.b * tau).sincos();
+    let f = theta.x + theta.y * u + theta.z * u * u + theta.w * s + theta.a * c;
+    let j = SVector::<T, 6>::new(T::one(), u, u * u, s, c, tau * (theta.w * c - theta.a * s));
+    (f, j)
+}
+
+impl<T: Real> FitJob<T> {
+    /// Starts a fit of the samples `init` holds: the first pass (the count and mean of the
+    /// samples with a measurement, the span). Fails as [`HoverInitializer::fit`] does when there are too few
+    /// samples or they span too short a time.
+    pub fn new<const W: usize>(init: &HoverInitializer<T, W>) -> Result<Self, HoverInitError> {
+        let cfg = &init.cfg;
+        let now = init.t;
+        let (n, mean, tau_min) = init
+            .valid_at(now)
             .fold((0usize, T::zero(), T::zero()), |(n, m, t), (tau, r)| {
                 (n + 1, m + r, t.min(tau))
             });
@@ -593,30 +747,10 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
                 need: to_f64(need),
             });
         }
-        let data = || self.valid().map(move |(tau, r)| (tau, r - mean));
         // The polynomial part in the scaled time u = τ/span ∈ [−1, 0] (conditioning, f32).
         let inv_span = T::one() / span;
 
-        // Trend-only fit (RSS₀): constant, velocity and bias parabola. Its normal equations
-        // are also the ω-independent block of every sinusoid fit below.
-        let (a_trend, b_trend, rr) = trend_normals(data(), inv_span);
-        let rss0 = {
-            let th = Cholesky::new(a_trend)
-                .ok_or(HoverInitError::Singular)?
-                .solve(&b_trend);
-            rr - b_trend.dot(&th)
-        };
-
-        // The least-squares fit of r on φ = [1, u, u², sin ωτ, cos ωτ] at one ω
-        // (`sinusoid_normals`: the trend fit's sums are its ω-independent block).
-        let lin = |omega: T| -> Option<LinFit<T>> {
-            let (a, b) = sinusoid_normals(data(), omega, inv_span, &a_trend, &b_trend);
-            let th = Cholesky::new(a)?.solve(&b);
-            let rss = rr - b.dot(&th);
-            rss.is_finite().then_some((rss, th))
-        };
-
-        // 1. Coarse scan.
+        // The coarse scan's grid.
         let w_min = T::two_pi() * cfg.f_min;
         let w_max = T::two_pi() * cfg.f_max;
         let fine = T::two_pi() / (lit::<T>(4.0) * span);
@@ -629,140 +763,434 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         }
         .max(3);
         let step = (w_max - w_min) / T::from_count(count - 1);
-        let grid = |i: usize| w_min + step * T::from_count(i);
-        let mut best: Option<(usize, T)> = None;
-        for i in 0..count {
-            if let Some((rss, _)) = lin(grid(i)) {
-                if best.is_none_or(|(_, b)| rss < b) {
-                    best = Some((i, rss));
+        Ok(Self {
+            basis: Basis {
+                now,
+                dz: init.dz,
+                dv: init.dv,
+                n,
+                mean,
+                tau_min,
+                span,
+                inv_span,
+                a_trend: SMatrix::zeros(),
+                b_trend: SVector::zeros(),
+                rr: T::zero(),
+                rss0: T::zero(),
+                w_min,
+                step,
+                count,
+            },
+            stage: Stage::Trend,
+        })
+    }
+
+    /// Goes on for `passes` passes over the window (at least one; a pass is the trend
+    /// fit, one frequency of the scan, one of the refinement's three fits, one
+    /// Gauss–Newton normal-equation sum, or one of the covariance's three passes) and returns the result once the fit is done, `None`
+    /// while it is not. `init` must hold the samples the job started on
+    /// ([`HoverInitializer::freeze`]); x0 is dated at the job's start and
+    /// [`HoverFit::age`] says how long before `init`'s last push that is.
+    pub fn advance<const W: usize>(
+        &mut self,
+        init: &HoverInitializer<T, W>,
+        passes: usize,
+    ) -> Option<Result<HoverFit<T>, HoverInitError>> {
+        let mut spent = 0;
+        loop {
+            // The last piece is called from here, not from `piece`: its frame and
+            // `piece`'s are siblings (the firmware's stack).
+            if let Stage::Finish {
+                theta,
+                at,
+                rho,
+                jkj,
+            } = self.stage
+            {
+                return Some(self.finish(init, theta, at, rho, &jkj));
+            }
+            let (cost, done) = self.piece(init);
+            if done.is_some() {
+                return done;
+            }
+            spent += cost;
+            if spent >= passes {
+                return None;
+            }
+        }
+    }
+
+    /// (τ, r − mean) of the job's samples.
+    fn data<'a, const W: usize>(
+        &self,
+        init: &'a HoverInitializer<T, W>,
+    ) -> impl Iterator<Item = (T, T)> + 'a {
+        let mean = self.basis.mean;
+        init.valid_at(self.basis.now)
+            .map(move |(tau, r)| (tau, r - mean))
+    }
+
+    fn grid(&self, i: usize) -> T {
+        self.basis.w_min + self.basis.step * T::from_count(i)
+    }
+
+    /// The least-squares fit of r on φ = [1, u, u², sin ωτ, cos ωτ] at one ω
+    /// (`sinusoid_normals`: the trend fit's sums are its ω-independent block).
+    fn lin<const W: usize>(&self, init: &HoverInitializer<T, W>, omega: T) -> Option<LinFit<T>> {
+        let b = &self.basis;
+        let (a, v) = sinusoid_normals(self.data(init), omega, b.inv_span, &b.a_trend, &b.b_trend);
+        let th = Cholesky::new(a)?.solve(&v);
+        let rss = b.rr - v.dot(&th);
+        rss.is_finite().then_some((rss, th))
+    }
+
+    /// Jacobian normal equations and residual sum at θ.
+    fn gn<const W: usize>(
+        &self,
+        init: &HoverInitializer<T, W>,
+        theta: &SVector<T, 6>,
+    ) -> Normals<T> {
+        let mut a = SMatrix::<T, 6, 6>::zeros();
+        let mut b = SVector::<T, 6>::zeros();
+        let mut rr = T::zero();
+        for (tau, r) in self.data(init) {
+            let (f, j) = model(self.basis.inv_span, theta, tau);
+            let e = r - f;
+            a.ger(T::one(), &j, &j, T::one());
+            b.axpy(e, &j, T::one());
+            rr += e * e;
+        }
+        (a, b, rr)
+    }
+
+    /// One piece of work: (its passes over the window, the result if the fit ended).
+    #[inline(never)]
+    fn piece<const W: usize>(
+        &mut self,
+        init: &HoverInitializer<T, W>,
+    ) -> (usize, Option<Result<HoverFit<T>, HoverInitError>>) {
+        let count = self.basis.count;
+        match self.stage {
+            // Trend-only fit (RSS₀): constant, velocity and bias parabola. Its normal
+            // equations are also the ω-independent block of every sinusoid fit.
+            Stage::Trend => {
+                let b = &mut self.basis;
+                let mean = b.mean;
+                let data = init.valid_at(b.now).map(move |(tau, r)| (tau, r - mean));
+                let (a_trend, b_trend, rr) = trend_normals(data, b.inv_span);
+                let Some(chol) = Cholesky::new(a_trend) else {
+                    return (1, Some(Err(HoverInitError::Singular)));
+                };
+                let th = chol.solve(&b_trend);
+                (b.a_trend, b.b_trend, b.rr) = (a_trend, b_trend, rr);
+                b.rss0 = rr - b_trend.dot(&th);
+                self.stage = Stage::Scan {
+                    next: 0,
+                    best: None,
+                };
+                (1, None)
+            }
+            // 1. Coarse scan.
+            Stage::Scan { next, best } if next < count => {
+                let mut best = best;
+                if let Some((rss, _)) = self.lin(init, self.grid(next)) {
+                    if best.is_none_or(|(_, b)| rss < b) {
+                        best = Some((next, rss));
+                    }
                 }
+                self.stage = Stage::Scan {
+                    next: next + 1,
+                    best,
+                };
+                (1, None)
             }
-        }
-        let (ib, rss_b) = best.ok_or(HoverInitError::Singular)?;
-        if ib == 0 || ib + 1 >= count {
-            return Err(HoverInitError::PeakAtBandEdge {
-                frequency: to_f64(grid(ib) / T::two_pi()),
-            });
-        }
-
-        // 2. Parabolic refinement, then Gauss–Newton.
-        let rm = lin(grid(ib - 1)).ok_or(HoverInitError::Singular)?.0;
-        let rp = lin(grid(ib + 1)).ok_or(HoverInitError::Singular)?.0;
-        let den = rm - lit::<T>(2.0) * rss_b + rp;
-        let half = lit::<T>(0.5);
-        let delta = if den > T::zero() {
-            (half * (rm - rp) / den).max(-half).min(half)
-        } else {
-            T::zero()
-        };
-        let mut omega = grid(ib) + delta * step;
-        let (mut rss, th) = lin(omega).ok_or(HoverInitError::Singular)?;
-        // θ = (c0, c1, c2, p, q, ω): r ≈ c0 + c1·u + c2·u² + p·sin ωτ + q·cos ωτ.
-        let mut theta = SVector::<T, 6>::new(th.x, th.y, th.z, th.w, th.a, omega);
-
-        let model = |theta: &SVector<T, 6>, tau: T| {
-            let u = tau * inv_span;
-            let (s, c) = (theta.b * tau).sincos();
-            let f = theta.x + theta.y * u + theta.z * u * u + theta.w * s + theta.a * c;
-            let j =
-                SVector::<T, 6>::new(T::one(), u, u * u, s, c, tau * (theta.w * c - theta.a * s));
-            (f, j)
-        };
-        // Jacobian normal equations and residual sum at θ.
-        let gn = |theta: &SVector<T, 6>| -> (SMatrix<T, 6, 6>, SVector<T, 6>, T) {
-            let mut a = SMatrix::<T, 6, 6>::zeros();
-            let mut b = SVector::<T, 6>::zeros();
-            let mut rr = T::zero();
-            for (tau, r) in data() {
-                let (f, j) = model(theta, tau);
-                let e = r - f;
-                a.ger(T::one(), &j, &j, T::one());
-                b.axpy(e, &j, T::one());
-                rr += e * e;
+            Stage::Scan { best, .. } => match best {
+                None => (0, Some(Err(HoverInitError::Singular))),
+                Some((ib, _)) if ib == 0 || ib + 1 >= count => (
+                    0,
+                    Some(Err(HoverInitError::PeakAtBandEdge {
+                        frequency: to_f64(self.grid(ib) / T::two_pi()),
+                    })),
+                ),
+                Some((ib, rss_b)) => {
+                    self.stage = Stage::Refine {
+                        ib,
+                        rss_b,
+                        rm: None,
+                        rp: None,
+                    };
+                    (0, None)
+                }
+            },
+            // 2. Parabolic refinement, then Gauss–Newton.
+            Stage::Refine {
+                ib,
+                rss_b,
+                rm: None,
+                rp,
+            } => {
+                let Some((rm, _)) = self.lin(init, self.grid(ib - 1)) else {
+                    return (1, Some(Err(HoverInitError::Singular)));
+                };
+                self.stage = Stage::Refine {
+                    ib,
+                    rss_b,
+                    rm: Some(rm),
+                    rp,
+                };
+                (1, None)
             }
-            (a, b, rr)
-        };
-        for _ in 0..5 {
-            let (a, b, _) = gn(&theta);
-            let Some(chol) = Cholesky::new(a) else { break };
-            let cand = theta + chol.solve(&b);
-            let (_, _, rss_c) = gn(&cand);
-            if rss_c.is_finite() && rss_c < rss {
-                theta = cand;
-                rss = rss_c;
-            } else {
-                break;
+            Stage::Refine {
+                ib,
+                rss_b,
+                rm,
+                rp: None,
+            } => {
+                let Some((rp, _)) = self.lin(init, self.grid(ib + 1)) else {
+                    return (1, Some(Err(HoverInitError::Singular)));
+                };
+                self.stage = Stage::Refine {
+                    ib,
+                    rss_b,
+                    rm,
+                    rp: Some(rp),
+                };
+                (1, None)
             }
+            Stage::Refine {
+                ib,
+                rss_b,
+                rm: Some(rm),
+                rp: Some(rp),
+            } => {
+                let den = rm - lit::<T>(2.0) * rss_b + rp;
+                let half = lit::<T>(0.5);
+                let delta = if den > T::zero() {
+                    (half * (rm - rp) / den).max(-half).min(half)
+                } else {
+                    T::zero()
+                };
+                let omega = self.grid(ib) + delta * self.basis.step;
+                let Some((rss, th)) = self.lin(init, omega) else {
+                    return (1, Some(Err(HoverInitError::Singular)));
+                };
+                // θ = (c0, c1, c2, p, q, ω).
+                self.stage = Stage::Newton {
+                    iter: 0,
+                    theta: SVector::<T, 6>::new(th.x, th.y, th.z, th.w, th.a, omega),
+                    rss,
+                    at: None,
+                };
+                (1, None)
+            }
+            Stage::Newton {
+                theta,
+                rss,
+                at: None,
+                iter,
+            } => {
+                self.stage = Stage::Newton {
+                    iter,
+                    theta,
+                    rss,
+                    at: Some(self.gn(init, &theta)),
+                };
+                (1, None)
+            }
+            // A step is kept only if it lowers the RSS; at most five. The normal equations
+            // at the final θ are those formed last (at the θ kept).
+            Stage::Newton {
+                iter,
+                theta,
+                rss,
+                at: Some(at),
+            } => {
+                let (a, b, _) = at;
+                let Some(chol) = Cholesky::new(a) else {
+                    self.stage = Stage::Autocorrelation { theta, at };
+                    return (0, None);
+                };
+                let cand = theta + chol.solve(&b);
+                let at_cand = self.gn(init, &cand);
+                let rss_c = at_cand.2;
+                self.stage = if rss_c.is_finite() && rss_c < rss {
+                    if iter + 1 >= 5 {
+                        Stage::Autocorrelation {
+                            theta: cand,
+                            at: at_cand,
+                        }
+                    } else {
+                        Stage::Newton {
+                            iter: iter + 1,
+                            theta: cand,
+                            rss: rss_c,
+                            at: Some(at_cand),
+                        }
+                    }
+                } else {
+                    Stage::Autocorrelation { theta, at }
+                };
+                (1, None)
+            }
+            Stage::Autocorrelation { theta, at } => {
+                let rho = self.autocorrelation(init, &theta);
+                self.stage = Stage::Sandwich { theta, at, rho };
+                (1, None)
+            }
+            Stage::Sandwich { theta, at, rho } => {
+                let qa = init.cfg.accel_density * init.cfg.accel_density;
+                let sums = (qa > T::zero()).then(|| self.sandwich_sums(init, &theta));
+                self.stage = Stage::SandwichSecond {
+                    theta,
+                    at,
+                    rho,
+                    sums,
+                };
+                (1, None)
+            }
+            Stage::SandwichSecond {
+                theta,
+                at,
+                rho,
+                sums,
+            } => {
+                let jkj =
+                    sums.map_or_else(SMatrix::zeros, |sums| self.sandwich(init, &theta, sums));
+                self.stage = Stage::Finish {
+                    theta,
+                    at,
+                    rho,
+                    jkj,
+                };
+                (1, None)
+            }
+            // Done in `advance`.
+            Stage::Finish { .. } => (0, None),
         }
-        omega = theta.b;
-        let (jtj, _, rss_final) = gn(&theta);
-        rss = rss_final.max(T::zero());
+    }
 
-        // 4. State and covariance at t_now. The bias: Δz carries ½·b·τ² more than z, so
-        // r's curvature is c2/span² = −b/2.
-        let two: T = lit(2.0);
-        let x0 = PlatformVector::<T>::new(
-            theta.x + mean + self.dz,
-            theta.y * inv_span + self.dv,
-            -theta.a,
-            -theta.w,
-            omega,
-            -two * theta.z * inv_span * inv_span,
-        );
-        // Residuals are not white (integrated accelerometer noise, unmodelled motion):
-        // scale σ̂² by the AR(1) variance-inflation factor (1 + ρ)/(1 − ρ) of their lag-1
-        // autocorrelation ρ (clamped to [0, 0.99]), i.e. use the effective sample size.
+    /// The lag-1 autocorrelation ρ of the residuals at θ, clamped to [0, 0.99].
+    ///
+    /// Residuals are not white (integrated accelerometer noise, unmodelled motion): σ̂² is
+    /// scaled by the AR(1) variance-inflation factor (1 + ρ)/(1 − ρ), i.e. the effective
+    /// sample size is used.
+    fn autocorrelation<const W: usize>(
+        &self,
+        init: &HoverInitializer<T, W>,
+        theta: &SVector<T, 6>,
+    ) -> T {
         let (mut num, mut den2, mut prev) = (T::zero(), T::zero(), None);
-        for (tau, r) in data() {
-            let e = r - model(&theta, tau).0;
+        for (tau, r) in self.data(init) {
+            let e = r - model(self.basis.inv_span, theta, tau).0;
             if let Some(p) = prev {
                 num += e * p;
             }
             den2 += e * e;
             prev = Some(e);
         }
-        let rho = if den2 > T::zero() {
+        if den2 > T::zero() {
             (num / den2).max(T::zero()).min(lit(0.99))
         } else {
             T::zero()
-        };
+        }
+    }
+
+    /// The sandwich's first pass: A = Σ J_i·(u_i − u_0), B = Σ J_i (see `finish`).
+    fn sandwich_sums<const W: usize>(
+        &self,
+        init: &HoverInitializer<T, W>,
+        theta: &SVector<T, 6>,
+    ) -> (SVector<T, 6>, SVector<T, 6>) {
+        let (mut a_sum, mut b_sum) = (SVector::<T, 6>::zeros(), SVector::<T, 6>::zeros());
+        for (tau, _) in self.data(init) {
+            let j = model(self.basis.inv_span, theta, tau).1;
+            a_sum.axpy(tau - self.basis.tau_min, &j, T::one());
+            b_sum += j;
+        }
+        (a_sum, b_sum)
+    }
+
+    /// The integrated-accelerometer sandwich JᵀKJ at θ from the first pass's `sums`
+    /// (see the module docs): its second pass.
+    ///
+    /// JᵀKJ in O(n): K(u, v) = ∫₀^min(u,v) (u − s)(v − s) ds, so
+    /// JᵀKJ = q_a² ∫ G(s) G(s)ᵀ ds with G(s) = Σ_{u_i > s} J_i·(u_i − s), linear in s
+    /// between consecutive sample times: G = A − σB on each interval (σ from its start,
+    /// A = Σ J_i(u_i − s₁), B = Σ J_i over the samples still ahead), integrated exactly.
+    #[inline(never)]
+    fn sandwich<const W: usize>(
+        &self,
+        init: &HoverInitializer<T, W>,
+        theta: &SVector<T, 6>,
+        sums: (SVector<T, 6>, SVector<T, 6>),
+    ) -> SMatrix<T, 6, 6> {
+        let (mut a_sum, mut b_sum) = sums;
+        let tau_min = self.basis.tau_min;
+        let half = lit::<T>(0.5);
+        let mut jkj = SMatrix::<T, 6, 6>::zeros();
+        let mut s1 = T::zero();
+        let third: T = lit(1.0 / 3.0);
+        for (tau, _) in self.data(init) {
+            let u = tau - tau_min;
+            let d = u - s1;
+            if d > T::zero() {
+                let a = a_sum - b_sum * s1;
+                let ab = a * b_sum.transpose();
+                jkj += a * a.transpose() * d - (ab + ab.transpose()) * (half * d * d)
+                    + b_sum * b_sum.transpose() * (third * d * d * d);
+            }
+            let j = model(self.basis.inv_span, theta, tau).1;
+            a_sum.axpy(-u, &j, T::one());
+            b_sum -= j;
+            s1 = u;
+        }
+        jkj * (init.cfg.accel_density * init.cfg.accel_density)
+    }
+
+    /// 3–4: the covariance, the significance tests and the state at the final θ, whose
+    /// normal equations are `at`, with the residuals' autocorrelation `rho` and the
+    /// sandwich `jkj` (no pass over the window).
+    #[inline(never)]
+    fn finish<const W: usize>(
+        &self,
+        init: &HoverInitializer<T, W>,
+        theta: SVector<T, 6>,
+        at: Normals<T>,
+        rho: T,
+        jkj: &SMatrix<T, 6, 6>,
+    ) -> Result<HoverFit<T>, HoverInitError> {
+        let cfg = &init.cfg;
+        let Basis {
+            n,
+            mean,
+            span,
+            inv_span,
+            rss0,
+            ..
+        } = self.basis;
+        let half = lit::<T>(0.5);
+        let omega = theta.b;
+        let (jtj, _, rss_final) = at;
+        let rss = rss_final.max(T::zero());
+
+        // 4. State and covariance at the job's start. The bias: Δz carries ½·b·τ² more
+        // than z does, so r's curvature is c2/span² = −b/2.
+        let two: T = lit(2.0);
+        let x0 = PlatformVector::<T>::new(
+            theta.x + mean + self.basis.dz,
+            theta.y * inv_span + self.basis.dv,
+            -theta.a,
+            -theta.w,
+            omega,
+            -two * theta.z * inv_span * inv_span,
+        );
         let nf = T::from_count(n);
         let sigma2 = rss / (nf - lit(6.0)) * (T::one() + rho) / (T::one() - rho);
         let jtj_inv = Cholesky::new(jtj)
             .ok_or(HoverInitError::Singular)?
             .inverse();
-        // The integrated-accelerometer sandwich (see the module docs).
         let qa = cfg.accel_density * cfg.accel_density;
-        // JᵀKJ in O(n): K(u, v) = ∫₀^min(u,v) (u − s)(v − s) ds, so
-        // JᵀKJ = q_a² ∫ G(s) G(s)ᵀ ds with G(s) = Σ_{u_i > s} J_i·(u_i − s), linear in s
-        // between consecutive sample times: G = A − σB on each interval (σ from its start,
-        // A = Σ J_i(u_i − s₁), B = Σ J_i over the samples still ahead), integrated exactly.
-        let mut jkj = SMatrix::<T, 6, 6>::zeros();
-        if qa > T::zero() {
-            let (mut a_sum, mut b_sum) = (SVector::<T, 6>::zeros(), SVector::<T, 6>::zeros());
-            for (tau, _) in data() {
-                let j = model(&theta, tau).1;
-                a_sum.axpy(tau - tau_min, &j, T::one());
-                b_sum += j;
-            }
-            let mut s1 = T::zero();
-            let third: T = lit(1.0 / 3.0);
-            for (tau, _) in data() {
-                let u = tau - tau_min;
-                let d = u - s1;
-                if d > T::zero() {
-                    let a = a_sum - b_sum * s1;
-                    let ab = a * b_sum.transpose();
-                    jkj += a * a.transpose() * d - (ab + ab.transpose()) * (half * d * d)
-                        + b_sum * b_sum.transpose() * (third * d * d * d);
-                }
-                let j = model(&theta, tau).1;
-                a_sum.axpy(-u, &j, T::one());
-                b_sum -= j;
-                s1 = u;
-            }
-            jkj *= qa;
-        }
+        // With the integrated-accelerometer sandwich (`sandwich`).
         let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
 
         // 3. Significance, twice: the classical F statistic of the sinusoid against the
@@ -825,12 +1253,19 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
         if !finite || Cholesky::new(p0).is_none() {
             return Err(HoverInitError::Singular);
         }
+        // How far the job's start is behind the last push, and what the accelerometer did
+        // in between (no bin closed meanwhile, so no rebase moved the origin).
+        let age = init.t - self.basis.now;
+        let gap_dv = init.dv - self.basis.dv;
         Ok(HoverFit {
             x0,
             p0,
             rms_residual: (rss / nf).sqrt(),
             f_stat,
             samples: n,
+            age,
+            gap_dz: init.dz - self.basis.dz - self.basis.dv * age,
+            gap_dv,
         })
     }
 }

@@ -5,10 +5,11 @@
 
 use crate::error::ConfigError;
 use crate::estimation::{
-    HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverInitConfig, HoverInitError, HoverInitializer,
-    HoverObserver, LatencyEstimate, LatencyEstimator, MAX_RANGE_LATENCY, MotionEstimate,
-    PlatformMatrix, PlatformUkf, PlatformVector, RELATIVE_OBSERVER_GAP, RelativeObserver,
-    RelativeObserverConfig, RelativeState, ScalarInnovation,
+    FIT_PASSES_PER_STEP, FitJob, HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverFit,
+    HoverInitConfig, HoverInitError, HoverInitializer, HoverObserver, LatencyEstimate,
+    LatencyEstimator, MAX_RANGE_LATENCY, MotionEstimate, PlatformMatrix, PlatformUkf,
+    PlatformVector, RELATIVE_OBSERVER_GAP, RelativeObserver, RelativeObserverConfig, RelativeState,
+    ScalarInnovation, UkfError,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{
@@ -19,11 +20,14 @@ use crate::supervisor::{
 /// The hover window's bookkeeping while it fills (the binning itself is the
 /// initializer's): the time collected so far.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct HoverWindow<T> {
+pub(super) struct HoverWindow<T: Real> {
     /// Hover data pushed into the initializer, s.
     collected: T,
     /// Why the last fit on a full window failed (`None` before the first fit).
     failure: Option<HoverInitFailure>,
+    /// The fit of the full window in progress, [`FIT_PASSES_PER_STEP`] passes a step (the
+    /// initializer's ring frozen under it).
+    job: Option<FitJob<T>>,
 }
 
 impl<T: Real> HoverWindow<T> {
@@ -31,6 +35,7 @@ impl<T: Real> HoverWindow<T> {
         Self {
             collected: T::zero(),
             failure: None,
+            job: None,
         }
     }
 }
@@ -44,8 +49,11 @@ pub(super) struct Running<T: Real> {
     /// The §VI-D trigger's ẑ band and σ tests.
     pub(super) consistency: ConsistencyMonitor<T>,
     /// The covariance the filter started with (the hover fit's, validated positive
-    /// definite): what a numerical fault resets P to.
+    /// definite, carried over the fit's age): what a numerical fault resets P to.
     p0: PlatformMatrix<T>,
+    /// The fit's age to carry the filter over, once, in the step that started it (see
+    /// [`EstimatorStage::collect_hover`]): (age, Δz, Δv).
+    carry: Option<(T, T, T)>,
 }
 
 impl<T: Real> Running<T> {
@@ -56,6 +64,7 @@ impl<T: Real> Running<T> {
             nis: NisMonitor::new(),
             consistency: ConsistencyMonitor::new(),
             p0,
+            carry: None,
         }
     }
 
@@ -396,6 +405,21 @@ impl<T: Real> EstimatorStage<T> {
         let _ = self.init.push_timed(dt, accel, y); // finite by construction
         self.ring_time = (self.ring_time + dt).min(self.init_window);
         self.collect_hover(dt);
+        // Here, not in `collect_hover`: the carry-over's predict then sits where every
+        // predict does on the stack, not under the fit's and the start's frames.
+        if let Filter::Running(r) = &mut self.filter {
+            if let Some(gap) = r.carry.take() {
+                if Self::carry_over(&mut r.ukf, gap).is_ok() {
+                    r.p0 = *r.ukf.P();
+                } else {
+                    self.filter = Filter::Collecting(HoverWindow {
+                        collected: self.init_window * lit(0.75),
+                        failure: Some(HoverInitFailure::Singular),
+                        job: None,
+                    });
+                }
+            }
+        }
         let estimate = self.estimate();
         // Same filter, no accelerometer, ẑ_d as its "range": its height is H_y·ẑ_d.
         let zd = match &self.filter {
@@ -414,6 +438,15 @@ impl<T: Real> EstimatorStage<T> {
     /// control-rate samples by real time, [`HoverInitializer::push_timed`]) and, once
     /// `init_window` of data is in, fits the initial state and starts the UKF.
     ///
+    /// The fit is spread over steps: the step the window is full starts a [`FitJob`] on
+    /// the frozen ring ([`HoverInitializer::freeze`]) and each later step advances it by
+    /// [`FIT_PASSES_PER_STEP`] passes (about 25 steps). Its x0 is dated at the job's start;
+    /// the UKF starts there and is carried to the present by one predict over the job's
+    /// duration with the mean measured acceleration of that time, the height then moved by
+    /// what the acceleration's departure from its mean added (the gap's exact double
+    /// integral, [`HoverFit::gap_dz`]). The range measurements of those steps are not
+    /// fused (the UKF fuses the next ones).
+    ///
     /// Not inlined into [`Self::step`]: starting the UKF builds it (1.2 KB in `f32`) and
     /// moves it into place, and inlined, those temporaries stayed in `step`'s frame below
     /// every predict and update of the flight (the firmware's deepest call chain).
@@ -422,11 +455,48 @@ impl<T: Real> EstimatorStage<T> {
         let Filter::Collecting(w) = &mut self.filter else {
             return;
         };
-        w.collected += dt;
-        if w.collected < self.init_window {
-            return;
-        }
-        let start = self.fit_start().map(|(x0, p0)| {
+        let fitted = match w.job.as_mut() {
+            Some(job) => match Self::advance_fit(job, &self.init) {
+                None => return,
+                Some(fitted) => fitted,
+            },
+            None => {
+                w.collected += dt;
+                if w.collected < self.init_window {
+                    return;
+                }
+                match FitJob::new(&self.init) {
+                    Ok(job) => {
+                        w.job = Some(job);
+                        self.init.freeze(true);
+                        return;
+                    }
+                    Err(e) => Err(e),
+                }
+            }
+        };
+        w.job = None;
+        self.init.freeze(false);
+        self.start_ukf(fitted);
+    }
+
+    /// [`FIT_PASSES_PER_STEP`] more passes of the hover fit. Not inlined, so that its
+    /// frame and the UKF's start ([`Self::start_ukf`]) are siblings under
+    /// [`Self::collect_hover`], not one frame.
+    #[inline(never)]
+    fn advance_fit(
+        job: &mut FitJob<T>,
+        init: &HoverInitializer<T, HOVER_INIT_CAPACITY>,
+    ) -> Option<Result<HoverFit<T>, HoverInitError>> {
+        job.advance(init, FIT_PASSES_PER_STEP)
+    }
+
+    /// Starts the UKF from the fit (or from a still deck when the fit found no clear
+    /// peak), carried over the fit's age ([`Self::carry_over`]); on failure the window
+    /// keeps collecting and the reason is kept.
+    #[inline(never)]
+    fn start_ukf(&mut self, fitted: Result<HoverFit<T>, HoverInitError>) {
+        let start = self.fit_start(fitted).map(|(x0, p0, gap)| {
             let e = &self.config;
             PlatformUkf::from_noise_densities(
                 x0,
@@ -437,11 +507,15 @@ impl<T: Real> EstimatorStage<T> {
                 e.gate,
             )
             .and_then(|u| u.with_latency(e.range_latency))
+            .map(|u| (u, gap))
         });
         let init_window = self.init_window;
         match (start, &mut self.filter) {
-            (Ok(Ok(ukf)), _) => {
+            (Ok(Ok((ukf, gap))), _) => {
                 self.filter = Filter::Running(Running::new(ukf));
+                if let Filter::Running(r) = &mut self.filter {
+                    r.carry = Some(gap);
+                }
             }
             (Ok(Err(_)), Filter::Collecting(w)) => w.failure = Some(HoverInitFailure::Singular),
             // Keep collecting: the ring keeps the newest samples; retry every window/4.
@@ -453,10 +527,34 @@ impl<T: Real> EstimatorStage<T> {
         }
     }
 
-    /// The UKF's initial state and covariance from the full hover window.
-    fn fit_start(&self) -> Result<(PlatformVector<T>, PlatformMatrix<T>), HoverInitError> {
-        match self.init.fit() {
-            Ok(fit) => Ok((fit.x0, fit.p0)),
+    /// Carries a UKF started at a fit dated `age` s ago to now (see
+    /// [`Self::collect_hover`]); `gap` = (age, Δz, Δv of the measured acceleration over
+    /// it). An error (refused by the filter's checks) leaves the filter unusable: the
+    /// caller drops it. Not inlined: its predict's sigma points stay out of the frame of
+    /// the fit's steps.
+    #[inline(never)]
+    fn carry_over(ukf: &mut PlatformUkf<T>, gap: (T, T, T)) -> Result<(), UkfError> {
+        let (age, dz, dv) = gap;
+        if age <= T::zero() {
+            return Ok(());
+        }
+        ukf.predict(age, dv / age)?;
+        let mut x = *ukf.x();
+        x.x += dz - lit::<T>(0.5) * dv * age;
+        let p = *ukf.P();
+        ukf.set_state(x, p)
+    }
+
+    /// The UKF's initial state and covariance from the full hover window's fit, with the
+    /// time it is dated before now and the measured Δz, Δv since (zero for the still-deck
+    /// start, taken from the hover observer now).
+    #[allow(clippy::type_complexity)]
+    fn fit_start(
+        &self,
+        fitted: Result<HoverFit<T>, HoverInitError>,
+    ) -> Result<(PlatformVector<T>, PlatformMatrix<T>, (T, T, T)), HoverInitError> {
+        match fitted {
+            Ok(fit) => Ok((fit.x0, fit.p0, (fit.age, fit.gap_dz, fit.gap_dv))),
             // No significant sinusoid in a full window (or only at a band edge): the
             // platform is (nearly) still.
             // Start with A = 0: height and velocity from the hover observer, (s, c) known to
@@ -490,7 +588,7 @@ impl<T: Real> EstimatorStage<T> {
                     sw * sw,
                     sb * sb,
                 ));
-                Ok((x0, p0))
+                Ok((x0, p0, (T::zero(), T::zero(), T::zero())))
             }
             Err(e) => Err(e),
         }
@@ -504,9 +602,12 @@ impl<T: Real> EstimatorStage<T> {
     /// of them; a platform that changed its motion fails the fit's F test or, later, the
     /// NIS monitor again, each time on newer data.
     pub(super) fn restart(&mut self) {
+        // A fit in progress (a latency re-dated the window under it) is dropped.
+        self.init.freeze(false);
         self.filter = Filter::Collecting(HoverWindow {
             collected: self.ring_time,
             failure: None,
+            job: None,
         });
     }
 

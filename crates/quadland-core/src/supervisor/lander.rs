@@ -352,7 +352,7 @@ impl<T: Real> Lander<T> {
         let mut change = None;
         let waiting = self.decide(dt, &estimate, fault, &mut change);
         let (thrust, reference, control) = self.control(dt, &estimate);
-        self.advance(dt, &estimate, &mut change);
+        self.advance(dt, &estimate, fault, &mut change);
 
         self.diagnostics = Some(Diagnostics {
             waiting: if self.mode() == Mode::Hover && self.mission.request {
@@ -632,20 +632,47 @@ impl<T: Real> Lander<T> {
     }
 
     /// Advances the reference to t_k + dt with the platform estimate of t_k (§IV).
-    fn advance(&mut self, dt: T, est: &MotionEstimate<T>, change: &mut Option<ModeChange>) {
-        match &mut self.state {
-            State::Landing(landing) => {
-                let rel = self.estimator.relative_state();
-                let since = self.estimator.since_measurement();
-                let touched = self.mission.unconfirmed_since.is_some();
-                if let Err(reason) =
-                    Self::landing_step(&self.config, landing, dt, est, rel, since, touched)
-                {
-                    self.go_around(reason, change);
-                }
-            }
-            State::Abort { climb, target } => Self::climb_step(&self.config, climb, *target, dt),
-            State::Hover { .. } | State::Touchdown { .. } | State::Off { .. } => {}
+    ///
+    /// A refusal of the generator that persists (`infeasible_persist`) is a go-around, as
+    /// every other abort of a landing, only while the vehicle is not committed to the deck
+    /// ([`Self::committed`]): committed, a climb could not stop above `deck_guard_height`
+    /// and would only turn the landing into a contact while climbing (a 9 cm, 1 Hz deck on
+    /// the feasibility line, `infeasible_persist` = 0: a go-around 3.5 cm above the rising
+    /// deck met it at 0.77 m/s). The landing then settles on the deck as after a plan that
+    /// can no longer stop on its flare point ([`Self::settle_on_deck`]).
+    fn advance(
+        &mut self,
+        dt: T,
+        est: &MotionEstimate<T>,
+        fault: bool,
+        change: &mut Option<ModeChange>,
+    ) {
+        if let State::Abort { climb, target } = &mut self.state {
+            Self::climb_step(&self.config, climb, *target, dt);
+            return;
+        }
+        if self.state.mode() != Mode::Landing {
+            return;
+        }
+        let rel = self.estimator.relative_state();
+        let since = self.estimator.since_measurement();
+        let touched = self.mission.unconfirmed_since.is_some();
+        let threshold = self.config.nis_abort_threshold;
+        let trusted = !(fault || self.estimator.nis_exceeds(threshold));
+        let committed = self.committed(est, trusted);
+        let State::Landing(landing) = &mut self.state else {
+            return;
+        };
+        let cfg = &self.config;
+        let Err(reason) = Self::landing_step(cfg, landing, dt, est, rel, since, touched, committed)
+        else {
+            return;
+        };
+        if committed {
+            // Settling never refuses (the flare and the terminal descent do not).
+            let _ = Self::settle_on_deck(cfg, landing, dt, est, rel, since, touched);
+        } else {
+            self.go_around(reason, change);
         }
     }
 
@@ -1094,6 +1121,7 @@ impl<T: Real> Lander<T> {
         rel: Option<RelativeState<T>>,
         since_measurement: T,
         touched: bool,
+        committed: bool,
     ) -> Result<(), Reason> {
         let h_f = cfg.flare_height;
         let terminal = Self::terminal_profile(cfg);
@@ -1153,7 +1181,10 @@ impl<T: Real> Lander<T> {
         let step_dt = dt + landing.refused_for;
         let refused = |landing: &mut Landing<T>, reason: InfeasibleReason| {
             landing.refused_for += dt;
-            if landing.refused_for > cfg.infeasible_persist {
+            // Committed to the deck, a refusal is not coasted through: the coast keeps the
+            // last acceleration, towards the deck after an Ω1 re-plan (a 9 cm, 1 Hz deck:
+            // 0.2 s of coasting at −4 m/s² met the rising deck at 0.75 m/s).
+            if committed || landing.refused_for > cfg.infeasible_persist {
                 return Err(Reason::Infeasible(reason));
             }
             // Coast: the reference continues on its acceleration until the generator
@@ -1191,21 +1222,47 @@ impl<T: Real> Lander<T> {
             Err(GeneratorError::Infeasible {
                 reason: InfeasibleReason::CannotStopAbovePlatform | InfeasibleReason::BelowPlatform,
             }) if in_decel && (h_f > T::zero() || terminal.is_some()) => {
-                if let (Some(p), Some(rel)) = (terminal, rel) {
-                    Self::enter_terminal(landing, &p, rel, dt, None);
-                    return Ok(());
-                }
-                let h = (landing.reference.z - est.platform.motion_at(dt).zd)
-                    .max(T::zero())
-                    .min(h_f);
-                landing.approach = Approach::Flare {
-                    h: h + cfg.flare_speed * dt,
-                };
-                Self::landing_step(cfg, landing, dt, est, rel, since_measurement, touched)
+                Self::settle_on_deck(cfg, landing, dt, est, rel, since_measurement, touched)
             }
             Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
             Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
         }
+    }
+
+    /// Ends the landing without the generator: the terminal descent on the measured
+    /// relative state when it is configured and the state is known, else the flare from
+    /// the reference's height above the estimated deck (at most `flare_height`; with no
+    /// flare, the reference on the deck itself). Neither refuses.
+    #[allow(clippy::too_many_arguments)]
+    fn settle_on_deck(
+        cfg: &LanderConfig<T>,
+        landing: &mut Landing<T>,
+        dt: T,
+        est: &MotionEstimate<T>,
+        rel: Option<RelativeState<T>>,
+        since_measurement: T,
+        touched: bool,
+    ) -> Result<(), Reason> {
+        if let (Some(p), Some(rel)) = (Self::terminal_profile(cfg), rel) {
+            Self::enter_terminal(landing, &p, rel, dt, None);
+            return Ok(());
+        }
+        let h = (landing.reference.z - est.platform.motion_at(dt).zd)
+            .max(T::zero())
+            .min(cfg.flare_height);
+        landing.approach = Approach::Flare {
+            h: h + cfg.flare_speed * dt,
+        };
+        Self::landing_step(
+            cfg,
+            landing,
+            dt,
+            est,
+            rel,
+            since_measurement,
+            touched,
+            false,
+        )
     }
 
     /// `true` when the relative observer knows ẏ well enough for a soft contact on the
