@@ -299,6 +299,9 @@ typedef struct {
   float climb_accel;
   // Landing attempts before the request is dropped.
   uint8_t max_attempts;
+  // Passes over the hover window per step while it is fitted (0 = the whole fit in
+  // the step the window fills; 1 bounds every step of a small controller).
+  uint16_t fit_passes_per_step;
 } QuadlandConfig;
 
 // The error record a call fills in when it fails (pass NULL when not wanted). All three

@@ -60,10 +60,13 @@ typedef struct {
   int failed;      /* 1 when a call returned an error */
 } FlightOutcome;
 
-/* Flies the landing on `lander` (initialised here with the default configuration). */
+/* Flies the landing on `lander` (initialised here with the default configuration, the
+   hover fit spread over the steps as a flight controller's control task needs it: one
+   pass over the hover window a step instead of the whole fit in one). */
 static inline FlightOutcome flight_run(QuadlandLander *lander, flight_sink out) {
   FlightOutcome o = {0, 0, 0.0f, 0};
   QuadlandConfig cfg = quadland_config_default();
+  cfg.fit_passes_per_step = 1;
   QuadlandError err;
   QuadlandCommand cmd;
   Plant p;

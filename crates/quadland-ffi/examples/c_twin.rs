@@ -76,7 +76,11 @@ fn mode_code(m: Mode) -> i32 {
 }
 
 fn main() {
-    let mut lander = match Lander::<f32>::new(LanderConfig::default()) {
+    let mut lander = match Lander::<f32>::new(LanderConfig {
+        // As `flight_run` sets it: the hover fit one pass a step.
+        fit_passes_per_step: 1,
+        ..LanderConfig::default()
+    }) {
         Ok(l) => l,
         Err(e) => {
             eprintln!("init: {e}");

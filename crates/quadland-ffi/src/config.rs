@@ -212,6 +212,9 @@ pub struct QuadlandConfig {
     pub climb_accel: f32,
     /// Landing attempts before the request is dropped.
     pub max_attempts: u8,
+    /// Passes over the hover window per step while it is fitted (0 = the whole fit in
+    /// the step the window fills; 1 bounds every step of a small controller).
+    pub fit_passes_per_step: u16,
 }
 
 impl From<&LanderConfig<f32>> for QuadlandConfig {
@@ -306,6 +309,7 @@ impl From<&LanderConfig<f32>> for QuadlandConfig {
             climb_speed: c.climb_speed,
             climb_accel: c.climb_accel,
             max_attempts: c.max_attempts,
+            fit_passes_per_step: c.fit_passes_per_step,
         }
     }
 }
@@ -401,6 +405,7 @@ impl From<&QuadlandConfig> for LanderConfig<f32> {
             climb_speed: c.climb_speed,
             climb_accel: c.climb_accel,
             max_attempts: c.max_attempts,
+            fit_passes_per_step: c.fit_passes_per_step,
         }
     }
 }

@@ -114,7 +114,13 @@ impl XorShift32 {
 /// a static, not on the control task's stack. `None` if the configuration is refused.
 #[inline(never)]
 pub fn make_lander(slot: &mut MaybeUninit<Lander<f32>>) -> Option<&mut Lander<f32>> {
-    Lander::<f32>::new_in(slot, LanderConfig::default()).ok()
+    // The hover fit one pass over the window a step: no step of the control task blocks
+    // for the whole fit (≈ 4.9 M instructions on the Cortex-M4F at the default window).
+    let config = LanderConfig {
+        fit_passes_per_step: 1,
+        ..LanderConfig::default()
+    };
+    Lander::<f32>::new_in(slot, config).ok()
 }
 
 /// Runs the scenario on a freshly built `lander` (see [`make_lander`]).

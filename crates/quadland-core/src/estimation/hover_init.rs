@@ -608,17 +608,6 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     }
 }
 
-/// Passes over the hover window a Lander makes per control step while it fits the
-/// window ([`FitJob::advance`]). A pass is one sum over the window's samples: the trend
-/// fit, one frequency of the coarse scan (a sine, a cosine and 11 sums a sample), one of
-/// the refinement's three fits, one Gauss–Newton normal-equation sum (a 6×6 rank-one
-/// update a sample) or one of the covariance's three. The default window (12.5 s, 250
-/// samples, 57 frequencies) takes about 70 passes, so the fit spreads over about 70
-/// steps (0.7 s at 100 Hz) and no step makes more than one pass: on a Cortex-M4F about
-/// 50 000–80 000 instructions, where the whole fit in one step was 4.9 million (29 ms at
-/// 168 MHz, three periods of a 100 Hz loop).
-pub const FIT_PASSES_PER_STEP: usize = 1;
-
 /// What a fit's first two passes over the frozen window give, fixed for the rest of it:
 /// the window's clock, Δz and Δv when the fit started, the sample count and mean, the
 /// span, the trend fit's normal equations and the scan's grid.
@@ -699,7 +688,14 @@ enum Stage<T: Real> {
 }
 
 /// The fit of [`HoverInitializer::fit`] done a few passes over the window at a time
-/// ([`FitJob::advance`]), so that a control loop can spread it over its steps. The samples
+/// ([`FitJob::advance`]), so that a control loop can spread it over its steps (the Lander
+/// does with `LanderConfig::fit_passes_per_step` ≥ 1). A pass is one sum over the window's
+/// samples: the trend fit, one frequency of the coarse scan (a sine, a cosine and 11 sums
+/// a sample), one of the refinement's three fits, one Gauss–Newton normal-equation sum (a
+/// 6×6 rank-one update a sample) or one of the covariance's three; the default window of
+/// the Lander (12.5 s, 250 samples, 57 frequencies) takes about 70. On a Cortex-M4F a pass
+/// is about 50 000–100 000 instructions; the whole fit in one step, 4.9 million (29 ms at
+/// 168 MHz). The samples
 /// must not change while it runs ([`HoverInitializer::freeze`]): the x0 it gives is dated
 /// at the push before [`FitJob::new`], and the fit says how far that is behind the last
 /// push ([`HoverFit::age`]). Run to its end on the same samples it gives

@@ -122,6 +122,7 @@ impl<T: Real> Default for EstimatorConfig<T> {
 /// | `climb_speed` | 1.0 | m/s | go-around climb rate |
 /// | `climb_accel` | 2.0 | m/s² | go-around acceleration |
 /// | `max_attempts` | 3 | – | landing attempts before the request is dropped |
+/// | `fit_passes_per_step` | 0 | – | the hover-window fit that starts the UKF runs in the step the window fills (0), or over steps, this many passes over the window a step (≥ 1; see `FitJob`): on a small controller 1 bounds every step (the whole fit is ≈ 4.9 M Cortex-M4F instructions at the default window, one pass ≈ 50–100 k), at the price of starting the UKF about 70 steps later (0.7 s at 100 Hz), carried over that time without its range samples |
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
@@ -186,6 +187,9 @@ pub struct LanderConfig<T> {
     pub climb_accel: T,
     /// Landing attempts (first one included) before a pending request is dropped.
     pub max_attempts: u8,
+    /// Passes over the hover window per step while it is fitted (0 = the whole fit in the
+    /// step the window fills).
+    pub fit_passes_per_step: u16,
 }
 
 impl<T: Real> Default for LanderConfig<T> {
@@ -229,6 +233,7 @@ impl<T: Real> Default for LanderConfig<T> {
             climb_speed: T::one(),
             climb_accel: lit(2.0),
             max_attempts: 3,
+            fit_passes_per_step: 0,
         }
     }
 }

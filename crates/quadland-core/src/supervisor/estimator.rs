@@ -5,11 +5,10 @@
 
 use crate::error::ConfigError;
 use crate::estimation::{
-    FIT_PASSES_PER_STEP, FitJob, HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverFit,
-    HoverInitConfig, HoverInitError, HoverInitializer, HoverObserver, LatencyEstimate,
-    LatencyEstimator, MAX_RANGE_LATENCY, MotionEstimate, PlatformMatrix, PlatformUkf,
-    PlatformVector, RELATIVE_OBSERVER_GAP, RelativeObserver, RelativeObserverConfig, RelativeState,
-    ScalarInnovation, UkfError,
+    FitJob, HOVER_INIT_CAPACITY, HOVER_OBSERVER_HOLD, HoverFit, HoverInitConfig, HoverInitError,
+    HoverInitializer, HoverObserver, LatencyEstimate, LatencyEstimator, MAX_RANGE_LATENCY,
+    MotionEstimate, PlatformMatrix, PlatformUkf, PlatformVector, RELATIVE_OBSERVER_GAP,
+    RelativeObserver, RelativeObserverConfig, RelativeState, ScalarInnovation, UkfError,
 };
 use crate::scalar::{Real, lit};
 use crate::supervisor::{
@@ -25,7 +24,7 @@ pub(super) struct HoverWindow<T: Real> {
     collected: T,
     /// Why the last fit on a full window failed (`None` before the first fit).
     failure: Option<HoverInitFailure>,
-    /// The fit of the full window in progress, [`FIT_PASSES_PER_STEP`] passes a step (the
+    /// The fit of the full window in progress, `fit_passes` passes a step (the
     /// initializer's ring frozen under it).
     job: Option<FitJob<T>>,
 }
@@ -104,6 +103,9 @@ pub(super) struct EstimatorStage<T: Real> {
     config: EstimatorConfig<T>,
     /// Hover data needed before the UKF starts, s ([`LanderConfig::init_window`]).
     init_window: T,
+    /// Passes over the window per step while it is fitted
+    /// ([`LanderConfig::fit_passes_per_step`]; 0 = the whole fit at once).
+    fit_passes: u16,
     /// Low-bandwidth complementary filter; runs all along (it holds the height whenever the
     /// UKF does not run).
     observer: HoverObserver<T>,
@@ -211,6 +213,7 @@ impl<T: Real> EstimatorStage<T> {
         Self {
             config: config.estimator,
             init_window: config.init_window,
+            fit_passes: config.fit_passes_per_step,
             observer: HoverObserver::new(config.hover_bandwidth)
                 .with_max_bias(config.hover_max_bias),
             deck_follower: HoverObserver::new(config.hover_bandwidth),
@@ -438,9 +441,10 @@ impl<T: Real> EstimatorStage<T> {
     /// control-rate samples by real time, [`HoverInitializer::push_timed`]) and, once
     /// `init_window` of data is in, fits the initial state and starts the UKF.
     ///
-    /// The fit is spread over steps: the step the window is full starts a [`FitJob`] on
-    /// the frozen ring ([`HoverInitializer::freeze`]) and each later step advances it by
-    /// [`FIT_PASSES_PER_STEP`] passes (about 25 steps). Its x0 is dated at the job's start;
+    /// With `fit_passes` = 0 (the default) the whole fit runs in the step the window is
+    /// full. Otherwise it is spread over steps: that step starts a [`FitJob`] on the frozen
+    /// ring ([`HoverInitializer::freeze`]) and each later step advances it by `fit_passes`
+    /// passes (about 70 steps at 1). Its x0 is dated at the job's start;
     /// the UKF starts there and is carried to the present by one predict over the job's
     /// duration with the mean measured acceleration of that time, the height then moved by
     /// what the acceleration's departure from its mean added (the gap's exact double
@@ -456,7 +460,7 @@ impl<T: Real> EstimatorStage<T> {
             return;
         };
         let fitted = match w.job.as_mut() {
-            Some(job) => match Self::advance_fit(job, &self.init) {
+            Some(job) => match Self::advance_fit(job, &self.init, self.fit_passes) {
                 None => return,
                 Some(fitted) => fitted,
             },
@@ -466,6 +470,13 @@ impl<T: Real> EstimatorStage<T> {
                     return;
                 }
                 match FitJob::new(&self.init) {
+                    // The whole fit now: the job run to its end (the same result).
+                    Ok(mut job) if self.fit_passes == 0 => {
+                        match Self::advance_fit(&mut job, &self.init, 0) {
+                            Some(fitted) => fitted,
+                            None => return,
+                        }
+                    }
                     Ok(job) => {
                         w.job = Some(job);
                         self.init.freeze(true);
@@ -480,15 +491,21 @@ impl<T: Real> EstimatorStage<T> {
         self.start_ukf(fitted);
     }
 
-    /// [`FIT_PASSES_PER_STEP`] more passes of the hover fit. Not inlined, so that its
+    /// `passes` more passes of the hover fit (0: to its end). Not inlined, so that its
     /// frame and the UKF's start ([`Self::start_ukf`]) are siblings under
     /// [`Self::collect_hover`], not one frame.
     #[inline(never)]
     fn advance_fit(
         job: &mut FitJob<T>,
         init: &HoverInitializer<T, HOVER_INIT_CAPACITY>,
+        passes: u16,
     ) -> Option<Result<HoverFit<T>, HoverInitError>> {
-        job.advance(init, FIT_PASSES_PER_STEP)
+        let passes = if passes == 0 {
+            usize::MAX
+        } else {
+            usize::from(passes)
+        };
+        job.advance(init, passes)
     }
 
     /// Starts the UKF from the fit (or from a still deck when the fit found no clear
