@@ -180,7 +180,7 @@ fn go_around_resets_theta() {
 /// 3.55 m/s², on the rule's line for a_max = 5.5) the estimate crosses the line back and
 /// forth; a refusal aborts only when it persists `infeasible_persist` (0.2 s), and never
 /// once the vehicle is committed to the deck (there the landing settles onto the deck
-/// instead). Over 12 runs (deck phases around the cycle, four noise seeds) the default aborts
+/// instead). Over 48 runs (deck phases around the cycle, four noise seeds) the default aborts
 /// fewer landings for infeasibility than no hysteresis does, and every run, with or
 /// without it, ends safe: landed softly (≤ 0.15 m/s), or still airborne with no contact.
 /// Before the committed rule (at `386e3c4`), 2 of these 24 runs met the deck hard: at
@@ -232,8 +232,8 @@ fn feasibility_flicker_is_filtered_by_the_persistence() {
         infeasible
     };
     let (mut without, mut with) = (0, 0);
-    for k in 0..12u32 {
-        let phase = core::f64::consts::TAU * f64::from(k) / 12.0;
+    for k in 0..48u32 {
+        let phase = core::f64::consts::TAU * f64::from(k) / 48.0;
         let seed = 1 + u64::from(k % 4);
         without += run(0.0, phase, seed);
         with += run(
