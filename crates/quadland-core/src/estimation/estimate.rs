@@ -60,8 +60,17 @@ pub struct MotionEstimate<T> {
     pub platform: PlatformState<T>,
 }
 
-fn quad<T: Real>(g: &PlatformVector<T>, p: &PlatformMatrix<T>) -> T {
-    g.dot(&(p * g)).max(T::zero()).sqrt()
+/// √(gᵀPg) for a gradient g = (0, 0, g3, g4, g5, 0): only the (s, c, ω) block of P
+/// enters (every gradient of eq. 19's platform outputs is zero elsewhere).
+fn quad<T: Real>(g: [T; 3], p: &PlatformMatrix<T>) -> T {
+    let e = |i: usize, j: usize| p.get((i, j)).copied().unwrap_or(T::zero());
+    let [a, b, c] = g;
+    let two: T = lit(2.0);
+    let v = a * a * e(2, 2)
+        + b * b * e(3, 3)
+        + c * c * e(4, 4)
+        + two * (a * b * e(3, 2) + a * c * e(4, 2) + b * c * e(4, 3));
+    v.max(T::zero()).sqrt()
 }
 
 impl<T: Real> MotionEstimate<T> {
@@ -75,16 +84,14 @@ impl<T: Real> MotionEstimate<T> {
         let amplitude = platform.amplitude();
         let (sigma_amplitude, sigma_phase) = if amplitude > zero {
             let a2 = amplitude * amplitude;
-            let ga =
-                PlatformVector::<T>::new(zero, zero, x3 / amplitude, x4 / amplitude, zero, zero);
-            let gp = PlatformVector::<T>::new(zero, zero, x4 / a2, -x3 / a2, zero, zero);
-            (quad(&ga, p), quad(&gp, p))
+            let ga = [x3 / amplitude, x4 / amplitude, zero];
+            let gp = [x4 / a2, -x3 / a2, zero];
+            (quad(ga, p), quad(gp, p))
         } else {
             (sd(d.z.max(d.w)), T::pi() / lit::<T>(3.0).sqrt())
         };
-        let gv = PlatformVector::<T>::new(zero, zero, zero, x5, x4, zero);
-        let gacc =
-            PlatformVector::<T>::new(zero, zero, -x5 * x5, zero, -lit::<T>(2.0) * x3 * x5, zero);
+        let gv = [zero, x5, x4];
+        let gacc = [-x5 * x5, zero, -lit::<T>(2.0) * x3 * x5];
         Self {
             z: x1,
             z_dot: x2,
@@ -97,8 +104,8 @@ impl<T: Real> MotionEstimate<T> {
             sigma_z: sd(d.x),
             sigma_z_dot: sd(d.y),
             sigma_zd: sd(d.z),
-            sigma_zd_dot: quad(&gv, p),
-            sigma_zd_ddot: quad(&gacc, p),
+            sigma_zd_dot: quad(gv, p),
+            sigma_zd_ddot: quad(gacc, p),
             sigma_amplitude,
             sigma_phase,
             sigma_omega: sd(d.a),

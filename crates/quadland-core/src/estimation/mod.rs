@@ -32,6 +32,7 @@ mod hover_observer;
 mod latency;
 mod platform;
 mod platform_model;
+mod platform_ut;
 mod relative_observer;
 mod state;
 mod ukf;

@@ -33,6 +33,8 @@
 //! ẑ (and ẑ_d with it), not the relative
 //! distance y, is the weak state.
 
+use super::platform_ut;
+use super::ukf::all_finite;
 use crate::error::{ConfigError, InputError, check_input, check_non_negative, check_positive};
 use crate::estimation::MotionEstimate;
 use crate::estimation::PlatformState;
@@ -384,49 +386,78 @@ impl<T: Real> PlatformUkf<T> {
 
     /// Time update over `dt` (s, finite and > 0) with measured vertical acceleration
     /// `accel` (m/s², gravity removed).
+    ///
+    /// The unscented transform is done in the model's structure (`platform_ut`): the
+    /// same sigma points and weights as [`Ukf::predict`], the same result to rounding.
     pub fn predict(&mut self, dt: T, accel: T) -> Result<(), UkfError> {
-        match self.noise {
-            Noise::Fixed => self.ukf.predict(dt, &accel),
-            Noise::Densities(d) => {
-                // Validate dt before building Q from it.
-                crate::error::check_dt(dt)?;
-                let q = d.at(self.ukf.x()).process_noise(dt);
-                self.ukf.predict_with_noise(dt, &accel, &q)
-            }
-        }?;
+        crate::error::check_dt(dt)?;
+        check_input("accel", accel)?;
+        let q = match self.noise {
+            Noise::Fixed => *self.ukf.Q(),
+            Noise::Densities(d) => d.at(self.ukf.x()).process_noise(dt),
+        };
+        if !all_finite(&q) {
+            return Err(UkfError::NonFinite);
+        }
+        let (x, p) = platform_ut::predict(
+            self.ukf.x(),
+            self.ukf.P(),
+            self.ukf.weights(),
+            accel,
+            dt,
+            &q,
+        )?;
+        self.ukf.commit(x, p)?;
         self.ring.push(accel, dt);
         Ok(())
     }
 
     /// Measurement update with the relative distance y = z − z_d (m), taken
     /// [`PlatformUkf::latency`] seconds ago (see the type docs).
+    ///
+    /// Done in the model's structure as [`PlatformUkf::predict`] is: without latency the
+    /// range is linear in x and the update is the Kalman update the unscented transform
+    /// reduces to; with latency the deck's back-rotation goes through the sigma points.
     pub fn update(&mut self, rel_distance: T) -> Result<ScalarInnovation<T>, UkfError> {
-        let tau = self.latency;
-        if tau <= T::zero() {
-            return self.ukf.update_scalar(rel_distance);
-        }
-        let d = self.ring.delay_integral(tau);
-        let half: T = lit(0.5);
-        let h = move |_: &PlatformModel, x: &PlatformVector<T>| {
-            let (sn, cs) = (x.a * tau).sincos();
-            let z_past = x.x - x.y * tau + d - half * x.b * tau * tau;
-            let zd_past = cs * x.z - sn * x.w;
-            SVector::<T, 1>::new(z_past - zd_past)
-        };
-        let extra = match self.noise {
-            Noise::Densities(n) => {
-                let n = n.at(self.ukf.x());
-                n.accel * n.accel * tau * tau * tau / lit(3.0) + n.platform * n.platform * tau
+        if !rel_distance.is_finite() {
+            return Err(InputError::NonFinite {
+                name: "measurement",
             }
-            Noise::Fixed => T::zero(),
+            .into());
+        }
+        let tau = self.latency;
+        let (d, extra) = if tau > T::zero() {
+            let extra = match self.noise {
+                Noise::Densities(n) => {
+                    let n = n.at(self.ukf.x());
+                    n.accel * n.accel * tau * tau * tau / lit(3.0) + n.platform * n.platform * tau
+                }
+                Noise::Fixed => T::zero(),
+            };
+            (self.ring.delay_integral(tau), extra)
+        } else {
+            (T::zero(), T::zero())
         };
-        self.ukf
-            .update_with(
-                &SVector::<T, 1>::new(rel_distance),
-                h,
-                &SMatrix::<T, 1, 1>::new(extra),
-            )
-            .map(Into::into)
+        if !extra.is_finite() {
+            return Err(InputError::NonFinite {
+                name: "measurement",
+            }
+            .into());
+        }
+        let (innovation, next) = platform_ut::update(
+            self.ukf.x(),
+            self.ukf.P(),
+            self.ukf.weights(),
+            rel_distance,
+            self.ukf.r_scalar() + extra,
+            tau,
+            d,
+            self.ukf.gate(),
+        )?;
+        if let Some((x, p)) = next {
+            self.ukf.commit(x, p)?;
+        }
+        Ok(innovation)
     }
 
     /// The state x = [z, ż, s, c, ω, b].

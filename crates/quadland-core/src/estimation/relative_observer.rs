@@ -597,18 +597,7 @@ fn predict<T: Real>(
     let half: T = lit(0.5);
     let dt2 = dt * dt;
     let dt3 = dt2 * dt;
-    let f = SMatrix::<T, 3, 3>::new(
-        T::one(),
-        dt,
-        -half * dt2,
-        T::zero(),
-        T::one(),
-        -dt,
-        T::zero(),
-        T::zero(),
-        T::one(),
-    );
-    let b = SVector::<T, 3>::new(half * dt2, dt, T::zero());
+    let hdt2 = half * dt2;
     let q = SMatrix::<T, 3, 3>::new(
         qj * dt3 * dt2 / lit(20.0) + qa * dt3 / lit(3.0),
         qj * dt2 * dt2 / lit(8.0) + qa * dt2 * half,
@@ -620,10 +609,39 @@ fn predict<T: Real>(
         -qj * dt2 * half,
         qj * dt,
     );
-    *x = f * *x + b * accel;
-    let pp = f * *p * f.transpose() + q;
-    // Keep P exactly symmetric (rounding in f32).
-    *p = (pp + pp.transpose()) * half;
+    // x ← F·x + B·a with F = [[1, dt, −dt²/2], [0, 1, −dt], [0, 0, 1]], B = (dt²/2, dt, 0).
+    let (y, v, ad) = (x.x, x.y, x.z);
+    *x = SVector::<T, 3>::new(
+        y + dt * v - hdt2 * ad + hdt2 * accel,
+        v - dt * ad + dt * accel,
+        ad,
+    );
+    // P ← F·P·Fᵀ + Q: F's two non-trivial rows, then its two non-trivial columns
+    // (`g[c][r]` = entry (r, c)), written exactly symmetric from the lower triangle.
+    let mut g: [[T; 3]; 3] = (*p).into();
+    for col in g.iter_mut() {
+        let [p0, p1, p2] = *col;
+        *col = [p0 + dt * p1 - hdt2 * p2, p1 - dt * p2, p2];
+    }
+    let [g0, g1, g2] = g;
+    let c0 = [0, 1, 2].map(|r| {
+        let at = |c: &[T; 3]| c.get(r).copied().unwrap_or(T::zero());
+        at(&g0) + dt * at(&g1) - hdt2 * at(&g2)
+    });
+    let c1 = [0, 1, 2].map(|r| {
+        let at = |c: &[T; 3]| c.get(r).copied().unwrap_or(T::zero());
+        at(&g1) - dt * at(&g2)
+    });
+    let g = [c0, c1, g2];
+    let at = |i: usize, j: usize| {
+        let (r, c) = if i >= j { (i, j) } else { (j, i) };
+        g.get(c)
+            .and_then(|col| col.get(r))
+            .copied()
+            .unwrap_or(T::zero())
+            + q.get((r, c)).copied().unwrap_or(T::zero())
+    };
+    *p = SMatrix::<T, 3, 3>::from_fn(at);
 }
 
 /// The Kalman update of a filter with the innovation `nu` of a sample through `h`

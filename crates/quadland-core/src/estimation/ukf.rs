@@ -325,7 +325,9 @@ impl<T: Real> From<Innovation<T, 1>> for ScalarInnovation<T> {
 
 /// `true` when every element is finite.
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
-    m.iter().all(|v| v.is_finite())
+    // Over the storage's slice: nalgebra's element iterator costs a dozen instructions an
+    // element here, the slice's one or two.
+    m.as_slice().iter().all(|v| v.is_finite())
 }
 
 /// `true` when `m` is symmetric to √ε relative to its largest element.
@@ -611,7 +613,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
     }
 
     /// Commits (x, P) if both are finite and P is positive definite.
-    fn commit(&mut self, x: SVector<T, N>, P: SMatrix<T, N, N>) -> Result<(), UkfError> {
+    pub(crate) fn commit(&mut self, x: SVector<T, N>, P: SMatrix<T, N, N>) -> Result<(), UkfError> {
         if !all_finite(&x) || !all_finite(&P) {
             return Err(UkfError::NonFinite);
         }
