@@ -10,7 +10,9 @@
 //!   `platform_model`), discretised exactly over each dt; the deck as a narrow-band
 //!   process (the linear wave model, see [`NoiseDensities`]), range latency compensated
 //!   ([`PlatformUkf::with_latency`]), and the deck predicted with its σ over a horizon
-//!   ([`PlatformUkf::predict_platform`]);
+//!   ([`PlatformUkf::predict_platform`]); its unscented transform is done in the model's
+//!   structure (`platform_ut`: only the deck's rotation goes through the sigma points,
+//!   the linear rows in closed form), the generic filter's result to rounding;
 //! - [`HoverInitializer`]: the fit of a hover window that gives the UKF its close start,
 //!   binned by real time ([`HoverInitializer::push_timed`]) and decimated for long
 //!   windows ([`hover_bin_length`]);
