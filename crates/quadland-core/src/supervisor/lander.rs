@@ -154,6 +154,19 @@ pub struct Lander<T: Real> {
     diagnostics: Option<Diagnostics<T>>,
 }
 
+/// What one landing step reads besides its landing: the configuration and this step's
+/// estimates (the relative state, the time since a range was accepted, whether a contact
+/// awaits its confirmation).
+#[derive(Clone, Copy)]
+struct StepInputs<'a, T: Real> {
+    cfg: &'a LanderConfig<T>,
+    dt: T,
+    est: &'a MotionEstimate<T>,
+    rel: Option<RelativeState<T>>,
+    since_measurement: T,
+    touched: bool,
+}
+
 impl<T: Real> Lander<T> {
     /// A Lander in Hover with the given configuration (validated).
     pub fn new(config: LanderConfig<T>) -> Result<Self, LanderError> {
@@ -654,23 +667,31 @@ impl<T: Real> Lander<T> {
         if self.state.mode() != Mode::Landing {
             return;
         }
-        let rel = self.estimator.relative_state();
-        let since = self.estimator.since_measurement();
-        let touched = self.mission.unconfirmed_since.is_some();
-        let threshold = self.config.nis_abort_threshold;
-        let trusted = !(fault || self.estimator.nis_exceeds(threshold));
-        let committed = self.committed(est, trusted);
+        let inputs = StepInputs {
+            cfg: &self.config,
+            dt,
+            est,
+            rel: self.estimator.relative_state(),
+            since_measurement: self.estimator.since_measurement(),
+            touched: self.mission.unconfirmed_since.is_some(),
+        };
+        // Whether the vehicle is committed is asked only when a step cannot go on (a
+        // refusal, an abort), not at every step: it reads only the configuration and the
+        // estimator, which the landing step does not change.
+        let estimator = &self.estimator;
+        let committed = || {
+            let trusted = !(fault || estimator.nis_exceeds(inputs.cfg.nis_abort_threshold));
+            Self::committed_to(inputs.cfg, estimator, est, trusted)
+        };
         let State::Landing(landing) = &mut self.state else {
             return;
         };
-        let cfg = &self.config;
-        let Err(reason) = Self::landing_step(cfg, landing, dt, est, rel, since, touched, committed)
-        else {
+        let Err(reason) = Self::landing_step(&inputs, landing, &committed) else {
             return;
         };
-        if committed {
+        if committed() {
             // Settling never refuses (the flare and the terminal descent do not).
-            let _ = Self::settle_on_deck(cfg, landing, dt, est, rel, since, touched);
+            let _ = Self::settle_on_deck(&inputs, landing);
         } else {
             self.go_around(reason, change);
         }
@@ -1003,22 +1024,30 @@ impl<T: Real> Lander<T> {
     /// committed state an abort only turns a landing into a contact during a climb, so
     /// contact wins. `deck_guard_height = 0` turns the guard off.
     fn committed(&self, est: &MotionEstimate<T>, trusted: bool) -> bool {
-        let cfg = &self.config;
+        Self::committed_to(&self.config, &self.estimator, est, trusted)
+    }
+
+    /// [`Self::committed`] from the parts it reads.
+    fn committed_to(
+        cfg: &LanderConfig<T>,
+        estimator: &EstimatorStage<T>,
+        est: &MotionEstimate<T>,
+        trusted: bool,
+    ) -> bool {
         let h = cfg.deck_guard_height;
         if h <= T::zero() {
             return false;
         }
-        let accepted = self
-            .estimator
+        let accepted = estimator
             .accepted_y()
             .filter(|(_, age)| *age <= cfg.measurement_timeout);
         let mut v = (est.zd_dot - est.z_dot).max(T::zero());
-        if self.estimator.since_measurement() <= cfg.measurement_timeout {
-            v = v.max(-self.estimator.measured_rate());
+        if estimator.since_measurement() <= cfg.measurement_timeout {
+            v = v.max(-estimator.measured_rate());
         }
         let stop = Self::stopping_distance(cfg, v);
-        let by_measurement = accepted
-            .is_some_and(|(y, age)| y - v * (age + self.estimator.range_latency()) - stop <= h);
+        let by_measurement =
+            accepted.is_some_and(|(y, age)| y - v * (age + estimator.range_latency()) - stop <= h);
         let by_estimate = trusted
             && if accepted.is_some() {
                 est.relative_distance() - stop <= h
@@ -1112,17 +1141,19 @@ impl<T: Real> Lander<T> {
     /// a resumed landing lost the range for 0.28 s, the floor climbed at full thrust to
     /// 16 cm, and it fell back onto the deck at 0.306 m/s (run 3804, the campaign's only hard
     /// contact).
-    #[allow(clippy::too_many_arguments)]
     fn landing_step(
-        cfg: &LanderConfig<T>,
+        inputs: &StepInputs<'_, T>,
         landing: &mut Landing<T>,
-        dt: T,
-        est: &MotionEstimate<T>,
-        rel: Option<RelativeState<T>>,
-        since_measurement: T,
-        touched: bool,
-        committed: bool,
+        committed: &dyn Fn() -> bool,
     ) -> Result<(), Reason> {
+        let StepInputs {
+            cfg,
+            dt,
+            est,
+            rel,
+            since_measurement,
+            touched,
+        } = *inputs;
         let h_f = cfg.flare_height;
         let terminal = Self::terminal_profile(cfg);
         if let Approach::Terminal(t) = &mut landing.approach {
@@ -1184,7 +1215,7 @@ impl<T: Real> Lander<T> {
             // Committed to the deck, a refusal is not coasted through: the coast keeps the
             // last acceleration, towards the deck after an Ω1 re-plan (a 9 cm, 1 Hz deck:
             // 0.2 s of coasting at −4 m/s² met the rising deck at 0.75 m/s).
-            if committed || landing.refused_for > cfg.infeasible_persist {
+            if landing.refused_for > cfg.infeasible_persist || committed() {
                 return Err(Reason::Infeasible(reason));
             }
             // Coast: the reference continues on its acceleration until the generator
@@ -1222,7 +1253,7 @@ impl<T: Real> Lander<T> {
             Err(GeneratorError::Infeasible {
                 reason: InfeasibleReason::CannotStopAbovePlatform | InfeasibleReason::BelowPlatform,
             }) if in_decel && (h_f > T::zero() || terminal.is_some()) => {
-                Self::settle_on_deck(cfg, landing, dt, est, rel, since_measurement, touched)
+                Self::settle_on_deck(inputs, landing)
             }
             Err(GeneratorError::Infeasible { reason: r }) => refused(landing, r),
             Err(_) => refused(landing, InfeasibleReason::NumericalFailure),
@@ -1233,16 +1264,10 @@ impl<T: Real> Lander<T> {
     /// relative state when it is configured and the state is known, else the flare from
     /// the reference's height above the estimated deck (at most `flare_height`; with no
     /// flare, the reference on the deck itself). Neither refuses.
-    #[allow(clippy::too_many_arguments)]
-    fn settle_on_deck(
-        cfg: &LanderConfig<T>,
-        landing: &mut Landing<T>,
-        dt: T,
-        est: &MotionEstimate<T>,
-        rel: Option<RelativeState<T>>,
-        since_measurement: T,
-        touched: bool,
-    ) -> Result<(), Reason> {
+    fn settle_on_deck(inputs: &StepInputs<'_, T>, landing: &mut Landing<T>) -> Result<(), Reason> {
+        let StepInputs {
+            cfg, dt, est, rel, ..
+        } = *inputs;
         if let (Some(p), Some(rel)) = (Self::terminal_profile(cfg), rel) {
             Self::enter_terminal(landing, &p, rel, dt, None);
             return Ok(());
@@ -1253,16 +1278,7 @@ impl<T: Real> Lander<T> {
         landing.approach = Approach::Flare {
             h: h + cfg.flare_speed * dt,
         };
-        Self::landing_step(
-            cfg,
-            landing,
-            dt,
-            est,
-            rel,
-            since_measurement,
-            touched,
-            false,
-        )
+        Self::landing_step(inputs, landing, &|| false)
     }
 
     /// `true` when the relative observer knows ẏ well enough for a soft contact on the
