@@ -9,8 +9,11 @@
 //! rounding; a covariance entry sums 13 products of two deviations (each ≲ √((n+λ)‖P‖))
 //! under weights whose absolute sum is Σ|W|; the structured filter's own rounding is
 //! smaller. Hence |ΔP| ≤ 8ε·Σ|W|·(‖x‖·√((n+λ)‖P‖) + ‖P‖), |Δx| ≤ 8ε·Σ|W|·‖x‖ (ε the
-//! f64 epsilon), asserted with a factor 10 of room; the angle-sum formula for the sigma
-//! points' angles adds a few ulp of the sines, inside the same bound.
+//! f64 epsilon), asserted with a factor 10 of room: the estimate counts the roundings
+//! but not how they line up, and the largest difference seen over these cases is 0.25 of
+//! the asserted bound (2.5 times the estimate, in an update's x, where the gain's rounding
+//! multiplies the residual). The angle-sum formula for the sigma points' angles adds a few
+//! ulp of the sines, inside the same bound.
 use nalgebra::{SMatrix, SVector};
 use quadland_core::{PlatformMatrix, PlatformModel, PlatformUkf, PlatformVector};
 use quadland_core::{SigmaConfig, Ukf};
