@@ -4,6 +4,8 @@
 # segment and replaying 0, and divides the difference in total instructions (Ir) by N.
 #   bash benches/callgrind.sh            # N = 1000 hover steps; all landing steps
 #   ANNOTATE=1 bash benches/callgrind.sh # also print the top functions of the f64 runs
+# Modes: hover (the UKF running, the range latency being measured from the dither), hover-late
+# (30 s later: the latency measured, no dither), landing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${N:-1000}
@@ -24,7 +26,7 @@ ir() { # total Ir of one run
 
 printf '%-6s %-8s %8s %14s\n' type mode steps Ir/step
 for ty in f64 f32; do
-    for mode in hover landing; do
+    for mode in hover hover-late landing; do
         # The probe caps N at the segment length and says how many it replayed.
         steps=$("$BIN" lander "$ty" "$mode" "$N" | sed -n 's/.*replayed \([0-9]*\).*/\1/p')
         base=$(ir "$OUT/$ty-$mode-0.out" "$BIN" lander "$ty" "$mode" 0)

@@ -29,26 +29,43 @@ use std::time::Instant;
 const HOVER_STEPS: usize = 6_000;
 const LANDING_STEPS: usize = 3_000;
 
+/// Steps into the hover with the UKF running where `hover-late` starts: 30 s, past the
+/// range latency's measurement (24–36 s of dither at this trace's 1 cm range at 50 Hz),
+/// after which the hover no longer dithers nor runs the latency fit.
+const HOVER_LATE_OFFSET: usize = 3_000;
+
 fn lander<T: Real>(mode: &str, n: usize) {
     let trace = match mode {
-        "hover" => common::hover_trace::<T>(HOVER_STEPS),
+        "hover" | "hover-late" => common::hover_trace::<T>(HOVER_STEPS),
         "landing" => common::landing_trace::<T>(LANDING_STEPS),
-        _ => panic!("mode must be hover or landing"),
+        _ => panic!("mode must be hover, hover-late or landing"),
     };
-    let seg = if mode == "hover" {
-        trace.hover_ukf()
-    } else {
-        trace.landing()
+    let seg = match mode {
+        "hover" => trace.hover_ukf(),
+        "hover-late" => {
+            let s = trace.hover_ukf();
+            (s.start + HOVER_LATE_OFFSET).min(s.end)..s.end
+        }
+        _ => trace.landing(),
     };
     let mut l = trace.lander_at(seg.start);
+    let latency = |l: &quadland::core::Lander<T>| {
+        l.diagnostics()
+            .and_then(|d| d.latency)
+            .map_or("not measured".to_string(), |e| {
+                format!("{} blocks", e.blocks)
+            })
+    };
+    let before = latency(&l);
     let n = n.min(seg.len());
     run_steps(&mut l, &trace.steps[seg.start..seg.start + n]);
     println!(
-        "lander {mode}: segment {}..{} ({} steps), replayed {n}, mode now {}",
+        "lander {mode}: segment {}..{} ({} steps), replayed {n}, mode now {}, latency {before} at the start, {} at the end",
         seg.start,
         seg.end,
         seg.len(),
-        l.mode()
+        l.mode(),
+        latency(&l)
     );
 }
 
