@@ -29,11 +29,6 @@ use std::time::Instant;
 const HOVER_STEPS: usize = 6_000;
 const LANDING_STEPS: usize = 3_000;
 
-/// Steps into the hover with the UKF running where `hover-late` starts: 30 s, past the
-/// range latency's measurement (24–36 s of dither at this trace's 1 cm range at 50 Hz),
-/// after which the hover no longer dithers nor runs the latency fit.
-const HOVER_LATE_OFFSET: usize = 3_000;
-
 fn lander<T: Real>(mode: &str, n: usize) {
     let trace = match mode {
         "hover" | "hover-late" => common::hover_trace::<T>(HOVER_STEPS),
@@ -42,10 +37,7 @@ fn lander<T: Real>(mode: &str, n: usize) {
     };
     let seg = match mode {
         "hover" => trace.hover_ukf(),
-        "hover-late" => {
-            let s = trace.hover_ukf();
-            (s.start + HOVER_LATE_OFFSET).min(s.end)..s.end
-        }
+        "hover-late" => trace.hover_late(),
         _ => trace.landing(),
     };
     let mut l = trace.lander_at(seg.start);

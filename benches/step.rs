@@ -146,6 +146,10 @@ fn bench_type<T: Real>(c: &mut Criterion, ty: &str) {
     c.bench_function(&format!("lander_step_hover_ukf/{ty}"), |b| {
         b.iter_custom(replay_segment(&hover, seg.clone()))
     });
+    let seg = hover.hover_late();
+    c.bench_function(&format!("lander_step_hover_late/{ty}"), |b| {
+        b.iter_custom(replay_segment(&hover, seg.clone()))
+    });
     let landing = common::landing_trace::<T>(LANDING_STEPS);
     let seg = landing.landing();
     c.bench_function(&format!("lander_step_landing/{ty}"), |b| {

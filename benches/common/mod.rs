@@ -145,6 +145,14 @@ impl<T: Real> Trace<T> {
         self.segment(|s| s.mode_before == Mode::Hover && s.ready_before)
     }
 
+    /// The hover with the UKF running from 30 s in: past the range latency's measurement
+    /// (24–36 s of dither at this trace's 1 cm range at 50 Hz), so without the dither and
+    /// the latency fit.
+    pub fn hover_late(&self) -> Range<usize> {
+        let s = self.hover_ukf();
+        (s.start + 3_000).min(s.end)..s.end
+    }
+
     /// Steps in Landing mode (generator + ARC + UKF + monitors).
     pub fn landing(&self) -> Range<usize> {
         self.segment(|s| s.mode_before == Mode::Landing)
