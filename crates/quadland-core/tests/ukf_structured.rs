@@ -255,3 +255,88 @@ fn a_structured_run_follows_the_textbook_run() {
     assert!((ours.x().a - 1.9).abs() < 0.05, "ω {}", ours.x().a);
     assert!((ours.x().b - bias).abs() < 0.03, "b {}", ours.x().b);
 }
+
+/// The same one-step comparisons in f32 (what the firmware runs), with the bound of the
+/// module docs in f32's epsilon: the small-angle polynomials and the angle-sum formula
+/// hold there as in f64.
+#[test]
+fn the_structured_step_is_the_textbook_step_in_f32_too() {
+    type Textbook32 = Ukf<f32, PlatformModel, 6, 1>;
+    let mut r = StdRng::seed_from_u64(13);
+    let mut ran = 0;
+    for case in 0..400 {
+        let (x64, p64) = random_state(&mut r);
+        let (x, p) = (x64.cast::<f32>(), p64.cast::<f32>());
+        let sc = SigmaConfig::<f32>::default();
+        let dt = [0.001f32, 0.01, 0.1, 0.7][case % 4];
+        let tau = [0.0f32, 0.02][case % 2];
+        let a = r.random_range(-3.0f32..3.0);
+        let q = PlatformMatrix::<f32>::from_diagonal(&PlatformVector::new(
+            1e-8, 1e-6, 1e-6, 1e-6, 1e-7, 1e-9,
+        ));
+        let rv = 1e-4f32;
+        let (Ok(ours), Ok(mut textbook)) = (
+            PlatformUkf::new(x, p, q, rv, sc, None).and_then(|f| f.with_latency(tau)),
+            Textbook32::new(
+                PlatformModel,
+                x,
+                p,
+                q,
+                SMatrix::<f32, 1, 1>::new(rv),
+                sc,
+                None,
+            ),
+        ) else {
+            continue; // P not positive definite once rounded to f32
+        };
+        let mut ours = ours;
+        if ours.predict(dt, a).is_err() || textbook.predict(dt, &a).is_err() {
+            continue;
+        }
+        let y = ours.x().x - ours.x().z + 0.01;
+        // The predict pushed its acceleration into the filter's ring: over τ the delay
+        // integral of that one sample is D = a·τ²/2 (`PlatformUkf`'s docs).
+        let d = 0.5 * a * tau * tau;
+        let h = move |_: &PlatformModel, s: &PlatformVector<f32>| {
+            let (sn, cs) = (s.a * tau).sin_cos();
+            SVector::<f32, 1>::new(
+                s.x - s.y * tau + d - 0.5 * s.b * tau * tau - (cs * s.z - sn * s.w),
+            )
+        };
+        // The predict is compared through the update that follows it: both filters start
+        // the update from their own predicted state, so the bound is taken at it.
+        let w = sc.weights(6).unwrap();
+        let sum_w = w.wm0.abs().max(w.wc0.abs()) + 12.0 * w.wi;
+        let (nx, np) = (textbook.x().amax(), textbook.P().amax());
+        let bx = 10.0 * 8.0 * f32::EPSILON * sum_w * nx;
+        let bp = 10.0 * 8.0 * f32::EPSILON * sum_w * (nx * (w.scale * np).sqrt() + np);
+        let (dx, dp) = (
+            (ours.x() - textbook.x()).amax(),
+            (ours.P() - textbook.P()).amax(),
+        );
+        assert!(
+            dx <= bx && dp <= bp,
+            "f32 predict case {case}: |Δx| {dx:e} (≤ {bx:e}), |ΔP| {dp:e} (≤ {bp:e})"
+        );
+        let o = ours.update(y);
+        let t = textbook.update_with(
+            &SVector::<f32, 1>::new(y),
+            h,
+            &SMatrix::<f32, 1, 1>::zeros(),
+        );
+        if let (Ok(_), Ok(_)) = (o, t) {
+            // From predicted states that differ by up to the predict's bound, plus the
+            // update's own rounding: twice the bound.
+            ran += 1;
+            let (dx, dp) = (
+                (ours.x() - textbook.x()).amax(),
+                (ours.P() - textbook.P()).amax(),
+            );
+            assert!(
+                dx <= 2.0 * bx && dp <= 2.0 * bp,
+                "f32 update case {case}: |Δx| {dx:e}, |ΔP| {dp:e}"
+            );
+        }
+    }
+    assert!(ran >= 300, "only {ran} of 400 cases compared");
+}
