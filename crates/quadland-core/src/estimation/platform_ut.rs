@@ -66,6 +66,18 @@ struct Turned<T> {
     minus: [[T; 2]; 6],
 }
 
+impl<T: Real> Turned<T> {
+    /// The weighted mean W_m0·χ₀ + W_i·Σ(χ₊ⱼ + χ₋ⱼ) of the turned (s, c).
+    fn mean(&self, w: &Weights<T>) -> [T; 2] {
+        let mut m = [self.center[0] * w.wm0, self.center[1] * w.wm0];
+        for p in self.plus.iter().chain(self.minus.iter()) {
+            m[0] += w.wi * p[0];
+            m[1] += w.wi * p[1];
+        }
+        m
+    }
+}
+
 fn turn<T: Real>(x: &PlatformVector<T>, l: &Columns<T>, h: T) -> Turned<T> {
     let (s0, c0) = (x.a * h).sincos();
     let rot = |sn: T, cs: T, s: T, c: T| [cs * s + sn * c, cs * c - sn * s];
@@ -108,11 +120,7 @@ pub(crate) fn predict<T: Real>(
 ) -> Result<(PlatformVector<T>, PlatformMatrix<T>), UkfError> {
     let l = sigma_columns(P, w)?;
     let t = turn(x, &l, dt);
-    let mut m = [t.center[0] * w.wm0, t.center[1] * w.wm0];
-    for p in t.plus.iter().chain(t.minus.iter()) {
-        m[0] += w.wi * p[0];
-        m[1] += w.wi * p[1];
-    }
+    let m = t.mean(w);
     let dev = |p: &[T; 2]| [p[0] - m[0], p[1] - m[1]];
     let half: T = lit(0.5);
     let hdt2 = half * dt * dt;
@@ -237,10 +245,7 @@ pub(crate) fn update<T: Real>(
         let t = turn(x, &l, -tau);
         let half: T = lit(0.5);
         let htau2 = half * tau * tau;
-        let mut mr = t.center[0] * w.wm0;
-        for p in t.plus.iter().chain(t.minus.iter()) {
-            mr += w.wi * p[0];
-        }
+        let [mr, _] = t.mean(w);
         let eta0 = mr - t.center[0];
         let mut pyy = w.wc0 * eta0 * eta0;
         for ((p, m), col) in t.plus.iter().zip(t.minus.iter()).zip(l.iter()) {

@@ -623,16 +623,13 @@ fn predict<T: Real>(
         let [p0, p1, p2] = *col;
         *col = [p0 + dt * p1 - hdt2 * p2, p1 - dt * p2, p2];
     }
-    let [g0, g1, g2] = g;
-    let c0 = [0, 1, 2].map(|r| {
-        let at = |c: &[T; 3]| c.get(r).copied().unwrap_or(T::zero());
-        at(&g0) + dt * at(&g1) - hdt2 * at(&g2)
-    });
-    let c1 = [0, 1, 2].map(|r| {
-        let at = |c: &[T; 3]| c.get(r).copied().unwrap_or(T::zero());
-        at(&g1) - dt * at(&g2)
-    });
-    let g = [c0, c1, g2];
+    let [mut g0, mut g1, g2] = g;
+    for ((a0, a1), &a2) in g0.iter_mut().zip(g1.iter_mut()).zip(g2.iter()) {
+        let (v0, v1) = (*a0, *a1);
+        *a0 = v0 + dt * v1 - hdt2 * a2;
+        *a1 = v1 - dt * a2;
+    }
+    let g = [g0, g1, g2];
     let at = |i: usize, j: usize| {
         let (r, c) = if i >= j { (i, j) } else { (j, i) };
         g.get(c)
