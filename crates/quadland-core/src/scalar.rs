@@ -25,9 +25,16 @@ pub trait Real: RealField + Copy {
 
     /// A non-negative value as a count: truncated, saturating, 0 for NaN (Rust's `as`).
     fn to_count(self) -> usize;
+
+    /// 0, as a constant: blank buffers are then compile-time constants (all zero bytes),
+    /// which the compiler writes with a `memset` straight into their place instead of
+    /// building them on the stack first.
+    const ZERO: Self;
 }
 
 impl Real for f32 {
+    const ZERO: f32 = 0.0;
+
     fn sincos(self) -> (f32, f32) {
         crate::trig::sin_cos_f32(self)
     }
@@ -42,6 +49,8 @@ impl Real for f32 {
 }
 
 impl Real for f64 {
+    const ZERO: f64 = 0.0;
+
     fn sincos(self) -> (f64, f64) {
         nalgebra::ComplexField::sin_cos(self)
     }

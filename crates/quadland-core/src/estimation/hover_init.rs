@@ -265,14 +265,12 @@ struct Sample<T> {
 }
 
 impl<T: Real> Sample<T> {
-    fn zero() -> Self {
-        Self {
-            t: T::zero(),
-            y: None,
-            dz: T::zero(),
-            dv: T::zero(),
-        }
-    }
+    const ZERO: Self = Self {
+        t: T::ZERO,
+        y: None,
+        dz: T::ZERO,
+        dv: T::ZERO,
+    };
 }
 
 /// Accumulates up to `W` hover samples (a ring: the newest `W` are kept) and fits the
@@ -371,6 +369,9 @@ fn sinusoid_normals<T: Real>(
 }
 
 impl<T: Real, const W: usize> HoverInitializer<T, W> {
+    /// The empty ring as one constant (all zero bytes): written by a `memset` in place.
+    const EMPTY: [Sample<T>; W] = [Sample::ZERO; W];
+
     /// An empty initializer. Fails if the configuration is invalid or `W·dt < 1/f_min`
     /// (the window could never span one period of the lowest frequency).
     pub fn new(cfg: HoverInitConfig<T>) -> Result<Self, ConfigError> {
@@ -397,7 +398,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     pub(crate) fn new_unchecked(cfg: HoverInitConfig<T>) -> Self {
         Self {
             cfg,
-            buf: [Sample::zero(); W],
+            buf: Self::EMPTY,
             head: 0,
             len: 0,
             t: T::zero(),
