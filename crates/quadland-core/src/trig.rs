@@ -11,7 +11,9 @@
 //! remainder r = x − j·π/4 in three parts (DP1 has 8 significant bits, so j·DP1 is exact
 //! for j < 2¹⁶, i.e. |x| < 51 471), and a degree-7 (sin) or degree-8 (cos) minimax
 //! polynomial on |r| ≤ π/4. Beyond 2¹⁶ octants the argument is first reduced modulo
-//! 2π (`%`, exact); there, an `f32` argument's own spacing (ulp(x) ≥ 0.004 rad) is coarser
+//! 2π (exactly: [`rem_tau`], the remainder that `%` computes, by a shift-and-subtract on
+//! the significands in `u32`, where `%` calls a routine whose 64-bit divisions a
+//! Cortex-M4 runs in software); there, an `f32` argument's own spacing (ulp(x) ≥ 0.004 rad) is coarser
 //! than anything the reduction adds.
 //!
 //! Accuracy (measured against `f64` `sin`/`cos` of the same `f32` argument, in this
@@ -56,7 +58,7 @@ pub(crate) fn sin_cos_f32(x: f32) -> (f32, f32) {
     if a >= DIRECT_LIMIT {
         // Exact: the remainder of two floats is representable. 2π as an f32 is 1.7e-7
         // off; the phase error this adds is below ulp(x) for every such x.
-        a %= core::f32::consts::TAU;
+        a = rem_tau(a);
     }
     // The octant, rounded up to even (the polynomials are centred on multiples of π/2).
     let mut j = (a * FOUR_OVER_PI) as u32;
@@ -78,6 +80,39 @@ pub(crate) fn sin_cos_f32(x: f32) -> (f32, f32) {
     };
     // sin is odd, cos even.
     (if x < 0.0 { -sin_a } else { sin_a }, cos_a)
+}
+
+/// `a % TAU` for a finite `a` ≥ 2π (f32's 2π), exactly, in `u32` arithmetic (musl's
+/// `fmodf` loop for this one divisor): with the significands m_a, m_τ (24 bits, the
+/// implicit one included), m_a·2^(e_a − e_τ) mod m_τ by one conditional subtraction and a
+/// shift per unit of exponent difference (at most 125), then normalised. The result is a
+/// multiple of ulp(2π) = 2⁻²¹ below 2π, so it is 0 or a normal number.
+fn rem_tau(a: f32) -> f32 {
+    const TAU_BITS: u32 = core::f32::consts::TAU.to_bits();
+    const TAU_EXP: u32 = TAU_BITS >> 23;
+    const TAU_SIG: u32 = (TAU_BITS & 0x007f_ffff) | 0x0080_0000;
+    let bits = a.to_bits();
+    let mut exp = bits >> 23;
+    let mut sig = (bits & 0x007f_ffff) | 0x0080_0000;
+    // sig < 2·TAU_SIG < 2²⁵ throughout: each pass leaves sig < TAU_SIG, then doubles it.
+    while exp > TAU_EXP {
+        if sig >= TAU_SIG {
+            sig -= TAU_SIG;
+        }
+        sig <<= 1;
+        exp -= 1;
+    }
+    if sig >= TAU_SIG {
+        sig -= TAU_SIG;
+    }
+    if sig == 0 {
+        return 0.0;
+    }
+    while sig < 0x0080_0000 {
+        sig <<= 1;
+        exp -= 1;
+    }
+    f32::from_bits((exp << 23) | (sig & 0x007f_ffff))
 }
 
 #[cfg(test)]
@@ -155,6 +190,31 @@ mod tests {
             let (s, c) = sin_cos_f32(x);
             assert!(s.is_nan() && c.is_nan());
         }
+    }
+
+    /// [`rem_tau`] is the exact remainder: the same bits as `%` for every exponent from
+    /// 2π to f32::MAX (a pseudo-random significand at each, and the ends of each binade).
+    #[test]
+    fn rem_tau_is_the_remainder_bit_for_bit() {
+        let tau = core::f32::consts::TAU;
+        let mut state = 0x9e37_79b9u32;
+        let mut n = 0;
+        for exp in (tau.to_bits() >> 23)..255 {
+            for _ in 0..64 {
+                state ^= state << 13;
+                state ^= state >> 17;
+                state ^= state << 5;
+                for sig in [state & 0x007f_ffff, 0, 0x007f_ffff] {
+                    let a = f32::from_bits((exp << 23) | sig);
+                    if a >= tau {
+                        assert_eq!(rem_tau(a).to_bits(), (a % tau).to_bits(), "a = {a:e}");
+                        n += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(rem_tau(tau), 0.0);
+        assert!(n > 20_000, "{n} cases");
     }
 
     #[test]

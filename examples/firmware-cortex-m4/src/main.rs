@@ -114,12 +114,12 @@ mod firmware {
             let mut sink = |b: &[u8]| host_write(fd, b);
             report::write_report(&outcome, &mut sink);
             let mut l = report::Line::new();
-            l.str("stack_high_water_bytes=").u64(hwm as u64);
-            l.str(" (of ").u64(ram_free as u64).str(" free)\n");
+            l.str("stack_high_water_bytes=").u32(hwm as u32);
+            l.str(" (of ").u32(ram_free as u32).str(" free)\n");
             sink(l.as_bytes());
             let mut l = report::Line::new();
-            l.str("stack_build_bytes=").u64(hwm_build as u64);
-            l.str(" stack_loop_bytes=").u64(hwm_loop as u64).str("\n");
+            l.str("stack_build_bytes=").u32(hwm_build as u32);
+            l.str(" stack_loop_bytes=").u32(hwm_loop as u32).str("\n");
             sink(l.as_bytes());
             let mut l = report::Line::new();
             l.str(if outcome.landed {

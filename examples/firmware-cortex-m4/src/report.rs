@@ -47,9 +47,10 @@ impl Line {
         self
     }
 
-    /// Appends an unsigned integer in decimal.
-    pub fn u64(&mut self, mut x: u64) -> &mut Self {
-        let mut digits = [0u8; 20];
+    /// Appends an unsigned integer in decimal. (`u32`: a 64-bit division is a software
+    /// routine on the Cortex-M4, and nothing here counts past 2³².)
+    pub fn u32(&mut self, mut x: u32) -> &mut Self {
+        let mut digits = [0u8; 10];
         let mut n = 0usize;
         for d in digits.iter_mut() {
             *d = b'0' + (x % 10) as u8;
@@ -74,19 +75,22 @@ impl Line {
                 self.byte(b'-');
             }
             let a = x.abs();
-            if a.is_infinite() || a >= 1.0e12 {
+            if a.is_infinite() {
                 self.str("inf");
+            } else if a >= 4.0e9 {
+                // Beyond u32 (display only; the bits below are exact).
+                self.str("big");
             } else {
                 // Display only; the bits below are exact.
-                let int = a as u64;
-                let frac = ((a - int as f32) * 1.0e6 + 0.5) as u64;
+                let int = a as u32;
+                let frac = ((a - int as f32) * 1.0e6 + 0.5) as u32;
                 let (int, frac) = if frac >= 1_000_000 {
                     (int + 1, frac - 1_000_000)
                 } else {
                     (int, frac)
                 };
-                self.u64(int).byte(b'.');
-                let mut scale = 100_000u64;
+                self.u32(int).byte(b'.');
+                let mut scale = 100_000u32;
                 while scale > 0 {
                     self.byte(b'0' + ((frac / scale) % 10) as u8);
                     scale /= 10;
@@ -121,13 +125,13 @@ pub fn write_report(o: &Outcome, out: &mut dyn FnMut(&[u8])) {
         l.str("quadland: Lander<f32> landing from 3 m on z_d = 0.1 sin(2 pi 0.3 t), 100 Hz control, 50 Hz range");
     });
     emit(&|l| {
-        l.str("landed=").u64(o.landed as u64);
+        l.str("landed=").u32(u32::from(o.landed));
     });
     emit(&|l| {
         l.str("final_mode=").str(o.final_mode.as_str());
     });
     emit(&|l| {
-        l.str("attempts=").u64(o.attempts as u64);
+        l.str("attempts=").u32(u32::from(o.attempts));
     });
     emit(&|l| {
         l.str("trigger_time_s=").f32(o.trigger_time);
@@ -151,16 +155,16 @@ pub fn write_report(o: &Outcome, out: &mut dyn FnMut(&[u8])) {
         l.str("abort_min_clearance_m=").f32(o.abort_min_clearance);
     });
     emit(&|l| {
-        l.str("contacts=").u64(o.contacts as u64);
+        l.str("contacts=").u32(o.contacts);
     });
     emit(&|l| {
-        l.str("go_arounds=").u64(o.go_arounds as u64);
+        l.str("go_arounds=").u32(o.go_arounds);
     });
     emit(&|l| {
-        l.str("step_errors=").u64(o.step_errors as u64);
+        l.str("step_errors=").u32(o.step_errors);
     });
     emit(&|l| {
-        l.str("steps=").u64(o.steps as u64);
+        l.str("steps=").u32(o.steps);
     });
     emit(&|l| {
         l.str("final_time_s=").f32(o.final_time);
@@ -170,6 +174,6 @@ pub fn write_report(o: &Outcome, out: &mut dyn FnMut(&[u8])) {
     });
     emit(&|l| {
         l.str("lander_state_bytes=")
-            .u64(core::mem::size_of::<quadland_core::Lander<f32>>() as u64);
+            .u32(core::mem::size_of::<quadland_core::Lander<f32>>() as u32);
     });
 }
