@@ -1004,7 +1004,7 @@ impl<T: Real> FitJob<T> {
             } => {
                 let (a, b, _) = at;
                 let Some(chol) = Cholesky::new(a) else {
-                    self.stage = Stage::Autocorrelation { theta, at };
+                    self.end_newton(theta, at);
                     return (0, None);
                 };
                 let cand = theta + chol.solve(&b);
@@ -1064,6 +1064,14 @@ impl<T: Real> FitJob<T> {
             // Done in `advance`.
             Stage::Finish { .. } => (0, None),
         }
+    }
+
+    /// Gauss–Newton ends at θ with its normal equations `at` (a singular system). Out of
+    /// line: written in place, the compiler copied θ and `at` within `self.stage` through
+    /// `memmove` (1.5 KB of a firmware's text for this one copy).
+    #[inline(never)]
+    fn end_newton(&mut self, theta: SVector<T, 6>, at: Normals<T>) {
+        self.stage = Stage::Autocorrelation { theta, at };
     }
 
     /// The lag-1 autocorrelation ρ of the residuals at θ, clamped to [0, 0.99].
