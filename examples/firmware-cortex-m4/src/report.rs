@@ -113,67 +113,50 @@ impl Line {
     }
 }
 
+/// Writes one `key=value` line (out of line: the report is a list of calls).
+#[inline(never)]
+fn line(out: &mut dyn FnMut(&[u8]), key: &str, value: &dyn Fn(&mut Line)) {
+    let mut l = Line::new();
+    l.str(key).byte(b'=');
+    value(&mut l);
+    l.byte(b'\n');
+    out(l.as_bytes());
+}
+
 /// Writes the scenario's report, one `key=value` line each, to `out`.
 pub fn write_report(o: &Outcome, out: &mut dyn FnMut(&[u8])) {
-    let mut emit = |f: &dyn Fn(&mut Line)| {
-        let mut l = Line::new();
-        f(&mut l);
-        l.byte(b'\n');
-        out(l.as_bytes());
+    out(b"quadland: Lander<f32> landing from 3 m on z_d = 0.1 sin(2 pi 0.3 t), 100 Hz control, 50 Hz range\n");
+    let count = |out: &mut dyn FnMut(&[u8]), key: &str, n: u32| {
+        line(out, key, &|l| {
+            l.u32(n);
+        })
     };
-    emit(&|l| {
-        l.str("quadland: Lander<f32> landing from 3 m on z_d = 0.1 sin(2 pi 0.3 t), 100 Hz control, 50 Hz range");
+    let real = |out: &mut dyn FnMut(&[u8]), key: &str, x: f32| {
+        line(out, key, &|l| {
+            l.f32(x);
+        })
+    };
+    count(out, "landed", u32::from(o.landed));
+    line(out, "final_mode", &|l| {
+        l.str(o.final_mode.as_str());
     });
-    emit(&|l| {
-        l.str("landed=").u32(u32::from(o.landed));
-    });
-    emit(&|l| {
-        l.str("final_mode=").str(o.final_mode.as_str());
-    });
-    emit(&|l| {
-        l.str("attempts=").u32(u32::from(o.attempts));
-    });
-    emit(&|l| {
-        l.str("trigger_time_s=").f32(o.trigger_time);
-    });
-    emit(&|l| {
-        l.str("planned_duration_s=").f32(o.planned_duration);
-    });
-    emit(&|l| {
-        l.str("landing_duration_s=").f32(o.landing_duration);
-    });
-    emit(&|l| {
-        l.str("impact_time_s=").f32(o.impact_time);
-    });
-    emit(&|l| {
-        l.str("impact_speed_mps=").f32(o.impact_speed);
-    });
-    emit(&|l| {
-        l.str("min_clearance_m=").f32(o.min_clearance);
-    });
-    emit(&|l| {
-        l.str("abort_min_clearance_m=").f32(o.abort_min_clearance);
-    });
-    emit(&|l| {
-        l.str("contacts=").u32(o.contacts);
-    });
-    emit(&|l| {
-        l.str("go_arounds=").u32(o.go_arounds);
-    });
-    emit(&|l| {
-        l.str("step_errors=").u32(o.step_errors);
-    });
-    emit(&|l| {
-        l.str("steps=").u32(o.steps);
-    });
-    emit(&|l| {
-        l.str("final_time_s=").f32(o.final_time);
-    });
-    emit(&|l| {
-        l.str("thrust_checksum=").f32(o.thrust_sum);
-    });
-    emit(&|l| {
-        l.str("lander_state_bytes=")
-            .u32(core::mem::size_of::<quadland_core::Lander<f32>>() as u32);
-    });
+    count(out, "attempts", u32::from(o.attempts));
+    real(out, "trigger_time_s", o.trigger_time);
+    real(out, "planned_duration_s", o.planned_duration);
+    real(out, "landing_duration_s", o.landing_duration);
+    real(out, "impact_time_s", o.impact_time);
+    real(out, "impact_speed_mps", o.impact_speed);
+    real(out, "min_clearance_m", o.min_clearance);
+    real(out, "abort_min_clearance_m", o.abort_min_clearance);
+    count(out, "contacts", o.contacts);
+    count(out, "go_arounds", o.go_arounds);
+    count(out, "step_errors", o.step_errors);
+    count(out, "steps", o.steps);
+    real(out, "final_time_s", o.final_time);
+    real(out, "thrust_checksum", o.thrust_sum);
+    count(
+        out,
+        "lander_state_bytes",
+        core::mem::size_of::<quadland_core::Lander<f32>>() as u32,
+    );
 }
