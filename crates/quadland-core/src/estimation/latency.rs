@@ -219,6 +219,13 @@ impl<T: Real> LatencyEstimator<T> {
     /// the dither's phase. The blocks already averaged stay: the latency is the sensor's,
     /// not the mode's.
     pub fn pause(&mut self) {
+        // Already paused: nothing pushed since (a push comes with dt > 0, which makes
+        // `in_block` > 0), so both fits are empty. The supervisor pauses every step it
+        // does not dither, and clearing the two normal matrices (1.7 KB) each time was
+        // a twentieth of a hover step's instructions.
+        if self.t == T::zero() && self.in_block == T::zero() {
+            return;
+        }
         self.t = T::zero();
         self.in_block = T::zero();
         self.accel = Fit::new();
@@ -429,6 +436,31 @@ mod tests {
         e.step(0.01, f32::INFINITY, Some(2.0));
         e.step(-0.01, 0.1, None);
         assert_eq!(e, before);
+    }
+
+    /// A pause drops the block in progress, and a pause with nothing pushed since (the
+    /// early return) leaves the state exactly as a full clear would.
+    #[test]
+    fn a_pause_clears_the_block_and_a_second_one_changes_nothing() {
+        let mut e = LatencyEstimator::<f64>::new();
+        let w = LatencyEstimator::<f64>::omega();
+        // 12.5 blocks of dither: blocks closed and averaged, one half-done.
+        for k in 0..(12.5 * BLOCK_TIME / 0.01) as usize {
+            let t = (k + 1) as f64 * 0.01;
+            e.step(0.01, (w * t).cos(), Some(2.0 + 0.1 * (w * t).sin()));
+        }
+        assert!(e.in_block > 0.0 && e.accel != Fit::new());
+        e.pause();
+        let cleared = LatencyEstimator {
+            t: 0.0,
+            in_block: 0.0,
+            accel: Fit::new(),
+            range: Fit::new(),
+            ..e
+        };
+        assert_eq!(e, cleared);
+        e.pause();
+        assert_eq!(e, cleared);
     }
 
     #[test]
