@@ -42,7 +42,9 @@ impl ConfigError {
 
 /// `Ok` if `value` is finite and strictly positive, else a [`ConfigError`] naming `field`.
 pub fn check_positive<T: Real>(field: &'static str, value: T) -> Result<(), ConfigError> {
-    if value.is_finite() && value > T::zero() {
+    // Two comparisons (false for NaN), not `is_finite`: LLVM lowers a float's class
+    // test to integer arithmetic on the bits, 60 B of a firmware's text for each check.
+    if value > T::zero() && value <= T::MAX {
         Ok(())
     } else {
         Err(ConfigError::new(field, value, "finite and > 0"))
@@ -51,7 +53,7 @@ pub fn check_positive<T: Real>(field: &'static str, value: T) -> Result<(), Conf
 
 /// `Ok` if `value` is finite and ≥ 0, else a [`ConfigError`] naming `field`.
 pub fn check_non_negative<T: Real>(field: &'static str, value: T) -> Result<(), ConfigError> {
-    if value.is_finite() && value >= T::zero() {
+    if value >= T::zero() && value <= T::MAX {
         Ok(())
     } else {
         Err(ConfigError::new(field, value, "finite and >= 0"))
@@ -116,7 +118,7 @@ pub fn check_bounded<T: Real>(name: &'static str, value: T, limit: u32) -> Resul
 
 /// `Ok` if `dt` is finite and > 0.
 pub fn check_dt<T: Real>(dt: T) -> Result<(), InputError> {
-    if dt.is_finite() && dt > T::zero() {
+    if dt > T::zero() && dt <= T::MAX {
         Ok(())
     } else {
         Err(InputError::NonPositiveDt)

@@ -30,10 +30,15 @@ pub trait Real: RealField + Copy {
     /// which the compiler writes with a `memset` straight into their place instead of
     /// building them on the stack first.
     const ZERO: Self;
+
+    /// The largest finite value (`f32::MAX`, `f64::MAX`): `0 < x ≤ MAX` is "finite and
+    /// positive" in two comparisons.
+    const MAX: Self;
 }
 
 impl Real for f32 {
     const ZERO: f32 = 0.0;
+    const MAX: f32 = f32::MAX;
 
     fn sincos(self) -> (f32, f32) {
         crate::trig::sin_cos_f32(self)
@@ -50,6 +55,7 @@ impl Real for f32 {
 
 impl Real for f64 {
     const ZERO: f64 = 0.0;
+    const MAX: f64 = f64::MAX;
 
     fn sincos(self) -> (f64, f64) {
         nalgebra::ComplexField::sin_cos(self)

@@ -155,7 +155,7 @@ impl<T: Real> ArcConfig<T> {
                 "finite and within [0, 0.9)",
             ));
         }
-        if !(self.k_g_max.is_finite() && self.k_g_max > T::one()) {
+        if !(self.k_g_max > T::one() && self.k_g_max <= T::MAX) {
             return Err(ConfigError::new("k_g_max", self.k_g_max, "finite and > 1"));
         }
         check_positive("k1", self.k1)?;
@@ -163,7 +163,7 @@ impl<T: Real> ArcConfig<T> {
         check_positive("gamma", self.gamma)?;
         check_positive("epsilon", self.epsilon)?;
         check_non_negative("u_min", self.u_min)?;
-        if !(self.u_max.is_finite() && self.u_max > self.u_min) {
+        if !(self.u_max > self.u_min && self.u_max <= T::MAX) {
             return Err(ConfigError::new("u_max", self.u_max, "finite and > u_min"));
         }
         if self.u_max <= self.mass * lit::<T>(GRAVITY) {
@@ -174,7 +174,7 @@ impl<T: Real> ArcConfig<T> {
             ));
         }
         let (lo, hi) = self.theta_bounds();
-        if !(lo.is_finite() && lo > T::zero()) {
+        if !(lo > T::zero() && lo <= T::MAX) {
             return Err(ConfigError::new(
                 "k_g_max",
                 self.k_g_max,
@@ -182,7 +182,7 @@ impl<T: Real> ArcConfig<T> {
             ));
         }
         let t = self.initial_theta_hat();
-        if !(t.is_finite() && t >= lo && t <= hi) {
+        if !(t >= lo && t <= hi) {
             return Err(ConfigError::new(
                 "theta_hat_init",
                 t,

@@ -144,7 +144,7 @@ impl<T: Real> HoverInitConfig<T> {
             ));
         }
         check_positive("min_f_stat", self.min_f_stat)?;
-        if !(self.p0_inflation.is_finite() && self.p0_inflation >= T::one()) {
+        if !(self.p0_inflation >= T::one() && self.p0_inflation <= T::MAX) {
             return Err(ConfigError::new(
                 "p0_inflation",
                 self.p0_inflation,

@@ -242,7 +242,7 @@ impl<T: Real> LatencyEstimator<T> {
     /// that arrived now, if any. Inputs are the supervisor's, already validated; a
     /// non-finite one is ignored. Returns `true` when a block closed.
     pub fn step(&mut self, dt: T, accel: T, y: Option<T>) -> bool {
-        if !(dt.is_finite() && dt > T::zero() && accel.is_finite()) {
+        if !(dt > T::zero() && dt <= T::MAX && accel.is_finite()) {
             return false;
         }
         let half: T = lit(0.5);

@@ -76,7 +76,7 @@ impl<T: Real> GeneratorConfig<T> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         crate::error::check_positive("v_max", self.v_max)?;
         let g: T = lit(GRAVITY);
-        if !(self.a_min.is_finite() && self.a_min < T::zero() && self.a_min > -g) {
+        if !(self.a_min < T::zero() && self.a_min > -g) {
             return Err(ConfigError::new(
                 "a_min",
                 self.a_min,
@@ -84,7 +84,7 @@ impl<T: Real> GeneratorConfig<T> {
             ));
         }
         crate::error::check_positive("a_max", self.a_max)?;
-        if !(self.accel_margin.is_finite() && self.accel_margin >= T::one()) {
+        if !(self.accel_margin >= T::one() && self.accel_margin <= T::MAX) {
             return Err(ConfigError::new(
                 "accel_margin",
                 self.accel_margin,

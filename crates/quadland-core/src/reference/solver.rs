@@ -431,7 +431,7 @@ impl<T: Real> Solver<T> {
         } else {
             return None;
         };
-        (x.is_finite() && x >= T::zero()).then_some(x)
+        (x >= T::zero() && x <= T::MAX).then_some(x)
     }
 
     /// The phase at the start of a step (or of a plan) from the state and the current

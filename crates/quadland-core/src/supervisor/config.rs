@@ -251,7 +251,7 @@ impl<T: Real> LanderConfig<T> {
             .validate(crate::estimation::PLATFORM_STATES)?;
         crate::estimation::check_latency("estimator.range_latency", self.estimator.range_latency)?;
         let a_d = self.estimator.latency_dither;
-        if !(a_d.is_finite() && a_d >= T::zero() && a_d <= lit(MAX_LATENCY_DITHER)) {
+        if !(a_d >= T::zero() && a_d <= lit(MAX_LATENCY_DITHER)) {
             return Err(ConfigError::new(
                 "estimator.latency_dither",
                 a_d,
@@ -280,7 +280,7 @@ impl<T: Real> LanderConfig<T> {
         }
         check_positive("hover_bandwidth", self.hover_bandwidth)?;
         check_positive("hover_max_bias", self.hover_max_bias)?;
-        if !(self.nis_abort_threshold.is_finite() && self.nis_abort_threshold > T::one()) {
+        if !(self.nis_abort_threshold > T::one() && self.nis_abort_threshold <= T::MAX) {
             return Err(ConfigError::new(
                 "nis_abort_threshold",
                 self.nis_abort_threshold,

@@ -135,7 +135,7 @@ fn in_open_closed<T: Real>(
     hi: T,
     bound: &'static str,
 ) -> Result<(), ConfigError> {
-    if value.is_finite() && value > T::zero() && value <= hi {
+    if value > T::zero() && value <= hi && value <= T::MAX {
         Ok(())
     } else {
         Err(ConfigError::new(field, value, bound))
@@ -163,7 +163,7 @@ impl<T: Real> LandingWindowConfig<T> {
             ));
         }
         let a = self.false_refusal_probability;
-        if !(a.is_finite() && a > T::zero() && a < lit(0.5)) {
+        if !(a > T::zero() && a < lit(0.5)) {
             return Err(ConfigError::new(
                 "false_refusal_probability",
                 a,
