@@ -354,12 +354,12 @@ impl<T: Real> EstimatorStage<T> {
         if let Some(r) = self.relative.state() {
             self.sigma_v_bin_time += dt;
             if self.sigma_v_bin_time > lit(SIGMA_HISTORY_BIN) {
-                // Shifted by one (newest first), last to first: `copy_within` would
-                // bring `memmove` (1.5 KB) into a firmware for these few words.
-                for i in (1..SIGMA_HISTORY_BINS).rev() {
-                    self.sigma_v_bins[i] = self.sigma_v_bins[i - 1];
+                // Shifted by one (newest first), a new empty bin in front: `copy_within`
+                // would bring `memmove` (1.5 KB) into a firmware for these few words.
+                let mut carry = T::zero();
+                for bin in self.sigma_v_bins.iter_mut() {
+                    carry = core::mem::replace(bin, carry);
                 }
-                self.sigma_v_bins[0] = T::zero();
                 self.sigma_v_bin_time = T::zero();
             }
             self.sigma_v_bins[0] = self.sigma_v_bins[0].max(r.sigma_y_dot);
