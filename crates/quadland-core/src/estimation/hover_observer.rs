@@ -190,8 +190,10 @@ impl<T: Real> HoverObserver<T> {
     fn propagate(&mut self, h: T, accel: T) {
         match self.held {
             Some((y, _)) => {
-                let d = self.discrete(h);
                 let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
+                let Some(d) = self.discrete(h) else {
+                    return;
+                };
                 let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);
                 if n.iter().all(|v| v.is_finite()) {
                     let bias = self.max_bias.map_or(n.z, |m| n.z.max(-m).min(m));
@@ -227,23 +229,35 @@ impl<T: Real> HoverObserver<T> {
         (a, b)
     }
 
-    fn discrete(&mut self, dt: T) -> Discrete<T> {
-        if let Some(d) = self.cache.filter(|d| d.dt == dt && d.stage == self.stage) {
-            return d;
+    /// The discretised system over `dt` at the current stage, from the cache when it
+    /// holds that (dt, stage), else computed into it. (A reference: a copy of the cached
+    /// matrices each step cost a `memcpy`.)
+    /// (Always `Some`: the cache is filled first.)
+    fn discrete(&mut self, dt: T) -> Option<&Discrete<T>> {
+        let stage = self.stage;
+        let hit = self
+            .cache
+            .as_ref()
+            .is_some_and(|d| d.dt == dt && d.stage == stage);
+        if !hit {
+            self.cache = Some(self.discretise(dt));
         }
+        self.cache.as_ref()
+    }
+
+    /// Φ = e^{A·dt}, Γ = ∫₀^dt e^{A·s} ds · B, by the exponential of the augmented matrix.
+    fn discretise(&self, dt: T) -> Discrete<T> {
         let (a, b) = self.continuous();
         let mut m = SMatrix::<T, 5, 5>::zeros();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(a * dt));
         m.fixed_view_mut::<3, 2>(0, 3).copy_from(&(b * dt));
         let e = expm(&m);
-        let d = Discrete {
+        Discrete {
             dt,
             stage: self.stage,
             phi: e.fixed_view::<3, 3>(0, 0).into_owned(),
             gamma: e.fixed_view::<3, 2>(0, 3).into_owned(),
-        };
-        self.cache = Some(d);
-        d
+        }
     }
 
     /// One period: accelerometer `accel` (gravity removed), optional relative distance `y`.
