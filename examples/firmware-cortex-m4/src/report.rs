@@ -141,17 +141,25 @@ pub fn write_report(o: &Outcome, out: &mut dyn FnMut(&[u8])) {
         l.str(o.final_mode.as_str());
     });
     count(out, "attempts", u32::from(o.attempts));
-    real(out, "trigger_time_s", o.trigger_time);
-    real(out, "planned_duration_s", o.planned_duration);
-    real(out, "landing_duration_s", o.landing_duration);
-    real(out, "impact_time_s", o.impact_time);
-    real(out, "impact_speed_mps", o.impact_speed);
-    real(out, "min_clearance_m", o.min_clearance);
-    real(out, "abort_min_clearance_m", o.abort_min_clearance);
-    count(out, "contacts", o.contacts);
-    count(out, "go_arounds", o.go_arounds);
-    count(out, "step_errors", o.step_errors);
-    count(out, "steps", o.steps);
+    for (key, x) in [
+        ("trigger_time_s", o.trigger_time),
+        ("planned_duration_s", o.planned_duration),
+        ("landing_duration_s", o.landing_duration),
+        ("impact_time_s", o.impact_time),
+        ("impact_speed_mps", o.impact_speed),
+        ("min_clearance_m", o.min_clearance),
+        ("abort_min_clearance_m", o.abort_min_clearance),
+    ] {
+        real(out, key, x);
+    }
+    for (key, n) in [
+        ("contacts", o.contacts),
+        ("go_arounds", o.go_arounds),
+        ("step_errors", o.step_errors),
+        ("steps", o.steps),
+    ] {
+        count(out, key, n);
+    }
     real(out, "final_time_s", o.final_time);
     real(out, "thrust_checksum", o.thrust_sum);
     count(
