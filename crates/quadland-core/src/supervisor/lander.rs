@@ -751,7 +751,15 @@ impl<T: Real> Lander<T> {
     /// away opened a 5 cm gap during the ramp, which the thrust test (its reference point
     /// taken in a thrust that oscillated by ±3 N) did not see, and the vehicle met the deck
     /// at 0.79 m/s (a development variant that flew the whitened observer, campaign
-    /// run 215).
+    /// run 215). The range test keeps running once the thrust test's budget is spent: it
+    /// cannot hold a vehicle that rests on the deck in the air (on the deck y reads ≈ 0),
+    /// and the budget's argument (each resumed flare closes the gap at `flare_speed`) fails
+    /// when the observer itself reads low: in the 10 000-run campaign at `0a9b86e` a
+    /// resumed landing, its observer ≈ 1 cm low through range bursts, declared a second
+    /// contact 8 mm above a deck that rose away, 1.7 s after the first (past the budget);
+    /// the range read the 2.5 cm gap that opened in the ramp, unheeded, and the vehicle
+    /// fell onto the deck at 0.453 m/s (run 1430, the campaign's one hard contact; 0.113
+    /// m/s with the test kept).
     fn confirm_contact(&mut self) -> bool {
         let cfg = &self.config;
         let State::Touchdown {
@@ -764,12 +772,7 @@ impl<T: Real> Lander<T> {
         else {
             return true;
         };
-        if Self::terminal_profile(cfg).is_none()
-            || self
-                .mission
-                .unconfirmed_since
-                .is_some_and(|t0| (self.time - t0) * cfg.flare_speed >= cfg.flare_height)
-        {
+        if Self::terminal_profile(cfg).is_none() {
             return true;
         }
         let Some(rel) = self.estimator.relative_state() else {
@@ -778,13 +781,21 @@ impl<T: Real> Lander<T> {
         // The measured gap, through the whole ramp: on the deck y reads ≈ 0. Both the
         // relative observer and the last sample more than `contact_distance` + 3σ_y above
         // it, on continuous range, is a vehicle in the air (the observer alone can read a
-        // rise for a moment after an impact; the sample alone is noisier).
+        // rise for a moment after an impact; the sample alone is noisier). This test has
+        // no budget: it cannot hold a vehicle resting on the deck in the air.
         let gap = cfg.contact_distance + lit::<T>(3.0) * rel.sigma_y;
         if self.estimator.range_continuous()
             && rel.y > gap
             && self.estimator.last_y().is_some_and(|y| y > gap)
         {
             return false;
+        }
+        if self
+            .mission
+            .unconfirmed_since
+            .is_some_and(|t0| (self.time - t0) * cfg.flare_speed >= cfg.flare_height)
+        {
+            return true;
         }
         if *confirmed {
             return true;
