@@ -218,7 +218,15 @@ impl<T: Real> LatencyEstimator<T> {
     /// Drops the block in progress (the dither stopped: a landing, a climb) and restarts
     /// the dither's phase. The blocks already averaged stay: the latency is the sensor's,
     /// not the mode's.
+    ///
+    /// Paused already (no sample since: every [`LatencyEstimator::step`] adds its dt > 0
+    /// to `in_block`, which only this resets), it changes nothing and writes nothing: the
+    /// supervisor pauses at every step it does not dither, and clearing the two fits each
+    /// time cost two `memset`s a step.
     pub fn pause(&mut self) {
+        if self.in_block == T::zero() && self.t == T::zero() {
+            return;
+        }
         self.t = T::zero();
         self.in_block = T::zero();
         self.accel = Fit::new();
