@@ -339,10 +339,12 @@ impl<T: Real> EstimatorStage<T> {
         // collects a new hover window the observer keeps the last q_j: the deck has not
         // changed because its estimator restarted (dropping to the floor made the flown
         // filter lag a steep sea by 0.14 m/s RMS after each restart).
+        // Only Â and ω̂ of eq. (19) enter: read from the platform state, not the whole
+        // estimate (its σ, phase and a copy of it per step).
         if let Filter::Running(r) = &self.filter {
-            let e = r.ukf.estimate();
-            let w = e.omega.abs();
-            let q_deck = self.config.deck_jerk_factor * e.amplitude * w * w * w.sqrt();
+            let deck = r.ukf.platform_state();
+            let w = deck.omega.abs();
+            let q_deck = self.config.deck_jerk_factor * deck.amplitude() * w * w * w.sqrt();
             let _ = self
                 .relative
                 .set_deck_jerk(q_deck.max(self.config.deck_jerk));
