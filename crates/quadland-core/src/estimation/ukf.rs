@@ -326,8 +326,9 @@ impl<T: Real> From<Innovation<T, 1>> for ScalarInnovation<T> {
 /// `true` when every element is finite.
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
     // Over the storage's slice: nalgebra's element iterator costs a dozen instructions an
-    // element here, the slice's one or two.
-    m.as_slice().iter().all(|v| v.is_finite())
+    // element here, the slice's one or two. A fold of `&`, not `all`: no exit per element,
+    // so the host's build tests the entries two at a time (SSE2), without a branch each.
+    m.as_slice().iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 /// `true` when `m` is symmetric to √ε relative to its largest element.
