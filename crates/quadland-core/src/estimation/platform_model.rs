@@ -399,15 +399,18 @@ impl<T: Real> PlatformUkf<T> {
         if !all_finite(&q) {
             return Err(UkfError::NonFinite);
         }
-        let (x, p) = platform_ut::predict(
+        let (mut x, mut p) = (PlatformVector::<T>::zeros(), PlatformMatrix::<T>::zeros());
+        platform_ut::predict(
             self.ukf.x(),
             self.ukf.P(),
             self.ukf.weights(),
             accel,
             dt,
             &q,
+            &mut x,
+            &mut p,
         )?;
-        self.ukf.commit(x, p)?;
+        self.ukf.commit(&x, &p)?;
         self.ring.push(accel, dt);
         Ok(())
     }
@@ -444,7 +447,8 @@ impl<T: Real> PlatformUkf<T> {
             }
             .into());
         }
-        let (innovation, next) = platform_ut::update(
+        let (mut x, mut p) = (PlatformVector::<T>::zeros(), PlatformMatrix::<T>::zeros());
+        let innovation = platform_ut::update(
             self.ukf.x(),
             self.ukf.P(),
             self.ukf.weights(),
@@ -453,9 +457,11 @@ impl<T: Real> PlatformUkf<T> {
             tau,
             d,
             self.ukf.gate(),
+            &mut x,
+            &mut p,
         )?;
-        if let Some((x, p)) = next {
-            self.ukf.commit(x, p)?;
+        if innovation.accepted {
+            self.ukf.commit(&x, &p)?;
         }
         Ok(innovation)
     }

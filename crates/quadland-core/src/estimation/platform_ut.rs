@@ -37,9 +37,16 @@ use nalgebra::Cholesky;
 /// The columns of L = chol((n+λ)·P), `l[j][i]` = L_ij (nalgebra's column-major order).
 type Columns<T> = [[T; 6]; 6];
 
-fn sigma_columns<T: Real>(p: &PlatformMatrix<T>, w: &Weights<T>) -> Result<Columns<T>, UkfError> {
+/// Written into `l` (a returned `Result` of the 6×6 array was copied twice on its way
+/// out).
+fn sigma_columns<T: Real>(
+    p: &PlatformMatrix<T>,
+    w: &Weights<T>,
+    l: &mut Columns<T>,
+) -> Result<(), UkfError> {
     let chol = Cholesky::new(p * w.scale).ok_or(UkfError::NotPositiveDefinite)?;
-    Ok(chol.l().into())
+    *l = chol.unpack().data.0;
+    Ok(())
 }
 
 /// (sin e, cos e) of a small angle: Taylor to e⁷ and e⁸ when |e| ≤ 1/32 (the first term
@@ -100,16 +107,18 @@ fn turn<T: Real>(x: &PlatformVector<T>, l: &Columns<T>, h: T) -> Turned<T> {
     }
 }
 
-/// Writes `lower(i, j)` for i ≥ j into both (i, j) and (j, i).
-fn symmetric<T: Real>(lower: impl Fn(usize, usize) -> T) -> PlatformMatrix<T> {
-    PlatformMatrix::from_fn(|i, j| if i >= j { lower(i, j) } else { lower(j, i) })
+/// Writes `lower(i, j)` for i ≥ j into both (i, j) and (j, i) of `out`.
+fn symmetric<T: Real>(out: &mut PlatformMatrix<T>, lower: impl Fn(usize, usize) -> T) {
+    *out = PlatformMatrix::from_fn(|i, j| if i >= j { lower(i, j) } else { lower(j, i) });
 }
 
 /// The UKF time update of the platform model over `dt` with measured acceleration
-/// `accel` and process noise `q`: (x⁻, P⁻), the textbook filter's result to rounding
-/// (see the module docs). Fails with [`UkfError::NotPositiveDefinite`] when P has no
-/// Cholesky factor; the caller checks x⁻, P⁻ (finite, positive definite) on commit.
+/// `accel` and process noise `q`: (x⁻, P⁻) written into `out` (in place: no move of the
+/// 6×6 result), the textbook filter's result to rounding (see the module docs). Fails
+/// with [`UkfError::NotPositiveDefinite`] when P has no Cholesky factor (`out` then
+/// unchanged); the caller checks x⁻, P⁻ (finite, positive definite) on commit.
 #[allow(non_snake_case)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn predict<T: Real>(
     x: &PlatformVector<T>,
     P: &PlatformMatrix<T>,
@@ -117,15 +126,18 @@ pub(crate) fn predict<T: Real>(
     accel: T,
     dt: T,
     q: &PlatformMatrix<T>,
-) -> Result<(PlatformVector<T>, PlatformMatrix<T>), UkfError> {
-    let l = sigma_columns(P, w)?;
+    out_x: &mut PlatformVector<T>,
+    out_p: &mut PlatformMatrix<T>,
+) -> Result<(), UkfError> {
+    let mut l: Columns<T> = [[T::zero(); 6]; 6];
+    sigma_columns(P, w, &mut l)?;
     let t = turn(x, &l, dt);
     let m = t.mean(w);
     let dev = |p: &[T; 2]| [p[0] - m[0], p[1] - m[1]];
     let half: T = lit(0.5);
     let hdt2 = half * dt * dt;
     let a = accel - x.b;
-    let mean = PlatformVector::<T>::new(
+    *out_x = PlatformVector::<T>::new(
         x.x + x.y * dt + half * a * dt * dt,
         x.y + a * dt,
         m[0],
@@ -195,7 +207,7 @@ pub(crate) fn predict<T: Real>(
     set(2, 2, nn[0]);
     set(3, 2, nn[1]);
     set(3, 3, nn[2]);
-    let p = symmetric(|i, j| {
+    symmetric(out_p, |i, j| {
         let v = g
             .get(j)
             .and_then(|c| c.get(i))
@@ -203,21 +215,17 @@ pub(crate) fn predict<T: Real>(
             .unwrap_or(T::zero());
         v + q.get((i, j)).copied().unwrap_or(T::zero())
     });
-    Ok((mean, p))
+    Ok(())
 }
-
-/// A range update's innovation and, when the gate accepted it, the state to commit.
-pub(crate) type Updated<T> = (
-    ScalarInnovation<T>,
-    Option<(PlatformVector<T>, PlatformMatrix<T>)>,
-);
 
 /// The UKF measurement update of the platform model with the relative distance `y`
 /// taken `tau` seconds ago (τ ≥ 0; `d` the accelerometer's delay integral over τ, see
 /// [`PlatformUkf`](crate::estimation::PlatformUkf)), measurement variance `r` (R plus the
 /// process noise over τ), NIS gate `gate`: the textbook filter's result to rounding (see
-/// the module docs). Errors as [`Ukf::update_with`](crate::estimation::Ukf::update_with)'s;
-/// the caller checks y and r and commits.
+/// the module docs). The innovation; when the gate accepted it (`accepted`), the state
+/// to commit is written into `out_x`, `out_p` (in place), else they are left as they
+/// were. Errors as [`Ukf::update_with`](crate::estimation::Ukf::update_with)'s; the
+/// caller checks y and r and commits.
 #[allow(non_snake_case)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn update<T: Real>(
@@ -229,7 +237,9 @@ pub(crate) fn update<T: Real>(
     tau: T,
     d: T,
     gate: Option<T>,
-) -> Result<Updated<T>, UkfError> {
+    out_x: &mut PlatformVector<T>,
+    out_p: &mut PlatformMatrix<T>,
+) -> Result<ScalarInnovation<T>, UkfError> {
     let mut pxy = [T::zero(); 6];
     let (y_hat, pyy) = if tau <= T::zero() {
         // y = z − s: P_xy = P·Hᵀ (column z minus column s), P_yy = H·P·Hᵀ.
@@ -241,7 +251,8 @@ pub(crate) fn update<T: Real>(
         (x.x - x.z, pz - ps)
     } else {
         // y = z − ż·τ + D − b·τ²/2 − (s, c) turned by −ω·τ (its s).
-        let l = sigma_columns(P, w)?;
+        let mut l: Columns<T> = [[T::zero(); 6]; 6];
+        sigma_columns(P, w, &mut l)?;
         let t = turn(x, &l, -tau);
         let half: T = lit(0.5);
         let htau2 = half * tau * tau;
@@ -280,17 +291,17 @@ pub(crate) fn update<T: Real>(
         accepted,
     };
     if !accepted {
-        return Ok((innovation, None));
+        return Ok(innovation);
     }
     let k = pxy.map(|v| v / s);
     let kv = PlatformVector::<T>::from(k);
-    let xp = x + kv * residual;
-    let pp = symmetric(|i, j| {
+    *out_x = x + kv * residual;
+    symmetric(out_p, |i, j| {
         let (ki, kj) = (
             k.get(i).copied().unwrap_or(T::zero()),
             k.get(j).copied().unwrap_or(T::zero()),
         );
         P.get((i, j)).copied().unwrap_or(T::zero()) - ki * s * kj
     });
-    Ok((innovation, Some((xp, pp))))
+    Ok(innovation)
 }

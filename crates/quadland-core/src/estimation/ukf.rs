@@ -546,7 +546,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         }
         let x = prop.mean(&self.weights);
         let P = symmetrise(&(prop.covariance(&x, &self.weights) + Q));
-        self.commit(x, P)
+        self.commit(&x, &P)
     }
 
     /// Measurement update with `y`. Sigma points are redrawn from (x⁻, P⁻); see the module
@@ -609,18 +609,24 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         let K = chol.solve(&Pxy.transpose()).transpose();
         let x = self.x + K * residual;
         let P = symmetrise(&(self.P - K * S * K.transpose()));
-        self.commit(x, P)?;
+        self.commit(&x, &P)?;
         Ok(innovation)
     }
 
-    /// Commits (x, P) if both are finite and P is positive definite.
-    pub(crate) fn commit(&mut self, x: SVector<T, N>, P: SMatrix<T, N, N>) -> Result<(), UkfError> {
-        if !all_finite(&x) || !all_finite(&P) {
+    /// Commits (x, P) if both are finite and P is positive definite (by reference: the
+    /// structured filter computes them in place, and each move of P is a 288-byte copy in
+    /// `f64`).
+    pub(crate) fn commit(
+        &mut self,
+        x: &SVector<T, N>,
+        P: &SMatrix<T, N, N>,
+    ) -> Result<(), UkfError> {
+        if !all_finite(x) || !all_finite(P) {
             return Err(UkfError::NonFinite);
         }
-        Cholesky::new(P).ok_or(UkfError::NotPositiveDefinite)?;
-        self.x = x;
-        self.P = P;
+        Cholesky::new(*P).ok_or(UkfError::NotPositiveDefinite)?;
+        self.x = *x;
+        self.P = *P;
         Ok(())
     }
 }
