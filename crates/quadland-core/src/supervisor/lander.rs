@@ -401,7 +401,6 @@ impl<T: Real> Lander<T> {
         fault: bool,
         change: &mut Option<ModeChange>,
     ) -> Option<Waiting> {
-        let cfg = self.config;
         // A numerical fault of the UKF: outside a landing the estimate is re-estimated from a
         // new hover window at once; in a landing the abort below decides (its go-around
         // restarts the estimator; a committed landing flies on the recovered filter).
@@ -422,7 +421,7 @@ impl<T: Real> Lander<T> {
                 // the NIS gate locked the filter out by rejecting every sample) is
                 // restarted from the hover window (the newest `init_window` of data, see
                 // `EstimatorStage::restart`).
-                if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
+                if self.estimator.nis_exceeds(self.config.nis_abort_threshold) {
                     self.restart_estimator();
                 }
                 // A measured range latency the estimators do not use yet: rebuilt with it,
@@ -446,8 +445,8 @@ impl<T: Real> Lander<T> {
                     }
                 } else {
                     let _ = self.estimator.consistency_check(
-                        &cfg.trigger,
-                        cfg.measurement_timeout,
+                        &self.config.trigger,
+                        self.config.measurement_timeout,
                         dt,
                         est,
                     );
@@ -460,26 +459,36 @@ impl<T: Real> Lander<T> {
                 // spike can throw the UKF off and its gate then rejects every range sample),
                 // the measured distance decides with a wider band.
                 let y = self.estimator.last_y();
-                let distrust = self.estimator.nis_exceeds(cfg.nis_abort_threshold) || fault;
+                let distrust = self.estimator.nis_exceeds(self.config.nis_abort_threshold) || fault;
                 let rel = self.estimator.relative_state();
                 // The terminal descent declares contact only on fresh data: its observer
                 // extrapolating through a dropout is not evidence of a deck (a contact
                 // declared 4 cm up in a burst of dropouts dropped the vehicle at 0.57 m/s).
-                let fresh = !Self::blind(&cfg, self.estimator.since_measurement());
+                let fresh = !Self::blind(&self.config, self.estimator.since_measurement());
                 let continuous = self.estimator.range_continuous();
-                if Self::contact(&cfg, landing, dt, est, rel, y, distrust, fresh, continuous) {
+                if Self::contact(
+                    &self.config,
+                    landing,
+                    dt,
+                    est,
+                    rel,
+                    y,
+                    distrust,
+                    fresh,
+                    continuous,
+                ) {
                     let reference = landing.reference;
                     self.touch_down(reference, change);
                     return None;
                 }
                 let reason = if fault {
                     Some(Reason::EstimatorFault)
-                } else if self.estimator.since_measurement() > cfg.measurement_timeout {
+                } else if self.estimator.since_measurement() > self.config.measurement_timeout {
                     Some(Reason::MeasurementTimeout)
-                } else if self.estimator.nis_exceeds(cfg.nis_abort_threshold) {
+                } else if self.estimator.nis_exceeds(self.config.nis_abort_threshold) {
                     Some(Reason::NisInconsistent)
-                } else if Self::terminal_profile(&cfg).is_some()
-                    && rel.is_some_and(|r| !Self::velocity_kept(&cfg, r.sigma_y_dot))
+                } else if Self::terminal_profile(&self.config).is_some()
+                    && rel.is_some_and(|r| !Self::velocity_kept(&self.config, r.sigma_y_dot))
                 {
                     Some(Reason::RelativeVelocityLost)
                 } else {
@@ -497,7 +506,7 @@ impl<T: Real> Lander<T> {
                 reference,
                 ..
             } => {
-                if *ramp_elapsed >= cfg.touchdown_ramp {
+                if *ramp_elapsed >= self.config.touchdown_ramp {
                     let reference = *reference;
                     self.switch(State::Off { reference }, Reason::MotorsOff, change);
                 } else if !self.confirm_contact() {
@@ -513,11 +522,13 @@ impl<T: Real> Lander<T> {
                 let clear = self
                     .estimator
                     .last_y()
-                    .is_some_and(|y| y >= cfg.clearance_floor);
+                    .is_some_and(|y| y >= self.config.clearance_floor);
                 if (climb.z - target).abs() < lit(0.01) && climb.z_dot.abs() < lit(0.05) && clear {
                     self.estimator.clear_monitors();
                     // The hover's reference continues where the climb's ends.
-                    let (d, _) = self.estimator.deck_in_hold(Self::deck_cap(&cfg, target));
+                    let (d, _) = self
+                        .estimator
+                        .deck_in_hold(Self::deck_cap(&self.config, target));
                     self.switch(
                         State::Hover {
                             hold: Some(target + d),
