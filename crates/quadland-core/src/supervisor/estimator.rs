@@ -425,18 +425,19 @@ impl<T: Real> EstimatorStage<T> {
                 }
             }
         }
-        let estimate = self.estimate();
+        // Built where it is returned (a local moved into it was one more copy).
+        let outcome = EstimateOutcome {
+            estimate: self.estimate(),
+            innovation,
+            fault,
+        };
         // Same filter, no accelerometer, ẑ_d as its "range": its height is H_y·ẑ_d.
         let zd = match &self.filter {
-            Filter::Running(_) => estimate.zd,
+            Filter::Running(_) => outcome.estimate.zd,
             Filter::Collecting(_) => T::zero(),
         };
         let _ = self.deck_follower.step(dt, T::zero(), Some(zd)); // finite inputs
-        EstimateOutcome {
-            estimate,
-            innovation,
-            fault,
-        }
+        outcome
     }
 
     /// Counts the hover window while collecting (the initializer, fed every step, bins the

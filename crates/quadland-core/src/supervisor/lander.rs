@@ -353,19 +353,17 @@ impl<T: Real> Lander<T> {
             dt
         };
 
-        let EstimateOutcome {
-            estimate,
-            innovation,
-            fault,
-        } = self.estimator.step(dt, accel, rel_distance);
+        // Read in place, not destructured: each move of the estimate is a copy.
+        let outcome: EstimateOutcome<T> = self.estimator.step(dt, accel, rel_distance);
+        let (estimate, innovation, fault) = (&outcome.estimate, outcome.innovation, outcome.fault);
         let measuring = self.measuring_latency();
         self.estimator
             .measure_latency(dt, accel, rel_distance, measuring);
-        self.watch_window(dt, &estimate, rel_distance);
+        self.watch_window(dt, estimate, rel_distance);
         let mut change = None;
-        let waiting = self.decide(dt, &estimate, fault, &mut change);
-        let (thrust, reference, control) = self.control(dt, &estimate);
-        self.advance(dt, &estimate, fault, &mut change);
+        let waiting = self.decide(dt, estimate, fault, &mut change);
+        let (thrust, reference, control) = self.control(dt, estimate);
+        self.advance(dt, estimate, fault, &mut change);
 
         self.diagnostics = Some(Diagnostics {
             waiting: if self.mode() == Mode::Hover && self.mission.request {
@@ -374,7 +372,7 @@ impl<T: Real> Lander<T> {
                 None
             },
             reference,
-            estimate,
+            estimate: *estimate,
             estimator_ready: self.estimator_ready(),
             innovation,
             nis_mean: self.estimator.nis_mean(),
