@@ -328,7 +328,11 @@ pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T,
     // Over the storage's slice: nalgebra's element iterator costs a dozen instructions an
     // element here, the slice's one or two. A fold of `&`, not `all`: no exit per element,
     // so the host's build tests the entries two at a time (SSE2), without a branch each.
-    m.as_slice().iter().fold(true, |ok, v| ok & v.is_finite())
+    // v·0 = 0 exactly when v is finite (∞·0 and NaN·0 are NaN): on the host a
+    // multiply and a compare per pair of entries, where the bit test took twice that.
+    m.as_slice()
+        .iter()
+        .fold(true, |ok, &v| ok & (v * T::zero() == T::zero()))
 }
 
 /// `true` when `m` is symmetric to √ε relative to its largest element.
