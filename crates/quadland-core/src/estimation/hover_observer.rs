@@ -193,7 +193,7 @@ impl<T: Real> HoverObserver<T> {
                 let d = self.discrete(h);
                 let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
                 let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);
-                if n.iter().all(|v| v.is_finite()) {
+                if super::ukf::all_finite(&n) {
                     let bias = self.max_bias.map_or(n.z, |m| n.z.max(-m).min(m));
                     (self.z, self.z_dot, self.bias) = (n.x, n.y, bias);
                 }

@@ -450,7 +450,7 @@ impl<T: Real> RelativeObserver<T> {
         let before = self.snapshot();
         let accepted = self.step_unchecked(dt, accel, y);
         let finite = |x: &SVector<T, 3>, p: &SMatrix<T, 3, 3>| {
-            x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())
+            super::ukf::all_finite(x) & super::ukf::all_finite(p)
         };
         if !(finite(&self.x, &self.p)
             && finite(&self.xw, &self.pw)
