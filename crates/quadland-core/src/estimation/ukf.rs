@@ -326,8 +326,13 @@ impl<T: Real> From<Innovation<T, 1>> for ScalarInnovation<T> {
 /// `true` when every element is finite.
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
     // Over the storage's slice: nalgebra's element iterator costs a dozen instructions an
-    // element here, the slice's one or two.
-    m.as_slice().iter().all(|v| v.is_finite())
+    // element here, the slice's one or two. A fold of `&`, not `all`: no exit per element,
+    // so the host's build tests the entries two at a time (SSE2), without a branch each.
+    // v·0 = 0 exactly when v is finite (∞·0 and NaN·0 are NaN): on the host a
+    // multiply and a compare per pair of entries, where the bit test took twice that.
+    m.as_slice()
+        .iter()
+        .fold(true, |ok, &v| ok & (v * T::zero() == T::zero()))
 }
 
 /// `true` when `m` is symmetric to √ε relative to its largest element.
@@ -545,7 +550,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         }
         let x = prop.mean(&self.weights);
         let P = symmetrise(&(prop.covariance(&x, &self.weights) + Q));
-        self.commit(x, P)
+        self.commit(&x, &P)
     }
 
     /// Measurement update with `y`. Sigma points are redrawn from (x⁻, P⁻); see the module
@@ -608,18 +613,24 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         let K = chol.solve(&Pxy.transpose()).transpose();
         let x = self.x + K * residual;
         let P = symmetrise(&(self.P - K * S * K.transpose()));
-        self.commit(x, P)?;
+        self.commit(&x, &P)?;
         Ok(innovation)
     }
 
-    /// Commits (x, P) if both are finite and P is positive definite.
-    pub(crate) fn commit(&mut self, x: SVector<T, N>, P: SMatrix<T, N, N>) -> Result<(), UkfError> {
-        if !all_finite(&x) || !all_finite(&P) {
+    /// Commits (x, P) if both are finite and P is positive definite (by reference: the
+    /// structured filter computes them in place, and each move of P is a 288-byte copy in
+    /// `f64`).
+    pub(crate) fn commit(
+        &mut self,
+        x: &SVector<T, N>,
+        P: &SMatrix<T, N, N>,
+    ) -> Result<(), UkfError> {
+        if !all_finite(x) || !all_finite(P) {
             return Err(UkfError::NonFinite);
         }
-        Cholesky::new(P).ok_or(UkfError::NotPositiveDefinite)?;
-        self.x = x;
-        self.P = P;
+        Cholesky::new(*P).ok_or(UkfError::NotPositiveDefinite)?;
+        self.x = *x;
+        self.P = *P;
         Ok(())
     }
 }
