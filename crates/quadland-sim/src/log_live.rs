@@ -99,6 +99,9 @@ impl std::fmt::Debug for Live {
     }
 }
 
+/// Messages the live server queues per client before it drops the oldest.
+const LIVE_BACKLOG: usize = 65_536;
+
 impl Live {
     /// Starts the server on 127.0.0.1 and advertises the log's channels. `options` are
     /// validated by the caller (the logger, before it creates its file).
@@ -111,6 +114,11 @@ impl Live {
         let subscriptions = Arc::new(Subscriptions::default());
         let server = WebSocketServer::new()
             .name("quadland")
+            // The server drops a client's oldest messages beyond its backlog. Its default,
+            // 1 024, is 37 ms of a 100 Hz run's seven topics at `--speed 40`: a viewer on a
+            // loaded machine fell behind by more and missed steps. 65 536 is 2.3 s of that
+            // (at most ≈ 20 MB queued).
+            .message_backlog_size(LIVE_BACKLOG)
             .bind("127.0.0.1", options.port)
             .context(&context)
             .listener(subscriptions.clone())
