@@ -191,9 +191,7 @@ impl<T: Real> HoverObserver<T> {
         match self.held {
             Some((y, _)) => {
                 let xi = SVector::<T, 3>::new(self.z, self.z_dot, self.bias);
-                let Some(d) = self.discrete(h) else {
-                    return;
-                };
+                let d = self.discrete(h);
                 let n = d.phi * xi + d.gamma * SVector::<T, 2>::new(accel, y);
                 if super::ukf::all_finite(&n) {
                     let bias = self.max_bias.map_or(n.z, |m| n.z.max(-m).min(m));
@@ -208,9 +206,9 @@ impl<T: Real> HoverObserver<T> {
         }
     }
 
-    /// The continuous system ξ' = A ξ + B [a, y] (see the module docs).
-    fn continuous(&self) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
-        let w = self.bandwidth();
+    /// The continuous system ξ' = A ξ + B [a, y] at the bandwidth `w` (see the module
+    /// docs).
+    fn continuous(w: T) -> (SMatrix<T, 3, 3>, SMatrix<T, 3, 2>) {
         let two: T = lit(2.0);
         let (l1, l2, l3) = (two * w, two * w * w, w * w * w);
         let (o, z) = (T::one(), T::zero());
@@ -232,29 +230,30 @@ impl<T: Real> HoverObserver<T> {
     /// The discretised system over `dt` at the current stage, from the cache when it
     /// holds that (dt, stage), else computed into it. (A reference: a copy of the cached
     /// matrices each step cost a `memcpy`.)
-    /// (Always `Some`: the cache is filled first.)
-    fn discrete(&mut self, dt: T) -> Option<&Discrete<T>> {
-        let stage = self.stage;
-        let hit = self
+    fn discrete(&mut self, dt: T) -> &Discrete<T> {
+        let (w, stage) = (self.bandwidth(), self.stage);
+        if !self
             .cache
             .as_ref()
-            .is_some_and(|d| d.dt == dt && d.stage == stage);
-        if !hit {
-            self.cache = Some(self.discretise(dt));
+            .is_some_and(|d| d.dt == dt && d.stage == stage)
+        {
+            self.cache = None;
         }
-        self.cache.as_ref()
+        self.cache
+            .get_or_insert_with(|| Self::discretise(w, stage, dt))
     }
 
-    /// Φ = e^{A·dt}, Γ = ∫₀^dt e^{A·s} ds · B, by the exponential of the augmented matrix.
-    fn discretise(&self, dt: T) -> Discrete<T> {
-        let (a, b) = self.continuous();
+    /// Φ = e^{A·dt}, Γ = ∫₀^dt e^{A·s} ds · B at the bandwidth `w` of `stage`, by the
+    /// exponential of the augmented matrix.
+    fn discretise(w: T, stage: u8, dt: T) -> Discrete<T> {
+        let (a, b) = Self::continuous(w);
         let mut m = SMatrix::<T, 5, 5>::zeros();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(a * dt));
         m.fixed_view_mut::<3, 2>(0, 3).copy_from(&(b * dt));
         let e = expm(&m);
         Discrete {
             dt,
-            stage: self.stage,
+            stage,
             phi: e.fixed_view::<3, 3>(0, 0).into_owned(),
             gamma: e.fixed_view::<3, 2>(0, 3).into_owned(),
         }
