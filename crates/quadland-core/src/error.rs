@@ -40,11 +40,23 @@ impl ConfigError {
     }
 }
 
+/// `x` finite and > `lo` (a finite bound). Two comparisons, both false for NaN, not
+/// `is_finite() && x > lo`: LLVM lowers that class test to integer arithmetic on the
+/// bits, ≈ 60 B of a firmware's text for each check.
+#[inline]
+pub(crate) fn finite_above<T: Real>(x: T, lo: T) -> bool {
+    x > lo && x <= T::MAX
+}
+
+/// `x` finite and ≥ `lo` (a finite bound), as [`finite_above`].
+#[inline]
+pub(crate) fn finite_at_least<T: Real>(x: T, lo: T) -> bool {
+    x >= lo && x <= T::MAX
+}
+
 /// `Ok` if `value` is finite and strictly positive, else a [`ConfigError`] naming `field`.
 pub fn check_positive<T: Real>(field: &'static str, value: T) -> Result<(), ConfigError> {
-    // Two comparisons (false for NaN), not `is_finite`: LLVM lowers a float's class
-    // test to integer arithmetic on the bits, 60 B of a firmware's text for each check.
-    if value > T::zero() && value <= T::MAX {
+    if finite_above(value, T::zero()) {
         Ok(())
     } else {
         Err(ConfigError::new(field, value, "finite and > 0"))
@@ -53,7 +65,7 @@ pub fn check_positive<T: Real>(field: &'static str, value: T) -> Result<(), Conf
 
 /// `Ok` if `value` is finite and ≥ 0, else a [`ConfigError`] naming `field`.
 pub fn check_non_negative<T: Real>(field: &'static str, value: T) -> Result<(), ConfigError> {
-    if value >= T::zero() && value <= T::MAX {
+    if finite_at_least(value, T::zero()) {
         Ok(())
     } else {
         Err(ConfigError::new(field, value, "finite and >= 0"))
@@ -118,7 +130,7 @@ pub fn check_bounded<T: Real>(name: &'static str, value: T, limit: u32) -> Resul
 
 /// `Ok` if `dt` is finite and > 0.
 pub fn check_dt<T: Real>(dt: T) -> Result<(), InputError> {
-    if dt > T::zero() && dt <= T::MAX {
+    if finite_above(dt, T::zero()) {
         Ok(())
     } else {
         Err(InputError::NonPositiveDt)

@@ -68,6 +68,7 @@
 
 use crate::error::{
     ConfigError, InputError, check_dt, check_input, check_non_negative, check_positive,
+    finite_above,
 };
 use crate::reference::Reference;
 use crate::scalar::{GRAVITY, Real, lit};
@@ -155,7 +156,7 @@ impl<T: Real> ArcConfig<T> {
                 "finite and within [0, 0.9)",
             ));
         }
-        if !(self.k_g_max > T::one() && self.k_g_max <= T::MAX) {
+        if !(finite_above(self.k_g_max, T::one())) {
             return Err(ConfigError::new("k_g_max", self.k_g_max, "finite and > 1"));
         }
         check_positive("k1", self.k1)?;
@@ -163,7 +164,7 @@ impl<T: Real> ArcConfig<T> {
         check_positive("gamma", self.gamma)?;
         check_positive("epsilon", self.epsilon)?;
         check_non_negative("u_min", self.u_min)?;
-        if !(self.u_max > self.u_min && self.u_max <= T::MAX) {
+        if !(finite_above(self.u_max, self.u_min)) {
             return Err(ConfigError::new("u_max", self.u_max, "finite and > u_min"));
         }
         if self.u_max <= self.mass * lit::<T>(GRAVITY) {
@@ -174,7 +175,7 @@ impl<T: Real> ArcConfig<T> {
             ));
         }
         let (lo, hi) = self.theta_bounds();
-        if !(lo > T::zero() && lo <= T::MAX) {
+        if !(finite_above(lo, T::zero())) {
             return Err(ConfigError::new(
                 "k_g_max",
                 self.k_g_max,

@@ -51,7 +51,7 @@
 //!    the filter starts over-confident in z, ż and its NIS gate can lock out every
 //!    measurement.
 
-use crate::error::{ConfigError, InputError, check_input, check_positive};
+use crate::error::{ConfigError, InputError, check_input, check_positive, finite_at_least};
 use crate::estimation::{PlatformMatrix, PlatformVector};
 use crate::scalar::{Real, lit, to_f64};
 use core::fmt;
@@ -144,7 +144,7 @@ impl<T: Real> HoverInitConfig<T> {
             ));
         }
         check_positive("min_f_stat", self.min_f_stat)?;
-        if !(self.p0_inflation >= T::one() && self.p0_inflation <= T::MAX) {
+        if !(finite_at_least(self.p0_inflation, T::one())) {
             return Err(ConfigError::new(
                 "p0_inflation",
                 self.p0_inflation,

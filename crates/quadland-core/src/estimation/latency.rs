@@ -243,7 +243,7 @@ impl<T: Real> LatencyEstimator<T> {
     /// that arrived now, if any. Inputs are the supervisor's, already validated; a
     /// non-finite one is ignored. Returns `true` when a block closed.
     pub fn step(&mut self, dt: T, accel: T, y: Option<T>) -> bool {
-        if !(dt > T::zero() && dt <= T::MAX && accel.is_finite()) {
+        if !(crate::error::finite_above(dt, T::zero()) && accel.is_finite()) {
             return false;
         }
         let half: T = lit(0.5);

@@ -263,7 +263,7 @@ impl<T: Real> VelocityCheck<T> {
         // Solve [[s0 s1 s2] [s1 s2 s3] [s2 s3 s4]]·c = b by Cramer's rule; the matrix is
         // well conditioned for samples spread over ±h with ≥ 5 on each side.
         let det = s0 * (s2 * s4 - s3 * s3) - s1 * (s1 * s4 - s3 * s2) + s2 * (s1 * s3 - s2 * s2);
-        if !(det > T::zero() && det <= T::MAX) {
+        if !(crate::error::finite_above(det, T::zero())) {
             return None;
         }
         let c0 =

@@ -84,7 +84,7 @@ impl<T: Real> GeneratorConfig<T> {
             ));
         }
         crate::error::check_positive("a_max", self.a_max)?;
-        if !(self.accel_margin >= T::one() && self.accel_margin <= T::MAX) {
+        if !(crate::error::finite_at_least(self.accel_margin, T::one())) {
             return Err(ConfigError::new(
                 "accel_margin",
                 self.accel_margin,

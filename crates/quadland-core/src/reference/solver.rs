@@ -431,7 +431,7 @@ impl<T: Real> Solver<T> {
         } else {
             return None;
         };
-        (x >= T::zero() && x <= T::MAX).then_some(x)
+        crate::error::finite_at_least(x, T::zero()).then_some(x)
     }
 
     /// The phase at the start of a step (or of a plan) from the state and the current

@@ -280,7 +280,7 @@ impl<T: Real> LanderConfig<T> {
         }
         check_positive("hover_bandwidth", self.hover_bandwidth)?;
         check_positive("hover_max_bias", self.hover_max_bias)?;
-        if !(self.nis_abort_threshold > T::one() && self.nis_abort_threshold <= T::MAX) {
+        if !(crate::error::finite_above(self.nis_abort_threshold, T::one())) {
             return Err(ConfigError::new(
                 "nis_abort_threshold",
                 self.nis_abort_threshold,

@@ -135,7 +135,7 @@ fn in_open_closed<T: Real>(
     hi: T,
     bound: &'static str,
 ) -> Result<(), ConfigError> {
-    if value > T::zero() && value <= hi && value <= T::MAX {
+    if crate::error::finite_above(value, T::zero()) && value <= hi {
         Ok(())
     } else {
         Err(ConfigError::new(field, value, bound))
