@@ -181,38 +181,41 @@ impl<T: Real> VelocityCheck<T> {
     fn fit(&self) -> Option<(T, T)> {
         let h: T = lit(VELOCITY_CHECK_HALF_WINDOW);
         let half: T = lit(0.5);
-        // Arrival times t, accelerometer velocity V and position Z at every slot, relative
+        // Arrival times t, accelerometer velocity V and position Z at the slots, relative
         // to the newest (t = 0, V = 0, Z = 0), walking back: the interval of slot k runs
-        // from slot k+1's arrival (one further back) to slot k's.
+        // from slot k+1's arrival (one further back) to slot k's. Only as far back as the
+        // fit reads: to the centre, the newest slot that arrived at least L + h before
+        // the newest one (so that samples measured up to h after it are in), then to the
+        // first slot measured more than h before it, where the fit's loop below stops (at
+        // 50 Hz about 22 of the 48 slots; walking them all was 7 % of a hover step).
+        let lat = self.latency;
         let mut t = [T::zero(); VELOCITY_CHECK_SLOTS];
         let mut vel = [T::zero(); VELOCITY_CHECK_SLOTS];
         let mut pos = [T::zero(); VELOCITY_CHECK_SLOTS];
-        let mut acc = [T::zero(); VELOCITY_CHECK_SLOTS];
-        for back in 1..self.len {
-            let newer = self.slot(back - 1)?;
-            let (tk, vk, zk) = (*t.get(back - 1)?, *vel.get(back - 1)?, *pos.get(back - 1)?);
-            let v_prev = vk - newer.dv;
-            *t.get_mut(back)? = tk - newer.d;
-            *vel.get_mut(back)? = v_prev;
-            *pos.get_mut(back)? = zk - v_prev * newer.d - newer.dz;
-            *acc.get_mut(back - 1)? = if newer.d > T::zero() {
-                newer.dv / newer.d
-            } else {
-                T::zero()
-            };
-        }
-        // The centre: the newest slot that arrived at least L + h before the newest one
-        // (so that samples measured up to h after it are in).
-        let lat = self.latency;
-        let mut centre = None;
+        let mut centre: Option<(usize, T)> = None;
+        // Slots walked: the fit's loop reads no further (it stops at slot `walked` − 1
+        // when that is short of `len`).
+        let mut walked = self.len;
         for back in 0..self.len {
-            if *t.get(back)? <= -(lat + h) {
-                centre = Some(back);
-                break;
+            if back > 0 {
+                let newer = self.slot(back - 1)?;
+                let (tk, vk, zk) = (*t.get(back - 1)?, *vel.get(back - 1)?, *pos.get(back - 1)?);
+                let v_prev = vk - newer.dv;
+                *t.get_mut(back)? = tk - newer.d;
+                *vel.get_mut(back)? = v_prev;
+                *pos.get_mut(back)? = zk - v_prev * newer.d - newer.dz;
+            }
+            let tk = *t.get(back)?;
+            match centre {
+                None if tk <= -(lat + h) => centre = Some((back, tk)),
+                Some((_, tc)) if tk - lat - tc < -h => {
+                    walked = back + 1;
+                    break;
+                }
+                _ => {}
             }
         }
-        let c = centre?;
-        let tc = *t.get(c)?;
+        let (c, tc) = centre?;
         // Normal equations of the quadratic in u = τ − t_c, τ = t − L.
         let (mut s0, mut s1, mut s2, mut s3, mut s4) =
             (T::zero(), T::zero(), T::zero(), T::zero(), T::zero());
@@ -223,7 +226,7 @@ impl<T: Real> VelocityCheck<T> {
         // The residuals are taken relative to the first one in the window (the fit's c0
         // absorbs it), so that f32 sums keep millimetres on a 4 m height.
         let mut r_ref = None;
-        for back in 0..self.len {
+        for back in 0..walked {
             let tk = *t.get(back)?;
             let u = tk - lat - tc;
             if u > h {
@@ -233,8 +236,15 @@ impl<T: Real> VelocityCheck<T> {
                 break;
             }
             let s = self.slot(back)?;
+            // The mean acceleration over the slot's interval (none for the oldest slot,
+            // whose interval's start is not in the ring).
+            let ak = if back + 1 < self.len && s.d > T::zero() {
+                s.dv / s.d
+            } else {
+                T::zero()
+            };
             // Z at the measurement time t − L (a constant acceleration over L).
-            let (vk, zk, ak) = (*vel.get(back)?, *pos.get(back)?, *acc.get(back)?);
+            let (vk, zk) = (*vel.get(back)?, *pos.get(back)?);
             let z_meas = zk - vk * lat + half * ak * lat * lat;
             let r_abs = s.y - z_meas;
             let r = r_abs - *r_ref.get_or_insert(r_abs);
