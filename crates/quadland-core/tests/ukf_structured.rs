@@ -340,3 +340,43 @@ fn the_structured_step_is_the_textbook_step_in_f32_too() {
     }
     assert!(ran >= 300, "only {ran} of 400 cases compared");
 }
+
+/// The filter keeps L = chol((n+λ)·P) from the commit that checked P and draws the next
+/// sigma points from it instead of factorising again: it must be, bit for bit, the factor
+/// a fresh factorisation of the P it holds gives (the same input and operations), through
+/// a run with latency (whose update needs the factor too), and a commit the check refuses
+/// must leave both as they were.
+#[test]
+fn the_kept_sigma_factor_is_a_fresh_factorisation_bit_for_bit() {
+    let mut r = StdRng::seed_from_u64(11);
+    let (dt, tau) = (0.01, 0.03);
+    let x0 = PlatformVector::new(2.0, 0.0, 0.2, 0.1, 1.2, 0.0);
+    let p0 = PlatformMatrix::from_diagonal(&PlatformVector::new(0.01, 0.01, 0.05, 0.05, 0.1, 0.01));
+    let q = PlatformMatrix::from_diagonal(&PlatformVector::new(1e-6, 1e-5, 1e-5, 1e-5, 1e-6, 1e-8));
+    for sc in params() {
+        let mut f = PlatformUkf::new(x0, p0, q, 1e-4, sc, None)
+            .and_then(|f| f.with_latency(tau))
+            .unwrap();
+        let fresh = |f: &PlatformUkf<f64>| {
+            nalgebra::Cholesky::new(f.P() * f.inner().weights().scale)
+                .unwrap()
+                .unpack()
+        };
+        assert_eq!(*f.inner().sigma_factor().unwrap(), fresh(&f), "after new");
+        for k in 0..400 {
+            let t = f64::from(k) * dt;
+            f.predict(dt, 0.2 * (0.9 * t).sin()).unwrap();
+            assert_eq!(*f.inner().sigma_factor().unwrap(), fresh(&f), "predict {k}");
+            if k % 2 == 0 {
+                f.update(2.0 - 0.2 * (1.2 * t).sin() + r.random_range(-0.01..0.01))
+                    .unwrap();
+                assert_eq!(*f.inner().sigma_factor().unwrap(), fresh(&f), "update {k}");
+            }
+        }
+        let (x, p, l) = (*f.x(), *f.P(), *f.inner().sigma_factor().unwrap());
+        let mut bad = p;
+        bad[(2, 2)] = -1.0;
+        assert!(f.set_state(x, bad).is_err());
+        assert_eq!((*f.x(), *f.P(), *f.inner().sigma_factor().unwrap()), (x, p, l));
+    }
+}

@@ -324,6 +324,23 @@ impl<T: Real> PlatformUkf<T> {
         params: SigmaConfig<T>,
         gate: Option<T>,
     ) -> Result<Self, ConfigError> {
+        Self::build(x0, P0, Q, R, params, gate, Noise::Fixed)
+    }
+
+    /// The filter of [`PlatformUkf::new`] with `noise`, built once: each `Result` around
+    /// the 1 KB filter (f32) it went through was a copy in the frame of the supervisor's
+    /// UKF start, the deepest on the firmware's stack.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn build(
+        x0: PlatformVector<T>,
+        P0: PlatformMatrix<T>,
+        Q: PlatformMatrix<T>,
+        R: T,
+        params: SigmaConfig<T>,
+        gate: Option<T>,
+        noise: Noise<T>,
+    ) -> Result<Self, ConfigError> {
         check_positive("R", R)?;
         let ukf = Ukf::new(
             PlatformModel,
@@ -336,7 +353,7 @@ impl<T: Real> PlatformUkf<T> {
         )?;
         Ok(Self {
             ukf,
-            noise: Noise::Fixed,
+            noise,
             latency: T::zero(),
             ring: AccelRing::new(),
         })
@@ -354,9 +371,15 @@ impl<T: Real> PlatformUkf<T> {
         gate: Option<T>,
     ) -> Result<Self, ConfigError> {
         densities.validate()?;
-        let mut f = Self::new(x0, P0, PlatformMatrix::zeros(), R, params, gate)?;
-        f.noise = Noise::Densities(densities);
-        Ok(f)
+        Self::build(
+            x0,
+            P0,
+            PlatformMatrix::zeros(),
+            R,
+            params,
+            gate,
+            Noise::Densities(densities),
+        )
     }
 
     /// The same filter fusing range measurements taken `latency` seconds before they are
@@ -403,13 +426,14 @@ impl<T: Real> PlatformUkf<T> {
         platform_ut::predict(
             self.ukf.x(),
             self.ukf.P(),
+            &self.ukf.sigma_factor()?.data.0,
             self.ukf.weights(),
             accel,
             dt,
             &q,
             &mut x,
             &mut p,
-        )?;
+        );
         self.ukf.commit(&x, &p)?;
         self.ring.push(accel, dt);
         Ok(())
@@ -421,6 +445,7 @@ impl<T: Real> PlatformUkf<T> {
     /// Done in the model's structure as [`PlatformUkf::predict`] is: without latency the
     /// range is linear in x and the update is the Kalman update the unscented transform
     /// reduces to; with latency the deck's back-rotation goes through the sigma points.
+    #[inline(never)]
     pub fn update(&mut self, rel_distance: T) -> Result<ScalarInnovation<T>, UkfError> {
         if !rel_distance.is_finite() {
             return Err(InputError::NonFinite {
@@ -451,6 +476,7 @@ impl<T: Real> PlatformUkf<T> {
         let innovation = platform_ut::update(
             self.ukf.x(),
             self.ukf.P(),
+            self.ukf.sigma_factor().ok().map(|l| &l.data.0),
             self.ukf.weights(),
             rel_distance,
             self.ukf.r_scalar() + extra,

@@ -32,22 +32,10 @@
 
 use crate::estimation::{PlatformMatrix, PlatformVector, ScalarInnovation, UkfError, Weights};
 use crate::scalar::{Real, lit};
-use nalgebra::Cholesky;
 
-/// The columns of L = chol((n+λ)·P), `l[j][i]` = L_ij (nalgebra's column-major order).
+/// The columns of L = chol((n+λ)·P), `l[j][i]` = L_ij (nalgebra's column-major order):
+/// the filter's [`Ukf::sigma_factor`](crate::estimation::Ukf::sigma_factor), read in place.
 type Columns<T> = [[T; 6]; 6];
-
-/// Written into `l` (a returned `Result` of the 6×6 array was copied twice on its way
-/// out).
-fn sigma_columns<T: Real>(
-    p: &PlatformMatrix<T>,
-    w: &Weights<T>,
-    l: &mut Columns<T>,
-) -> Result<(), UkfError> {
-    let chol = Cholesky::new(p * w.scale).ok_or(UkfError::NotPositiveDefinite)?;
-    *l = chol.unpack().data.0;
-    Ok(())
-}
 
 /// (sin e, cos e) of a small angle: Taylor to e⁷ and e⁸ when |e| ≤ 1/32 (the first term
 /// left out is below 2.4e-18 of the value), else [`Real::sincos`].
@@ -113,25 +101,24 @@ fn symmetric<T: Real>(out: &mut PlatformMatrix<T>, lower: impl Fn(usize, usize) 
 }
 
 /// The UKF time update of the platform model over `dt` with measured acceleration
-/// `accel` and process noise `q`: (x⁻, P⁻) written into `out` (in place: no move of the
-/// 6×6 result), the textbook filter's result to rounding (see the module docs). Fails
-/// with [`UkfError::NotPositiveDefinite`] when P has no Cholesky factor (`out` then
-/// unchanged); the caller checks x⁻, P⁻ (finite, positive definite) on commit.
+/// `accel` and process noise `q`, from (x, P) and L = chol((n+λ)·P) in `l`: (x⁻, P⁻)
+/// written into `out` (in place: no move of the 6×6 result), the textbook filter's
+/// result to rounding (see the module docs). The caller checks x⁻, P⁻ (finite, positive
+/// definite) on commit.
 #[allow(non_snake_case)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn predict<T: Real>(
     x: &PlatformVector<T>,
     P: &PlatformMatrix<T>,
+    l: &Columns<T>,
     w: &Weights<T>,
     accel: T,
     dt: T,
     q: &PlatformMatrix<T>,
     out_x: &mut PlatformVector<T>,
     out_p: &mut PlatformMatrix<T>,
-) -> Result<(), UkfError> {
-    let mut l: Columns<T> = [[T::zero(); 6]; 6];
-    sigma_columns(P, w, &mut l)?;
-    let t = turn(x, &l, dt);
+) {
+    let t = turn(x, l, dt);
     let m = t.mean(w);
     let dev = |p: &[T; 2]| [p[0] - m[0], p[1] - m[1]];
     let half: T = lit(0.5);
@@ -215,11 +202,10 @@ pub(crate) fn predict<T: Real>(
             .unwrap_or(T::zero());
         v + q.get((i, j)).copied().unwrap_or(T::zero())
     });
-    Ok(())
 }
 
-/// The UKF measurement update of the platform model with the relative distance `y`
-/// taken `tau` seconds ago (τ ≥ 0; `d` the accelerometer's delay integral over τ, see
+/// The UKF measurement update of the platform model (x, P, and L = chol((n+λ)·P) in
+/// `l`, which only a latency needs: `None` fails then) with the relative distance `y` taken `tau` seconds ago (τ ≥ 0; `d` the accelerometer's delay integral over τ, see
 /// [`PlatformUkf`](crate::estimation::PlatformUkf)), measurement variance `r` (R plus the
 /// process noise over τ), NIS gate `gate`: the textbook filter's result to rounding (see
 /// the module docs). The innovation; when the gate accepted it (`accepted`), the state
@@ -231,6 +217,7 @@ pub(crate) fn predict<T: Real>(
 pub(crate) fn update<T: Real>(
     x: &PlatformVector<T>,
     P: &PlatformMatrix<T>,
+    l: Option<&Columns<T>>,
     w: &Weights<T>,
     y: T,
     r: T,
@@ -251,9 +238,8 @@ pub(crate) fn update<T: Real>(
         (x.x - x.z, pz - ps)
     } else {
         // y = z − ż·τ + D − b·τ²/2 − (s, c) turned by −ω·τ (its s).
-        let mut l: Columns<T> = [[T::zero(); 6]; 6];
-        sigma_columns(P, w, &mut l)?;
-        let t = turn(x, &l, -tau);
+        let l = l.ok_or(UkfError::NotPositiveDefinite)?;
+        let t = turn(x, l, -tau);
         let half: T = lit(0.5);
         let htau2 = half * tau * tau;
         let [mr, _] = t.mean(w);

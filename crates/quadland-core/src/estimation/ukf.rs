@@ -194,8 +194,14 @@ impl<T: Real, const N: usize> SigmaPoints<T, N, N> {
         P: &SMatrix<T, N, N>,
         w: &Weights<T>,
     ) -> Result<Self, UkfError> {
-        let chol = Cholesky::new(P * w.scale).ok_or(UkfError::NotPositiveDefinite)?;
-        let L = chol.l();
+        let L = scaled_factor(P, w).ok_or(UkfError::NotPositiveDefinite)?;
+        Ok(Self::from_factor(x, &L))
+    }
+
+    /// The Merwe points x ± columns of a given factor `L` = chol((n+λ)·P) (a filter's
+    /// [`Ukf::sigma_factor`], kept from the commit that checked P).
+    #[allow(non_snake_case)]
+    pub fn from_factor(x: &SVector<T, N>, L: &SMatrix<T, N, N>) -> Self {
         // The columns as slices of the column-major storage, element by element: no index
         // and no view, so nothing a size-optimised build (opt-level "s") keeps a bounds
         // or length check for (the firmware's link-time no-panic proof). The same
@@ -209,11 +215,11 @@ impl<T: Real, const N: usize> SigmaPoints<T, N, N> {
                 *me = xe - ce;
             }
         }
-        Ok(Self {
+        Self {
             center: *x,
             plus,
             minus,
-        })
+        }
     }
 }
 
@@ -347,6 +353,36 @@ fn symmetrise<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatrix<T, N, N>
     (m + m.transpose()) * lit::<T>(0.5)
 }
 
+/// L = chol(scale·P), the offsets of the Merwe sigma points (scale = n + λ), written over
+/// `l`: lower triangular, its strict upper triangle zero (nalgebra's factor). `false` when
+/// it does not exist (P not positive definite, to rounding; `l` is then left as it was).
+/// (A hand-written in-place factorisation with nalgebra's operations, tried for the copies
+/// around this one, ran 7 % more instructions a hover step: nalgebra's is kept.)
+#[allow(non_snake_case)]
+fn factor_into<T: Real, const N: usize>(
+    P: &SMatrix<T, N, N>,
+    scale: T,
+    l: &mut SMatrix<T, N, N>,
+) -> bool {
+    match Cholesky::new(P * scale) {
+        Some(c) => {
+            *l = c.unpack();
+            true
+        }
+        None => false,
+    }
+}
+
+/// [`factor_into`] a new matrix; `None` when it fails.
+#[allow(non_snake_case)]
+fn scaled_factor<T: Real, const N: usize>(
+    P: &SMatrix<T, N, N>,
+    w: &Weights<T>,
+) -> Option<SMatrix<T, N, N>> {
+    let mut l = SMatrix::zeros();
+    factor_into(P, w.scale, &mut l).then_some(l)
+}
+
 /// Checks a covariance handed in as configuration: finite, symmetric, and (when `pd`)
 /// positive definite, else (when not `pd`) a non-negative diagonal. Returns it symmetrised.
 #[allow(non_snake_case)]
@@ -400,6 +436,13 @@ pub struct Ukf<T: Real, Mo, const N: usize, const M: usize> {
     params: SigmaConfig<T>,
     weights: Weights<T>,
     gate: Option<T>,
+    /// L = chol((n+λ)·P) of the P committed, computed by the commit's positive-definiteness
+    /// check (that check *is* this factorisation) and kept for the next predict's or
+    /// update's sigma points: the same input and operations, so the same bits as
+    /// factorising again there, and one Cholesky per commit instead of two.
+    factor: SMatrix<T, N, N>,
+    /// `factor` is chol((n+λ)·P): `false` only after [`Ukf::inject_covariance_fault`].
+    factor_ok: bool,
 }
 
 #[allow(non_snake_case)]
@@ -425,6 +468,14 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         let R = validate_covariance("R", &R, true)?;
         let weights = params.weights(N)?;
         check_gate(gate)?;
+        let mut factor = SMatrix::zeros();
+        if !factor_into(&P, weights.scale, &mut factor) {
+            return Err(ConfigError::new(
+                "P0",
+                P.min(),
+                "positive definite (Cholesky of (n+λ)·P0 failed; min element shown)",
+            ));
+        }
         Ok(Self {
             model,
             x: x0,
@@ -434,6 +485,8 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
             params,
             weights,
             gate,
+            factor,
+            factor_ok: true,
         })
     }
 
@@ -443,6 +496,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
     #[cfg(feature = "fault-injection")]
     pub fn inject_covariance_fault(&mut self) {
         self.P = -SMatrix::<T, N, N>::identity();
+        self.factor_ok = false;
     }
 
     /// The state estimate x.
@@ -480,6 +534,16 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         &self.weights
     }
 
+    /// L = chol((n+λ)·P), the offsets of the sigma points of the current (x, P)
+    /// ([`SigmaPoints::from_factor`]); [`UkfError::NotPositiveDefinite`] when P has none.
+    pub fn sigma_factor(&self) -> Result<&SMatrix<T, N, N>, UkfError> {
+        if self.factor_ok {
+            Ok(&self.factor)
+        } else {
+            Err(UkfError::NotPositiveDefinite)
+        }
+    }
+
     /// The NIS gate (`None` = disabled).
     pub fn gate(&self) -> Option<T> {
         self.gate
@@ -513,11 +577,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         if !is_symmetric(&P) {
             return Err(UkfError::NotSymmetric);
         }
-        let P = symmetrise(&P);
-        Cholesky::new(P).ok_or(UkfError::NotPositiveDefinite)?;
-        self.x = x;
-        self.P = P;
-        Ok(())
+        self.commit(&x, &symmetrise(&P))
     }
 
     /// Time update over `dt` with input `u`, using the stored Q.
@@ -543,7 +603,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         if !all_finite(Q) {
             return Err(UkfError::NonFinite);
         }
-        let sigma = SigmaPoints::merwe(&self.x, &self.P, &self.weights)?;
+        let sigma = SigmaPoints::from_factor(&self.x, self.sigma_factor()?);
         let prop = sigma.map(|s| self.model.propagate(s, u, dt));
         if !prop.is_finite() {
             return Err(UkfError::NonFinite);
@@ -582,7 +642,7 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
             .into());
         }
         let w = self.weights;
-        let sigma = SigmaPoints::merwe(&self.x, &self.P, &w)?;
+        let sigma = SigmaPoints::from_factor(&self.x, self.sigma_factor()?);
         let ys = sigma.map(|s| h(&self.model, s));
         if !ys.is_finite() {
             return Err(UkfError::NonFinite);
@@ -617,9 +677,11 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         Ok(innovation)
     }
 
-    /// Commits (x, P) if both are finite and P is positive definite (by reference: the
-    /// structured filter computes them in place, and each move of P is a 288-byte copy in
-    /// `f64`).
+    /// Commits (x, P) if both are finite and P is positive definite, that is, if
+    /// chol((n+λ)·P) exists (n + λ > 0, so the same test as chol(P) to rounding), and keeps
+    /// that factor for the next sigma points. By reference: the structured filter computes
+    /// them in place, and each move of P is a 288-byte copy in `f64`.
+    #[inline(never)]
     pub(crate) fn commit(
         &mut self,
         x: &SVector<T, N>,
@@ -628,7 +690,11 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
         if !all_finite(x) || !all_finite(P) {
             return Err(UkfError::NonFinite);
         }
-        Cholesky::new(*P).ok_or(UkfError::NotPositiveDefinite)?;
+        // A failure leaves the factor of the P kept as it was.
+        if !factor_into(P, self.weights.scale, &mut self.factor) {
+            return Err(UkfError::NotPositiveDefinite);
+        }
+        self.factor_ok = true;
         self.x = *x;
         self.P = *P;
         Ok(())

@@ -56,14 +56,14 @@ pub(super) struct Running<T: Real> {
 }
 
 impl<T: Real> Running<T> {
-    fn new(ukf: PlatformUkf<T>) -> Self {
+    fn new(ukf: PlatformUkf<T>, carry: (T, T, T)) -> Self {
         let p0 = *ukf.P();
         Self {
             ukf,
             nis: NisMonitor::new(),
             consistency: ConsistencyMonitor::new(),
             p0,
-            carry: None,
+            carry: Some(carry),
         }
     }
 
@@ -520,34 +520,38 @@ impl<T: Real> EstimatorStage<T> {
     /// keeps collecting and the reason is kept.
     #[inline(never)]
     fn start_ukf(&mut self, fitted: Result<HoverFit<T>, HoverInitError>) {
-        let start = self.fit_start(fitted).map(|(x0, p0, gap)| {
-            let e = &self.config;
-            PlatformUkf::from_noise_densities(
-                x0,
-                p0,
-                e.noise,
-                e.range_sigma * e.range_sigma,
-                e.sigma,
-                e.gate,
-            )
-            .and_then(|u| u.with_latency(e.range_latency))
-            .map(|u| (u, gap))
-        });
-        let init_window = self.init_window;
-        match (start, &mut self.filter) {
-            (Ok(Ok((ukf, gap))), _) => {
-                self.filter = Filter::Running(Running::new(ukf));
-                if let Filter::Running(r) = &mut self.filter {
-                    r.carry = Some(gap);
+        // One filter built and moved once: each `Result` and tuple around a 1 KB filter
+        // (f32) is a copy in this frame, which is on the loop's deepest stack path.
+        let (failure, retry) = match self.fit_start(fitted) {
+            Ok((x0, p0, gap)) => {
+                let e = &self.config;
+                match PlatformUkf::from_noise_densities(
+                    x0,
+                    p0,
+                    e.noise,
+                    e.range_sigma * e.range_sigma,
+                    e.sigma,
+                    e.gate,
+                ) {
+                    Ok(mut ukf) => {
+                        if ukf.set_latency(e.range_latency).is_ok() {
+                            self.filter = Filter::Running(Running::new(ukf, gap));
+                            return;
+                        }
+                        (HoverInitFailure::Singular, false)
+                    }
+                    Err(_) => (HoverInitFailure::Singular, false),
                 }
             }
-            (Ok(Err(_)), Filter::Collecting(w)) => w.failure = Some(HoverInitFailure::Singular),
+            Err(e) => (e.into(), true),
+        };
+        let collected = self.init_window * lit(0.75);
+        if let Filter::Collecting(w) = &mut self.filter {
+            w.failure = Some(failure);
             // Keep collecting: the ring keeps the newest samples; retry every window/4.
-            (Err(e), Filter::Collecting(w)) => {
-                w.failure = Some(e.into());
-                w.collected = init_window * lit(0.75);
+            if retry {
+                w.collected = collected;
             }
-            (_, Filter::Running(_)) => {}
         }
     }
 
