@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Instructions per Lander::step under callgrind (deterministic, unlike wall time on a shared
-# machine). For each scalar type and mode it runs the probe twice, replaying N steps of the
-# segment and replaying 0, and divides the difference in total instructions (Ir) by N.
+# machine). For each scalar type and mode it runs the probe once, replaying N steps of the
+# segment, and counts only inside the probe's `run_steps` (--toggle-collect): the replayed
+# steps and nothing of the setup, divided by N. (It used to difference a run of N steps and
+# a run of 0, whose setups differed by tens of thousands of instructions: ±100–170 on the
+# 272-step landing row.)
 #   bash benches/callgrind.sh            # N = 1000 hover steps; all landing steps
 #   ANNOTATE=1 bash benches/callgrind.sh # also print the top functions of the f64 runs
 # Modes: hover (the UKF running, the range latency being measured from the dither), hover-late
@@ -19,8 +22,8 @@ for l in sys.stdin:
     if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "probe" and m.get("executable"):
         print(m["executable"])')
 
-ir() { # total Ir of one run
-    valgrind --tool=callgrind --callgrind-out-file="$1" "${@:2}" >/dev/null 2>&1
+ir() { # Ir inside run_steps of one run
+    valgrind --tool=callgrind --toggle-collect='*run_steps*' --callgrind-out-file="$1" "${@:2}" >/dev/null 2>&1
     callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ && !d {gsub(",","",$1); print $1; d = 1}'
 }
 
@@ -29,15 +32,12 @@ for ty in f64 f32; do
     for mode in hover hover-late landing; do
         # The probe caps N at the segment length and says how many it replayed.
         steps=$("$BIN" lander "$ty" "$mode" "$N" | sed -n 's/.*replayed \([0-9]*\).*/\1/p')
-        base=$(ir "$OUT/$ty-$mode-0.out" "$BIN" lander "$ty" "$mode" 0)
-        full=$(ir "$OUT/$ty-$mode-$steps.out" "$BIN" lander "$ty" "$mode" "$steps")
-        printf '%-6s %-8s %8d %14.0f\n' "$ty" "$mode" "$steps" "$(echo "($full - $base) / $steps" | bc -l)"
+        out="$OUT/$ty-$mode-$steps.out"
+        total=$(ir "$out" "$BIN" lander "$ty" "$mode" "$steps")
+        printf '%-6s %-8s %8d %14.0f\n' "$ty" "$mode" "$steps" "$(echo "$total / $steps" | bc -l)"
         if [[ "${ANNOTATE:-0}" == 1 && $ty == f64 ]]; then
-            # Collect only inside run_steps (the replayed steps), for a clean profile.
-            valgrind --tool=callgrind --toggle-collect='*run_steps*' \
-                --callgrind-out-file="$OUT/$ty-$mode-only.out" "$BIN" lander "$ty" "$mode" "$steps" >/dev/null 2>&1
-            echo "--- top functions (inclusive), $ty $mode, $steps steps only ---"
-            callgrind_annotate --inclusive=yes "$OUT/$ty-$mode-only.out" 2>/dev/null | grep -E '^ *[0-9,]+ ' | sed -n '1,25p'
+            echo "--- top functions (inclusive), $ty $mode, $steps steps ---"
+            callgrind_annotate --inclusive=yes "$out" 2>/dev/null | grep -E '^ *[0-9,]+ ' | sed -n '1,25p'
         fi
     done
 done
