@@ -81,6 +81,90 @@ pub fn check_finite<T: Real>(field: &'static str, value: T) -> Result<(), Config
     }
 }
 
+/// The bound a [`check_table`] entry enforces on its value (and the words its error
+/// gives).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Bound {
+    /// Finite and > 0, "finite and > 0": [`check_positive`].
+    Positive,
+    /// Finite and ≥ 0, "finite and >= 0": [`check_non_negative`].
+    NonNegative,
+    /// Finite, "finite": [`check_finite`].
+    Finite,
+    /// Finite and > 1, "finite and > 1".
+    AboveOne,
+    /// Finite and ≥ 1, "finite and >= 1".
+    AtLeastOne,
+    /// In (0, 1], "finite and within (0, 1]".
+    Fraction,
+}
+
+impl Bound {
+    /// Whether `x` satisfies the bound (for the first three, the comparisons of the
+    /// `check_*` function).
+    #[inline]
+    fn holds<T: Real>(self, x: T) -> bool {
+        match self {
+            Self::Positive => finite_above(x, T::zero()),
+            Self::NonNegative => finite_at_least(x, T::zero()),
+            Self::Finite => x.is_finite(),
+            Self::AboveOne => finite_above(x, T::one()),
+            Self::AtLeastOne => finite_at_least(x, T::one()),
+            Self::Fraction => finite_above(x, T::zero()) && x <= T::one(),
+        }
+    }
+
+    /// The bound in words, as its error gives it.
+    fn text(self) -> &'static str {
+        match self {
+            Self::Positive => "finite and > 0",
+            Self::NonNegative => "finite and >= 0",
+            Self::Finite => "finite",
+            Self::AboveOne => "finite and > 1",
+            Self::AtLeastOne => "finite and >= 1",
+            Self::Fraction => "finite and within (0, 1]",
+        }
+    }
+}
+
+/// Checks `values[i]` against `rules[i] = (field, bound)` in order; the first that fails
+/// gives `ConfigError::new(field, value, bound.text())`, the error [`check_positive`] &
+/// co. give: a run of such checks and one `check_table` return the same first error.
+///
+/// Why a table: each inlined `check_*` call costs ≈ 64 B of a firmware's text (two
+/// compares, and an error path storing field, bound and value and converting the value to
+/// `f64`); here a check is an entry of a constant table (the field and its bound, 12 B on
+/// a 32-bit target) and a copy of the value, and the error path exists once (Cortex-M4F
+/// firmware, measured: `scripts/firmware-qemu.sh`). Only where a `validate` is a function
+/// of its own: checks inlined into a caller whose configuration is a constant fold away,
+/// a table does not (measured: converting those grew the text). Write it with
+/// [`check_fields!`].
+#[inline(never)]
+pub(crate) fn check_table<T: Real>(
+    rules: &[(&'static str, Bound)],
+    values: &[T],
+) -> Result<(), ConfigError> {
+    for (&(field, bound), &value) in rules.iter().zip(values) {
+        if !bound.holds(value) {
+            return Err(ConfigError::new(field, value, bound.text()));
+        }
+    }
+    Ok(())
+}
+
+/// `check_fields!(Positive("dt", self.dt), NonNegative("latency", self.latency), …)`:
+/// [`check_table`] over these entries, in this order (the rules as one constant table,
+/// the values as an array).
+macro_rules! check_fields {
+    ($($bound:ident($field:expr, $value:expr)),+ $(,)?) => {
+        $crate::error::check_table(
+            &[$(($field, $crate::error::Bound::$bound)),+],
+            &[$($value),+],
+        )
+    };
+}
+pub(crate) use check_fields;
+
 /// Bad run-time input to a `step`/`predict`/`update` call. The callee's state is unchanged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputError {
@@ -143,5 +227,76 @@ pub fn check_input<T: Real>(name: &'static str, value: T) -> Result<(), InputErr
         Ok(())
     } else {
         Err(InputError::NonFinite { name })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The run of `?`-checks a table replaces.
+    fn one_by_one(v: [f64; 6]) -> Result<(), ConfigError> {
+        check_positive("a", v[0])?;
+        check_non_negative("b", v[1])?;
+        check_finite("c", v[2])?;
+        if !finite_above(v[3], 1.0) {
+            return Err(ConfigError::new("d", v[3], "finite and > 1"));
+        }
+        if !finite_at_least(v[4], 1.0) {
+            return Err(ConfigError::new("e", v[4], "finite and >= 1"));
+        }
+        if !(finite_above(v[5], 0.0) && v[5] <= 1.0) {
+            return Err(ConfigError::new("f", v[5], "finite and within (0, 1]"));
+        }
+        Ok(())
+    }
+
+    fn table(v: [f64; 6]) -> Result<(), ConfigError> {
+        check_fields!(
+            Positive("a", v[0]),
+            NonNegative("b", v[1]),
+            Finite("c", v[2]),
+            AboveOne("d", v[3]),
+            AtLeastOne("e", v[4]),
+            Fraction("f", v[5]),
+        )
+    }
+
+    /// Every entry against every kind of value: the same first error (field, bound and
+    /// value bits), or both `Ok`.
+    #[test]
+    fn a_table_gives_the_first_error_of_the_checks_in_order() {
+        let probes = [
+            f64::NAN,
+            f64::NEG_INFINITY,
+            -1.0,
+            -0.0,
+            0.0,
+            0.5,
+            1.0,
+            2.0,
+            f64::MAX,
+            f64::INFINITY,
+        ];
+        let good = [1.0, 0.0, -3.0, 2.0, 1.0, 1.0];
+        for i in 0..good.len() {
+            for &p in &probes {
+                for &q in &probes {
+                    let mut v = good;
+                    v[i] = p;
+                    v[(i + 1) % good.len()] = q;
+                    let (a, b) = (one_by_one(v), table(v));
+                    match (a, b) {
+                        (Ok(()), Ok(())) => {}
+                        (Err(x), Err(y)) => {
+                            assert_eq!((x.field, x.bound), (y.field, y.bound), "{v:?}");
+                            assert_eq!(x.value.to_bits(), y.value.to_bits(), "{v:?}");
+                        }
+                        (x, y) => panic!("{v:?}: {x:?} vs {y:?}"),
+                    }
+                }
+            }
+        }
+        assert!(table(good).is_ok());
     }
 }

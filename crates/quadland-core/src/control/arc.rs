@@ -67,8 +67,7 @@
 //! order of dt·|u̇| (see the `arc_theorem` tests).
 
 use crate::error::{
-    ConfigError, InputError, check_dt, check_input, check_non_negative, check_positive,
-    finite_above,
+    ConfigError, InputError, check_dt, check_fields, check_input, check_positive, finite_above,
 };
 use crate::reference::Reference;
 use crate::scalar::{GRAVITY, Real, lit};
@@ -156,14 +155,14 @@ impl<T: Real> ArcConfig<T> {
                 "finite and within [0, 0.9)",
             ));
         }
-        if !(finite_above(self.k_g_max, T::one())) {
-            return Err(ConfigError::new("k_g_max", self.k_g_max, "finite and > 1"));
-        }
-        check_positive("k1", self.k1)?;
-        check_positive("k2", self.k2)?;
-        check_positive("gamma", self.gamma)?;
-        check_positive("epsilon", self.epsilon)?;
-        check_non_negative("u_min", self.u_min)?;
+        check_fields!(
+            AboveOne("k_g_max", self.k_g_max),
+            Positive("k1", self.k1),
+            Positive("k2", self.k2),
+            Positive("gamma", self.gamma),
+            Positive("epsilon", self.epsilon),
+            NonNegative("u_min", self.u_min),
+        )?;
         if !(finite_above(self.u_max, self.u_min)) {
             return Err(ConfigError::new("u_max", self.u_max, "finite and > u_min"));
         }

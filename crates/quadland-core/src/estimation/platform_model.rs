@@ -35,7 +35,7 @@
 
 use super::platform_ut;
 use super::ukf::all_finite;
-use crate::error::{ConfigError, InputError, check_input, check_non_negative, check_positive};
+use crate::error::{ConfigError, InputError, check_fields, check_input, check_positive};
 use crate::estimation::MotionEstimate;
 use crate::estimation::PlatformState;
 use crate::estimation::{Model, ScalarInnovation, SigmaConfig, Ukf, UkfError};
@@ -131,11 +131,13 @@ pub struct NoiseDensities<T> {
 impl<T: Real> NoiseDensities<T> {
     /// Checks every density is finite and ≥ 0.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check_non_negative("accel", self.accel)?;
-        check_non_negative("platform", self.platform)?;
-        check_non_negative("platform_bandwidth", self.platform_bandwidth)?;
-        check_non_negative("omega", self.omega)?;
-        check_non_negative("accel_bias", self.accel_bias)
+        check_fields!(
+            NonNegative("accel", self.accel),
+            NonNegative("platform", self.platform),
+            NonNegative("platform_bandwidth", self.platform_bandwidth),
+            NonNegative("omega", self.omega),
+            NonNegative("accel_bias", self.accel_bias),
+        )
     }
 
     /// The densities at state `x`: q_p² raised by the narrow-band term β·|ω̂|·(ŝ² + ĉ²)/2

@@ -125,9 +125,11 @@ impl<T: Real> Default for SigmaConfig<T> {
 impl<T: Real> SigmaConfig<T> {
     /// Checks α > 0, β and κ finite, and n + λ = α²(n + κ) > 0 for state size `n`.
     pub fn validate(&self, n: usize) -> Result<(), ConfigError> {
-        crate::error::check_positive("alpha", self.alpha)?;
-        crate::error::check_finite("beta", self.beta)?;
-        crate::error::check_finite("kappa", self.kappa)?;
+        crate::error::check_fields!(
+            Positive("alpha", self.alpha),
+            Finite("beta", self.beta),
+            Finite("kappa", self.kappa),
+        )?;
         let c = self.alpha * self.alpha * (T::from_count(n) + self.kappa);
         if c.is_finite() && c > T::zero() {
             Ok(())

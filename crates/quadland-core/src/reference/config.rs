@@ -83,16 +83,12 @@ impl<T: Real> GeneratorConfig<T> {
                 "finite, < 0 and > -g",
             ));
         }
-        crate::error::check_positive("a_max", self.a_max)?;
-        if !(crate::error::finite_at_least(self.accel_margin, T::one())) {
-            return Err(ConfigError::new(
-                "accel_margin",
-                self.accel_margin,
-                "finite and >= 1",
-            ));
-        }
-        crate::error::check_non_negative("touchdown_tolerance", self.touchdown_tolerance)?;
-        crate::error::check_non_negative("max_touchdown_speed", self.max_touchdown_speed)?;
+        crate::error::check_fields!(
+            Positive("a_max", self.a_max),
+            AtLeastOne("accel_margin", self.accel_margin),
+            NonNegative("touchdown_tolerance", self.touchdown_tolerance),
+            NonNegative("max_touchdown_speed", self.max_touchdown_speed),
+        )?;
         if !(self.decel_reserve.is_finite()
             && self.decel_reserve >= T::zero()
             && self.decel_reserve < lit(0.5))
