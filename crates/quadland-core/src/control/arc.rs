@@ -145,10 +145,8 @@ impl<T: Real> ArcConfig<T> {
     /// Checks every field against its bound (see the field docs); the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_positive("mass", self.mass)?;
-        if !(self.mass_uncertainty.is_finite()
-            && self.mass_uncertainty >= T::zero()
-            && self.mass_uncertainty < lit(0.9))
-        {
+        // Both bounds finite: NaN and ±∞ fail the comparisons (no class test needed).
+        if !(self.mass_uncertainty >= T::zero() && self.mass_uncertainty < lit(0.9)) {
             return Err(ConfigError::new(
                 "mass_uncertainty",
                 self.mass_uncertainty,

@@ -224,7 +224,8 @@ pub const MAX_RANGE_LATENCY: f64 = 0.05;
 
 /// Checks a range latency: finite and in [0, [`MAX_RANGE_LATENCY`]] s.
 pub fn check_latency<T: Real>(field: &'static str, latency: T) -> Result<(), ConfigError> {
-    if latency.is_finite() && latency >= T::zero() && latency <= lit(MAX_RANGE_LATENCY) {
+    // Both bounds finite: NaN and ±∞ fail the comparisons (no class test needed).
+    if latency >= T::zero() && latency <= lit(MAX_RANGE_LATENCY) {
         Ok(())
     } else {
         Err(ConfigError::new(field, latency, "within [0, 0.05] s"))
@@ -521,7 +522,7 @@ impl<T: Real> PlatformUkf<T> {
     /// (ŝ'ω̂)²·q_ω²h³/3 + ĉ'²·q_ω²h to σ_żd² (first order, at the predicted ŝ', ĉ').
     /// With a fixed Q (no densities) only P's part is included.
     pub fn predict_platform(&self, horizon: T) -> Result<(PlatformState<T>, T, T), UkfError> {
-        if !(horizon.is_finite() && horizon >= T::zero()) {
+        if !crate::error::finite_at_least(horizon, T::zero()) {
             return Err(UkfError::Input(InputError::NonFinite { name: "horizon" }));
         }
         let x = self.ukf.x();

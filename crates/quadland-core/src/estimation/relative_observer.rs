@@ -506,8 +506,9 @@ impl<T: Real> RelativeObserver<T> {
         let r = c.range_sigma * c.range_sigma;
         let ph = self.p * h;
         let s = h.dot(&ph) + r;
-        // S > 0 always (R > 0, P ⪰ 0); a NaN S fails `is_finite` and is refused too.
-        if !s.is_finite() || s <= T::zero() {
+        // S > 0 always (R > 0, P ⪰ 0); a NaN or infinite S fails the comparisons and is
+        // refused too.
+        if !crate::error::finite_above(s, T::zero()) {
             return false;
         }
         let innovation = y - (h.dot(&self.x) + known);
@@ -565,7 +566,7 @@ impl<T: Real> RelativeObserver<T> {
     /// Sets the deck-jerk density q_j (> 0 and finite; otherwise nothing changes and
     /// `false` is returned): the caller may follow the deck it estimates.
     pub fn set_deck_jerk(&mut self, q_j: T) -> bool {
-        if q_j.is_finite() && q_j > T::zero() {
+        if crate::error::finite_above(q_j, T::zero()) {
             self.config.deck_jerk = q_j;
             true
         } else {
@@ -653,7 +654,7 @@ fn update<T: Real>(
 ) {
     let ph = *p * h;
     let s = h.dot(&ph) + r;
-    if !s.is_finite() || s <= T::zero() {
+    if !crate::error::finite_above(s, T::zero()) {
         return;
     }
     let k = ph / s;

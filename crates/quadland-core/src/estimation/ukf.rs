@@ -131,7 +131,7 @@ impl<T: Real> SigmaConfig<T> {
             Finite("kappa", self.kappa),
         )?;
         let c = self.alpha * self.alpha * (T::from_count(n) + self.kappa);
-        if c.is_finite() && c > T::zero() {
+        if crate::error::finite_above(c, T::zero()) {
             Ok(())
         } else {
             Err(ConfigError::new(

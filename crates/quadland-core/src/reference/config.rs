@@ -89,10 +89,8 @@ impl<T: Real> GeneratorConfig<T> {
             NonNegative("touchdown_tolerance", self.touchdown_tolerance),
             NonNegative("max_touchdown_speed", self.max_touchdown_speed),
         )?;
-        if !(self.decel_reserve.is_finite()
-            && self.decel_reserve >= T::zero()
-            && self.decel_reserve < lit(0.5))
-        {
+        // Both bounds finite: NaN and ±∞ fail the comparisons (no class test needed).
+        if !(self.decel_reserve >= T::zero() && self.decel_reserve < lit(0.5)) {
             return Err(ConfigError::new(
                 "decel_reserve",
                 self.decel_reserve,

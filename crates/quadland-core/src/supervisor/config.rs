@@ -268,10 +268,8 @@ impl<T: Real> LanderConfig<T> {
         check_positive("trigger.horizon", self.trigger.horizon)?;
         self.window.validate()?;
         let cap: T = lit(crate::estimation::HOVER_INIT_MAX_WINDOW);
-        if !(self.init_window.is_finite()
-            && self.init_window >= lit(1.0)
-            && self.init_window <= cap)
-        {
+        // Both bounds finite: NaN and ±∞ fail the comparisons (no class test needed).
+        if !(self.init_window >= lit(1.0) && self.init_window <= cap) {
             return Err(ConfigError::new(
                 "init_window",
                 self.init_window,

@@ -49,7 +49,7 @@ impl<T: Real> NisMonitor<T> {
     /// Adds one NIS value. Non-finite values are ignored (they never come from a healthy
     /// filter, whose errors are reported separately).
     pub fn push(&mut self, nis: T) {
-        if !nis.is_finite() || nis < T::zero() {
+        if !crate::error::finite_at_least(nis, T::zero()) {
             return;
         }
         if let Some(slot) = self.ring.get_mut(self.next) {
