@@ -57,7 +57,8 @@ mod firmware {
 
     /// SYS_WRITE until everything is written or the host reports an error. (Written here
     /// rather than `hio::HostStream::write_all`, whose slice arithmetic keeps a panic path
-    /// the optimiser cannot remove.)
+    /// the optimiser cannot remove.) Out of line: every report line calls it.
+    #[inline(never)]
     fn host_write(fd: usize, mut buf: &[u8]) {
         while !buf.is_empty() {
             // SAFETY: SYS_WRITE reads `buf.len()` bytes from `buf`; returns bytes NOT written.
@@ -113,21 +114,18 @@ mod firmware {
         if let Some(fd) = host_stdout() {
             let mut sink = |b: &[u8]| host_write(fd, b);
             report::write_report(&outcome, &mut sink);
+            // The two stack lines in one buffer (≈ 90 of its 160 bytes).
             let mut l = report::Line::new();
             l.str("stack_high_water_bytes=").u32(hwm as u32);
             l.str(" (of ").u32(ram_free as u32).str(" free)\n");
-            sink(l.as_bytes());
-            let mut l = report::Line::new();
             l.str("stack_build_bytes=").u32(hwm_build as u32);
             l.str(" stack_loop_bytes=").u32(hwm_loop as u32).str("\n");
             sink(l.as_bytes());
-            let mut l = report::Line::new();
-            l.str(if outcome.landed {
-                "RESULT: PASS\n"
+            sink(if outcome.landed {
+                b"RESULT: PASS\n"
             } else {
-                "RESULT: FAIL\n"
+                b"RESULT: FAIL\n"
             });
-            sink(l.as_bytes());
         }
         debug::exit(if outcome.landed {
             debug::EXIT_SUCCESS

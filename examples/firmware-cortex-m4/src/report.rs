@@ -30,7 +30,9 @@ impl Line {
         self.buf.get(..self.len).unwrap_or(&[])
     }
 
-    /// Appends one byte (dropped when full).
+    /// Appends one byte (dropped when full). Out of line, as [`Line::str`]: the report calls
+    /// them at many places, and each inlined copy costs more text than the call.
+    #[inline(never)]
     pub fn byte(&mut self, b: u8) -> &mut Self {
         if let Some(slot) = self.buf.get_mut(self.len) {
             *slot = b;
@@ -40,6 +42,7 @@ impl Line {
     }
 
     /// Appends a string.
+    #[inline(never)]
     pub fn str(&mut self, s: &str) -> &mut Self {
         for &b in s.as_bytes() {
             self.byte(b);
