@@ -43,6 +43,22 @@ mod firmware {
 
     const PAINT: u32 = 0x5AFE_C0DE;
 
+    /// The board's external interrupts: 32 on the AN386 (QEMU's `hw/arm/mps2.c` gives the
+    /// AN385/AN386 NVIC `num-irq` 32).
+    const IRQS: usize = 32;
+
+    unsafe extern "C" {
+        // cortex-m-rt's default handler (link.x: DefaultHandler = DefaultHandler_).
+        fn DefaultHandler();
+    }
+
+    /// The interrupt part of the vector table (cortex-m-rt's "device" feature: the
+    /// application provides it), every vector the default handler: none is enabled. Sized
+    /// to the board, not cortex-m-rt's generic 240 vectors (832 B of text less).
+    #[unsafe(link_section = ".vector_table.interrupts")]
+    #[unsafe(no_mangle)]
+    static __INTERRUPTS: [unsafe extern "C" fn(); IRQS] = [DefaultHandler; IRQS];
+
     /// The Lander's home: a static (in .bss, 8-aligned), built in place by
     /// [`scenario::make_lander`], so that the control loop's stack holds none of it.
     static mut LANDER: MaybeUninit<Lander<f32>> = MaybeUninit::uninit();
