@@ -1195,8 +1195,10 @@ impl<T: Real> FitJob<T> {
             .ok_or(HoverInitError::Singular)?
             .inverse();
         let qa = cfg.accel_density * cfg.accel_density;
-        // With the integrated-accelerometer sandwich (`sandwich`).
-        let cov = jtj_inv * sigma2 + jtj_inv * jkj * jtj_inv;
+        // With the integrated-accelerometer sandwich (`sandwich`); the sandwich's covariance
+        // J⁻¹·K·J⁻¹ is also cov_h0's (below): formed once, the same products.
+        let sandwich_cov = jtj_inv * jkj * jtj_inv;
+        let cov = jtj_inv * sigma2 + sandwich_cov;
 
         // 3. Significance, twice: the classical F statistic of the sinusoid against the
         // trend-only fit, F = ((RSS₀ − RSS)/2)/(RSS/(n − 5)), which assumes white
@@ -1209,7 +1211,7 @@ impl<T: Real> FitJob<T> {
         // Under "no sinusoid" the residuals are range noise (white, σ² ≤ RSS/(n − 6)) plus
         // the integrated accelerometer noise: no AR(1) factor here (residual colour beyond
         // the accelerometer's is deck motion, i.e. signal).
-        let cov_h0 = jtj_inv * (rss / (nf - lit(6.0))) + jtj_inv * jkj * jtj_inv;
+        let cov_h0 = jtj_inv * (rss / (nf - lit(6.0))) + sandwich_cov;
         // (Element access by `get`, not `fixed_view`: no bounds assertion to prove away.)
         let el = |i: usize, j: usize| cov_h0.get((i, j)).copied().unwrap_or(T::zero());
         let cpq = SMatrix::<T, 2, 2>::new(el(3, 3), el(3, 4), el(4, 3), el(4, 4));
