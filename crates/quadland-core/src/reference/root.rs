@@ -98,7 +98,17 @@ pub(crate) struct Root<T> {
 
 /// Safeguarded Newton for an increasing `f` on `search`'s bracket. `f(x)` returns (f(x),
 /// f'(x)); a derivative that is not > 0 (or not finite) makes that step a bisection.
+///
+/// One copy of the search for every `f` (it takes `f` as `dyn`): the solver's four
+/// searches were four copies of it, ≈ 380 B of a firmware's text each.
+#[inline]
 pub(crate) fn safe_newton<T: Real>(search: &Search<T>, mut f: impl FnMut(T) -> (T, T)) -> Root<T> {
+    search_root(search, &mut f)
+}
+
+/// [`safe_newton`] itself.
+#[inline(never)]
+fn search_root<T: Real>(search: &Search<T>, f: &mut dyn FnMut(T) -> (T, T)) -> Root<T> {
     let (lo0, hi0) = (search.lo, search.hi);
     let (mut lo, mut hi) = (lo0, hi0);
     let half: T = lit(0.5);
