@@ -625,6 +625,9 @@ impl<T: Real> EstimatorStage<T> {
     /// samples are measurements (y and the accelerometer), valid whatever the filter made
     /// of them; a platform that changed its motion fails the fit's F test or, later, the
     /// NIS monitor again, each time on newer data.
+    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
+    /// than the call.)
+    #[cfg_attr(target_os = "none", inline(never))]
     pub(super) fn restart(&mut self) {
         // A fit in progress (a latency re-dated the window under it) is dropped.
         self.init.freeze(false);
