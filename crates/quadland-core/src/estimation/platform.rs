@@ -86,6 +86,9 @@ impl<T: Real> PlatformState<T> {
     }
 
     /// Amplitude A = √(s² + c²), m.
+    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
+    /// than the call.)
+    #[cfg_attr(target_os = "none", inline(never))]
     pub fn amplitude(&self) -> T {
         (self.s * self.s + self.c * self.c).sqrt()
     }

@@ -779,6 +779,9 @@ impl<T: Real> EstimatorStage<T> {
     }
 
     /// `true` when the UKF runs and its mean NIS over a full window exceeds `threshold`.
+    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
+    /// than the call.)
+    #[cfg_attr(target_os = "none", inline(never))]
     pub(super) fn nis_exceeds(&self, threshold: T) -> bool {
         self.running().is_some_and(|r| r.nis.exceeds(threshold))
     }
