@@ -222,6 +222,11 @@ pub fn check_dt<T: Real>(dt: T) -> Result<(), InputError> {
 }
 
 /// `Ok` if `value` is finite, else [`InputError::NonFinite`] naming `name`.
+///
+/// Out of line on a firmware target: the step functions call it at some twenty places,
+/// and inlined, each test with its error cost more text than the call (512 B of the
+/// Cortex-M4F firmware's, measured; the host's code generation is unchanged).
+#[cfg_attr(target_os = "none", inline(never))]
 pub fn check_input<T: Real>(name: &'static str, value: T) -> Result<(), InputError> {
     if value.is_finite() {
         Ok(())

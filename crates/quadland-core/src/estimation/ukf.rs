@@ -325,7 +325,9 @@ impl<T: Real> From<Innovation<T, 1>> for ScalarInnovation<T> {
     }
 }
 
-/// `true` when every element is finite.
+/// `true` when every element is finite. (Out of line on a firmware target: inlined at each
+/// of its callers it cost more text than the call.)
+#[cfg_attr(target_os = "none", inline(never))]
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
     // Over the storage's slice: nalgebra's element iterator costs a dozen instructions an
     // element here, the slice's one or two. A fold of `&`, not `all`: no exit per element,
