@@ -202,7 +202,9 @@ impl fmt::Display for InputError {
 
 impl core::error::Error for InputError {}
 
-/// `Ok` if `value` is finite and |value| ≤ `limit`.
+/// `Ok` if `value` is finite and |value| ≤ `limit`. (Out of line on a firmware target, as
+/// [`check_input`].)
+#[cfg_attr(target_os = "none", inline(never))]
 pub fn check_bounded<T: Real>(name: &'static str, value: T, limit: u32) -> Result<(), InputError> {
     check_input(name, value)?;
     if value.abs() <= crate::scalar::lit(f64::from(limit)) {
