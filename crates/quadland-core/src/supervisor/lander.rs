@@ -192,8 +192,8 @@ impl<T: Real> Lander<T> {
         // Fails only on limits that `validate` accepted: checked here once, so that every
         // landing can build its generator from them.
         TrajectoryGenerator::new(config.limits)?;
-        config.arc.validate()?;
-        config.window.validate()?;
+        // (The ARC's and the landing window's own checks, which `ArcController::new` and
+        // `LandingWindow::new` make, are part of `config.validate()` above.)
         Ok(())
     }
 
