@@ -91,8 +91,6 @@ pub(crate) enum Bound {
     NonNegative,
     /// Finite, "finite": [`check_finite`].
     Finite,
-    /// Finite and > 1, "finite and > 1".
-    AboveOne,
     /// Finite and ≥ 1, "finite and >= 1".
     AtLeastOne,
     /// In (0, 1], "finite and within (0, 1]".
@@ -108,7 +106,6 @@ impl Bound {
             Self::Positive => finite_above(x, T::zero()),
             Self::NonNegative => finite_at_least(x, T::zero()),
             Self::Finite => x.is_finite(),
-            Self::AboveOne => finite_above(x, T::one()),
             Self::AtLeastOne => finite_at_least(x, T::one()),
             Self::Fraction => finite_above(x, T::zero()) && x <= T::one(),
         }
@@ -120,7 +117,6 @@ impl Bound {
             Self::Positive => "finite and > 0",
             Self::NonNegative => "finite and >= 0",
             Self::Finite => "finite",
-            Self::AboveOne => "finite and > 1",
             Self::AtLeastOne => "finite and >= 1",
             Self::Fraction => "finite and within (0, 1]",
         }
@@ -246,9 +242,7 @@ mod tests {
         check_positive("a", v[0])?;
         check_non_negative("b", v[1])?;
         check_finite("c", v[2])?;
-        if !finite_above(v[3], 1.0) {
-            return Err(ConfigError::new("d", v[3], "finite and > 1"));
-        }
+        check_positive("d", v[3])?;
         if !finite_at_least(v[4], 1.0) {
             return Err(ConfigError::new("e", v[4], "finite and >= 1"));
         }
@@ -263,7 +257,7 @@ mod tests {
             Positive("a", v[0]),
             NonNegative("b", v[1]),
             Finite("c", v[2]),
-            AboveOne("d", v[3]),
+            Positive("d", v[3]),
             AtLeastOne("e", v[4]),
             Fraction("f", v[5]),
         )

@@ -67,7 +67,8 @@
 //! order of dt·|u̇| (see the `arc_theorem` tests).
 
 use crate::error::{
-    ConfigError, InputError, check_dt, check_fields, check_input, check_positive, finite_above,
+    ConfigError, InputError, check_dt, check_input, check_non_negative, check_positive,
+    finite_above,
 };
 use crate::reference::Reference;
 use crate::scalar::{GRAVITY, Real, lit};
@@ -153,14 +154,16 @@ impl<T: Real> ArcConfig<T> {
                 "finite and within [0, 0.9)",
             ));
         }
-        check_fields!(
-            AboveOne("k_g_max", self.k_g_max),
-            Positive("k1", self.k1),
-            Positive("k2", self.k2),
-            Positive("gamma", self.gamma),
-            Positive("epsilon", self.epsilon),
-            NonNegative("u_min", self.u_min),
-        )?;
+        // Checks written out, not a `check_fields!` table: on a firmware whose configuration
+        // is a constant they fold away, a table does not (measured: the table cost 76 B).
+        if !(finite_above(self.k_g_max, T::one())) {
+            return Err(ConfigError::new("k_g_max", self.k_g_max, "finite and > 1"));
+        }
+        check_positive("k1", self.k1)?;
+        check_positive("k2", self.k2)?;
+        check_positive("gamma", self.gamma)?;
+        check_positive("epsilon", self.epsilon)?;
+        check_non_negative("u_min", self.u_min)?;
         if !(finite_above(self.u_max, self.u_min)) {
             return Err(ConfigError::new("u_max", self.u_max, "finite and > u_min"));
         }
