@@ -89,25 +89,19 @@ pub(crate) enum Bound {
     Positive,
     /// Finite and ≥ 0, "finite and >= 0": [`check_non_negative`].
     NonNegative,
-    /// Finite, "finite": [`check_finite`].
-    Finite,
     /// Finite and ≥ 1, "finite and >= 1".
     AtLeastOne,
-    /// In (0, 1], "finite and within (0, 1]".
-    Fraction,
 }
 
 impl Bound {
-    /// Whether `x` satisfies the bound (for the first three, the comparisons of the
-    /// `check_*` function).
+    /// Whether `x` satisfies the bound (the comparisons of [`check_positive`],
+    /// [`check_non_negative`], or [`finite_at_least`] with 1).
     #[inline]
     fn holds<T: Real>(self, x: T) -> bool {
         match self {
             Self::Positive => finite_above(x, T::zero()),
             Self::NonNegative => finite_at_least(x, T::zero()),
-            Self::Finite => x.is_finite(),
             Self::AtLeastOne => finite_at_least(x, T::one()),
-            Self::Fraction => finite_above(x, T::zero()) && x <= T::one(),
         }
     }
 
@@ -116,9 +110,7 @@ impl Bound {
         match self {
             Self::Positive => "finite and > 0",
             Self::NonNegative => "finite and >= 0",
-            Self::Finite => "finite",
             Self::AtLeastOne => "finite and >= 1",
-            Self::Fraction => "finite and within (0, 1]",
         }
     }
 }
@@ -130,10 +122,13 @@ impl Bound {
 /// Why a table: each inlined `check_*` call costs ≈ 64 B of a firmware's text (two
 /// compares, and an error path storing field, bound and value and converting the value to
 /// `f64`); here a check is an entry of a constant table (the field and its bound, 12 B on
-/// a 32-bit target) and a copy of the value, and the error path exists once (Cortex-M4F
-/// firmware, measured: `scripts/firmware-qemu.sh`). Only where a `validate` is a function
-/// of its own: checks inlined into a caller whose configuration is a constant fold away,
-/// a table does not (measured: converting those grew the text). Write it with
+/// a 32-bit target) and a copy of the value, and the error path exists once. It pays where
+/// a configuration is checked at run time: `GeneratorConfig::validate` (every plan) and
+/// `NoiseDensities::validate` (every start of the UKF). Where the checks run on a
+/// configuration the compiler knows (a firmware's constant `LanderConfig`, checked by
+/// `Lander::new_in`) they fold away when written out, and a table would not (measured on
+/// the Cortex-M4F firmware, `scripts/firmware-qemu.sh`: the ARC's, the landing window's and
+/// the sigma points' checks as tables cost 76, 332 and 76 B). Write it with
 /// [`check_fields!`].
 #[inline(never)]
 pub(crate) fn check_table<T: Real>(
@@ -241,13 +236,13 @@ mod tests {
     fn one_by_one(v: [f64; 6]) -> Result<(), ConfigError> {
         check_positive("a", v[0])?;
         check_non_negative("b", v[1])?;
-        check_finite("c", v[2])?;
-        check_positive("d", v[3])?;
-        if !finite_at_least(v[4], 1.0) {
-            return Err(ConfigError::new("e", v[4], "finite and >= 1"));
+        if !finite_at_least(v[2], 1.0) {
+            return Err(ConfigError::new("c", v[2], "finite and >= 1"));
         }
-        if !(finite_above(v[5], 0.0) && v[5] <= 1.0) {
-            return Err(ConfigError::new("f", v[5], "finite and within (0, 1]"));
+        check_non_negative("d", v[3])?;
+        check_positive("e", v[4])?;
+        if !finite_at_least(v[5], 1.0) {
+            return Err(ConfigError::new("f", v[5], "finite and >= 1"));
         }
         Ok(())
     }
@@ -256,10 +251,10 @@ mod tests {
         check_fields!(
             Positive("a", v[0]),
             NonNegative("b", v[1]),
-            Finite("c", v[2]),
-            Positive("d", v[3]),
-            AtLeastOne("e", v[4]),
-            Fraction("f", v[5]),
+            AtLeastOne("c", v[2]),
+            NonNegative("d", v[3]),
+            Positive("e", v[4]),
+            AtLeastOne("f", v[5]),
         )
     }
 
@@ -279,7 +274,7 @@ mod tests {
             f64::MAX,
             f64::INFINITY,
         ];
-        let good = [1.0, 0.0, -3.0, 2.0, 1.0, 1.0];
+        let good = [1.0, 0.0, 1.0, 2.0, 0.5, 3.0];
         for i in 0..good.len() {
             for &p in &probes {
                 for &q in &probes {

@@ -124,12 +124,13 @@ impl<T: Real> Default for SigmaConfig<T> {
 
 impl<T: Real> SigmaConfig<T> {
     /// Checks α > 0, β and κ finite, and n + λ = α²(n + κ) > 0 for state size `n`.
+    /// (Inlined on a firmware target: `Lander::new_in` checks a constant configuration
+    /// there, and these checks then fold away.)
+    #[cfg_attr(target_os = "none", inline(always))]
     pub fn validate(&self, n: usize) -> Result<(), ConfigError> {
-        crate::error::check_fields!(
-            Positive("alpha", self.alpha),
-            Finite("beta", self.beta),
-            Finite("kappa", self.kappa),
-        )?;
+        crate::error::check_positive("alpha", self.alpha)?;
+        crate::error::check_finite("beta", self.beta)?;
+        crate::error::check_finite("kappa", self.kappa)?;
         let c = self.alpha * self.alpha * (T::from_count(n) + self.kappa);
         if crate::error::finite_above(c, T::zero()) {
             Ok(())

@@ -129,13 +129,28 @@ impl<T: Real> Default for LandingWindowConfig<T> {
     }
 }
 
+fn in_open_closed<T: Real>(
+    field: &'static str,
+    value: T,
+    hi: T,
+    bound: &'static str,
+) -> Result<(), ConfigError> {
+    if crate::error::finite_above(value, T::zero()) && value <= hi {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, value, bound))
+    }
+}
+
 impl<T: Real> LandingWindowConfig<T> {
     /// Checks every field against the bound in its doc; the error names the field.
+    /// (Inlined on a firmware target: its caller there, `Lander::new_in`, checks a constant
+    /// configuration, and these checks then fold away; out of line, as tables, they cost
+    /// 600 B more.)
+    #[cfg_attr(target_os = "none", inline(always))]
     pub fn validate(&self) -> Result<(), ConfigError> {
-        crate::error::check_fields!(
-            Positive("sample_period", self.sample_period),
-            Positive("horizon", self.horizon),
-        )?;
+        crate::error::check_positive("sample_period", self.sample_period)?;
+        crate::error::check_positive("horizon", self.horizon)?;
         let most: T = T::from_count(LANDING_WINDOW_PREDICTIONS - 2);
         if self.horizon > most * self.sample_period {
             return Err(ConfigError::new(
@@ -159,14 +174,22 @@ impl<T: Real> LandingWindowConfig<T> {
                 "finite and within (0, 0.5)",
             ));
         }
-        crate::error::check_fields!(
-            Positive("tolerated_error", self.tolerated_error),
-            NonNegative("min_observation", self.min_observation),
-            NonNegative("min_periods", self.min_periods),
-            Fraction("max_speed_fraction", self.max_speed_fraction),
-            Fraction("max_accel_fraction", self.max_accel_fraction),
-            Positive("quiescent_speed", self.quiescent_speed),
-        )
+        crate::error::check_positive("tolerated_error", self.tolerated_error)?;
+        crate::error::check_non_negative("min_observation", self.min_observation)?;
+        crate::error::check_non_negative("min_periods", self.min_periods)?;
+        in_open_closed(
+            "max_speed_fraction",
+            self.max_speed_fraction,
+            T::one(),
+            "finite and within (0, 1]",
+        )?;
+        in_open_closed(
+            "max_accel_fraction",
+            self.max_accel_fraction,
+            T::one(),
+            "finite and within (0, 1]",
+        )?;
+        crate::error::check_positive("quiescent_speed", self.quiescent_speed)
     }
 }
 
