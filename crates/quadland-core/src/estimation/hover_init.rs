@@ -712,9 +712,6 @@ pub struct FitJob<T: Real> {
 
 /// r ≈ c0 + c1·u + c2·u² + p·sin ωτ + q·cos ωτ at θ = (c0, c1, c2, p, q, ω) and its
 /// Jacobian in θ.
-/// (Out of line on a firmware target: inlined at each of its callers it cost more text
-/// than the call.)
-#[cfg_attr(target_os = "none", inline(never))]
 fn model<T: Real>(inv_span: T, theta: &SVector<T, 6>, tau: T) -> (T, SVector<T, 6>) {
     let u = tau * inv_span;
     let (s, c) = (theta.b * tau).sincos();

@@ -295,9 +295,6 @@ impl<T: Real> LatencyEstimator<T> {
 
     /// The 4-term Blackman–Harris weight at τ/T, cos 2p and cos 3p from cos p by the
     /// Chebyshev identities (2c² − 1, (4c² − 3)·c): one cosine a sample, not three.
-    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
-    /// than the call.)
-    #[cfg_attr(target_os = "none", inline(never))]
     fn window(tau: T, block: T) -> T {
         let c = (T::two_pi() * tau / block).cosine();
         let c2 = c * c;
