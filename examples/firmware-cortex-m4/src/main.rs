@@ -43,6 +43,22 @@ mod firmware {
 
     const PAINT: u32 = 0x5AFE_C0DE;
 
+    /// The board's external interrupts: 32 on the AN386 (QEMU's `hw/arm/mps2.c` gives the
+    /// AN385/AN386 NVIC `num-irq` 32).
+    const IRQS: usize = 32;
+
+    unsafe extern "C" {
+        // cortex-m-rt's default handler (link.x: DefaultHandler = DefaultHandler_).
+        fn DefaultHandler();
+    }
+
+    /// The interrupt part of the vector table (cortex-m-rt's "device" feature: the
+    /// application provides it), every vector the default handler: none is enabled. Sized
+    /// to the board, not cortex-m-rt's generic 240 vectors (832 B of text less).
+    #[unsafe(link_section = ".vector_table.interrupts")]
+    #[unsafe(no_mangle)]
+    static __INTERRUPTS: [unsafe extern "C" fn(); IRQS] = [DefaultHandler; IRQS];
+
     /// The Lander's home: a static (in .bss, 8-aligned), built in place by
     /// [`scenario::make_lander`], so that the control loop's stack holds none of it.
     static mut LANDER: MaybeUninit<Lander<f32>> = MaybeUninit::uninit();
@@ -57,7 +73,8 @@ mod firmware {
 
     /// SYS_WRITE until everything is written or the host reports an error. (Written here
     /// rather than `hio::HostStream::write_all`, whose slice arithmetic keeps a panic path
-    /// the optimiser cannot remove.)
+    /// the optimiser cannot remove.) Out of line: every report line calls it.
+    #[inline(never)]
     fn host_write(fd: usize, mut buf: &[u8]) {
         while !buf.is_empty() {
             // SAFETY: SYS_WRITE reads `buf.len()` bytes from `buf`; returns bytes NOT written.
@@ -113,21 +130,18 @@ mod firmware {
         if let Some(fd) = host_stdout() {
             let mut sink = |b: &[u8]| host_write(fd, b);
             report::write_report(&outcome, &mut sink);
+            // The two stack lines in one buffer (≈ 90 of its 160 bytes).
             let mut l = report::Line::new();
             l.str("stack_high_water_bytes=").u32(hwm as u32);
             l.str(" (of ").u32(ram_free as u32).str(" free)\n");
-            sink(l.as_bytes());
-            let mut l = report::Line::new();
             l.str("stack_build_bytes=").u32(hwm_build as u32);
             l.str(" stack_loop_bytes=").u32(hwm_loop as u32).str("\n");
             sink(l.as_bytes());
-            let mut l = report::Line::new();
-            l.str(if outcome.landed {
-                "RESULT: PASS\n"
+            sink(if outcome.landed {
+                b"RESULT: PASS\n"
             } else {
-                "RESULT: FAIL\n"
+                b"RESULT: FAIL\n"
             });
-            sink(l.as_bytes());
         }
         debug::exit(if outcome.landed {
             debug::EXIT_SUCCESS

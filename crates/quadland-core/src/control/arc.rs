@@ -146,16 +146,16 @@ impl<T: Real> ArcConfig<T> {
     /// Checks every field against its bound (see the field docs); the error names the field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_positive("mass", self.mass)?;
-        if !(self.mass_uncertainty.is_finite()
-            && self.mass_uncertainty >= T::zero()
-            && self.mass_uncertainty < lit(0.9))
-        {
+        // Both bounds finite: NaN and ±∞ fail the comparisons (no class test needed).
+        if !(self.mass_uncertainty >= T::zero() && self.mass_uncertainty < lit(0.9)) {
             return Err(ConfigError::new(
                 "mass_uncertainty",
                 self.mass_uncertainty,
                 "finite and within [0, 0.9)",
             ));
         }
+        // Checks written out, not a `check_fields!` table: on a firmware whose configuration
+        // is a constant they fold away, a table does not (measured: the table cost 76 B).
         if !(finite_above(self.k_g_max, T::one())) {
             return Err(ConfigError::new("k_g_max", self.k_g_max, "finite and > 1"));
         }

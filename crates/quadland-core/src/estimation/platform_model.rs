@@ -35,7 +35,7 @@
 
 use super::platform_ut;
 use super::ukf::all_finite;
-use crate::error::{ConfigError, InputError, check_input, check_non_negative, check_positive};
+use crate::error::{ConfigError, InputError, check_fields, check_input, check_positive};
 use crate::estimation::MotionEstimate;
 use crate::estimation::PlatformState;
 use crate::estimation::{Model, ScalarInnovation, SigmaConfig, Ukf, UkfError};
@@ -131,11 +131,13 @@ pub struct NoiseDensities<T> {
 impl<T: Real> NoiseDensities<T> {
     /// Checks every density is finite and ≥ 0.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check_non_negative("accel", self.accel)?;
-        check_non_negative("platform", self.platform)?;
-        check_non_negative("platform_bandwidth", self.platform_bandwidth)?;
-        check_non_negative("omega", self.omega)?;
-        check_non_negative("accel_bias", self.accel_bias)
+        check_fields!(
+            NonNegative("accel", self.accel),
+            NonNegative("platform", self.platform),
+            NonNegative("platform_bandwidth", self.platform_bandwidth),
+            NonNegative("omega", self.omega),
+            NonNegative("accel_bias", self.accel_bias),
+        )
     }
 
     /// The densities at state `x`: q_p² raised by the narrow-band term β·|ω̂|·(ŝ² + ĉ²)/2
@@ -222,7 +224,8 @@ pub const MAX_RANGE_LATENCY: f64 = 0.05;
 
 /// Checks a range latency: finite and in [0, [`MAX_RANGE_LATENCY`]] s.
 pub fn check_latency<T: Real>(field: &'static str, latency: T) -> Result<(), ConfigError> {
-    if latency.is_finite() && latency >= T::zero() && latency <= lit(MAX_RANGE_LATENCY) {
+    // Both bounds finite: NaN and ±∞ fail the comparisons (no class test needed).
+    if latency >= T::zero() && latency <= lit(MAX_RANGE_LATENCY) {
         Ok(())
     } else {
         Err(ConfigError::new(field, latency, "within [0, 0.05] s"))
@@ -545,7 +548,7 @@ impl<T: Real> PlatformUkf<T> {
     /// (ŝ'ω̂)²·q_ω²h³/3 + ĉ'²·q_ω²h to σ_żd² (first order, at the predicted ŝ', ĉ').
     /// With a fixed Q (no densities) only P's part is included.
     pub fn predict_platform(&self, horizon: T) -> Result<(PlatformState<T>, T, T), UkfError> {
-        if !(horizon.is_finite() && horizon >= T::zero()) {
+        if !crate::error::finite_at_least(horizon, T::zero()) {
             return Err(UkfError::Input(InputError::NonFinite { name: "horizon" }));
         }
         let x = self.ukf.x();

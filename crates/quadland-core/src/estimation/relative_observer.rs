@@ -293,6 +293,9 @@ impl<T: Real> RelativeObserver<T> {
     /// variance (running means over T_λ), the factor its covariance is scaled by (see the
     /// module docs). Never below 1 until T_λ of samples are in (an unproven sensor is not
     /// taken to be quieter than configured), never below [`RELATIVE_OBSERVER_MIN_SCALE`].
+    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
+    /// than the call.)
+    #[cfg_attr(target_os = "none", inline(never))]
     pub fn noise_scale(&self) -> T {
         let one = T::one();
         if self.s_scale <= T::zero() {
@@ -506,8 +509,9 @@ impl<T: Real> RelativeObserver<T> {
         let r = c.range_sigma * c.range_sigma;
         let ph = self.p * h;
         let s = h.dot(&ph) + r;
-        // S > 0 always (R > 0, P ⪰ 0); a NaN S fails `is_finite` and is refused too.
-        if !s.is_finite() || s <= T::zero() {
+        // S > 0 always (R > 0, P ⪰ 0); a NaN or infinite S fails the comparisons and is
+        // refused too.
+        if !crate::error::finite_above(s, T::zero()) {
             return false;
         }
         let innovation = y - (h.dot(&self.x) + known);
@@ -565,7 +569,7 @@ impl<T: Real> RelativeObserver<T> {
     /// Sets the deck-jerk density q_j (> 0 and finite; otherwise nothing changes and
     /// `false` is returned): the caller may follow the deck it estimates.
     pub fn set_deck_jerk(&mut self, q_j: T) -> bool {
-        if q_j.is_finite() && q_j > T::zero() {
+        if crate::error::finite_above(q_j, T::zero()) {
             self.config.deck_jerk = q_j;
             true
         } else {
@@ -653,7 +657,7 @@ fn update<T: Real>(
 ) {
     let ph = *p * h;
     let s = h.dot(&ph) + r;
-    if !s.is_finite() || s <= T::zero() {
+    if !crate::error::finite_above(s, T::zero()) {
         return;
     }
     let k = ph / s;

@@ -124,12 +124,15 @@ impl<T: Real> Default for SigmaConfig<T> {
 
 impl<T: Real> SigmaConfig<T> {
     /// Checks α > 0, β and κ finite, and n + λ = α²(n + κ) > 0 for state size `n`.
+    /// (Inlined on a firmware target: `Lander::new_in` checks a constant configuration
+    /// there, and these checks then fold away.)
+    #[cfg_attr(target_os = "none", inline(always))]
     pub fn validate(&self, n: usize) -> Result<(), ConfigError> {
         crate::error::check_positive("alpha", self.alpha)?;
         crate::error::check_finite("beta", self.beta)?;
         crate::error::check_finite("kappa", self.kappa)?;
         let c = self.alpha * self.alpha * (T::from_count(n) + self.kappa);
-        if c.is_finite() && c > T::zero() {
+        if crate::error::finite_above(c, T::zero()) {
             Ok(())
         } else {
             Err(ConfigError::new(
@@ -329,7 +332,9 @@ impl<T: Real> From<Innovation<T, 1>> for ScalarInnovation<T> {
     }
 }
 
-/// `true` when every element is finite.
+/// `true` when every element is finite. (Out of line on a firmware target: inlined at each
+/// of its callers it cost more text than the call.)
+#[cfg_attr(target_os = "none", inline(never))]
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
     // Over the storage's slice: nalgebra's element iterator costs a dozen instructions an
     // element here, the slice's one or two. A fold of `&`, not `all`: no exit per element,
