@@ -193,9 +193,9 @@ impl fmt::Display for InputError {
 
 impl core::error::Error for InputError {}
 
-/// `Ok` if `value` is finite and |value| ≤ `limit`. (Out of line on a firmware target, as
+/// `Ok` if `value` is finite and |value| ≤ `limit`. (Out of line with the `small-code` feature, as
 /// [`check_input`].)
-#[cfg_attr(target_os = "none", inline(never))]
+#[cfg_attr(feature = "small-code", inline(never))]
 pub fn check_bounded<T: Real>(name: &'static str, value: T, limit: u32) -> Result<(), InputError> {
     check_input(name, value)?;
     if value.abs() <= crate::scalar::lit(f64::from(limit)) {
@@ -216,10 +216,10 @@ pub fn check_dt<T: Real>(dt: T) -> Result<(), InputError> {
 
 /// `Ok` if `value` is finite, else [`InputError::NonFinite`] naming `name`.
 ///
-/// Out of line on a firmware target: the step functions call it at some twenty places,
+/// Out of line with the `small-code` feature: the step functions call it at some twenty places,
 /// and inlined, each test with its error cost more text than the call (512 B of the
 /// Cortex-M4F firmware's, measured; the host's code generation is unchanged).
-#[cfg_attr(target_os = "none", inline(never))]
+#[cfg_attr(feature = "small-code", inline(never))]
 pub fn check_input<T: Real>(name: &'static str, value: T) -> Result<(), InputError> {
     if value.is_finite() {
         Ok(())

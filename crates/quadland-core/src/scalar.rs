@@ -85,10 +85,11 @@ pub fn lit<T: Real>(x: f64) -> T {
 
 /// Converts `x` to `f64` (for messages and logs). Never fails for `f32`/`f64`.
 ///
-/// Out of line on a firmware target (a software conversion there, `__aeabi_f2d`, at every
-/// error it builds: inlined, each cost more text than the call); inlined elsewhere.
-#[cfg_attr(target_os = "none", inline(never))]
-#[cfg_attr(not(target_os = "none"), inline)]
+/// Out of line with the `small-code` feature (on an FPU without doubles, the Cortex-M4F's,
+/// a software conversion, `__aeabi_f2d`, at every error it builds: inlined, each cost more
+/// text than the call); inlined otherwise.
+#[cfg_attr(feature = "small-code", inline(never))]
+#[cfg_attr(not(feature = "small-code"), inline)]
 pub fn to_f64<T: Real>(x: T) -> f64 {
     x.to_subset().unwrap_or(f64::NAN)
 }

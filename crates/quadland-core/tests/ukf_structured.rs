@@ -377,6 +377,9 @@ fn the_kept_sigma_factor_is_a_fresh_factorisation_bit_for_bit() {
         let mut bad = p;
         bad[(2, 2)] = -1.0;
         assert!(f.set_state(x, bad).is_err());
-        assert_eq!((*f.x(), *f.P(), *f.inner().sigma_factor().unwrap()), (x, p, l));
+        assert_eq!(
+            (*f.x(), *f.P(), *f.inner().sigma_factor().unwrap()),
+            (x, p, l)
+        );
     }
 }

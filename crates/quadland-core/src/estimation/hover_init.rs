@@ -580,7 +580,7 @@ impl<T: Real, const W: usize> HoverInitializer<T, W> {
     /// [`HoverInitializer::push_timed`] when a fit starts). (Out of line on a firmware
     /// target: the iterator's construction, inlined at each of the fit's passes, cost more
     /// text than the call.)
-    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(feature = "small-code", inline(never))]
     fn valid_at(&self, now: T) -> impl Iterator<Item = (T, T)> + '_ {
         self.chrono()
             .filter_map(move |s| s.y.map(|y| (s.t - now, y - s.dz)))

@@ -448,7 +448,6 @@ impl<T: Real> PlatformUkf<T> {
     /// Done in the model's structure as [`PlatformUkf::predict`] is: without latency the
     /// range is linear in x and the update is the Kalman update the unscented transform
     /// reduces to; with latency the deck's back-rotation goes through the sigma points.
-    #[inline(never)]
     pub fn update(&mut self, rel_distance: T) -> Result<ScalarInnovation<T>, UkfError> {
         if !rel_distance.is_finite() {
             return Err(InputError::NonFinite {

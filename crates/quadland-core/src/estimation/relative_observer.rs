@@ -293,9 +293,9 @@ impl<T: Real> RelativeObserver<T> {
     /// variance (running means over T_λ), the factor its covariance is scaled by (see the
     /// module docs). Never below 1 until T_λ of samples are in (an unproven sensor is not
     /// taken to be quieter than configured), never below [`RELATIVE_OBSERVER_MIN_SCALE`].
-    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
+    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
     /// than the call.)
-    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(feature = "small-code", inline(never))]
     pub fn noise_scale(&self) -> T {
         let one = T::one();
         if self.s_scale <= T::zero() {

@@ -124,9 +124,9 @@ impl<T: Real> Default for SigmaConfig<T> {
 
 impl<T: Real> SigmaConfig<T> {
     /// Checks α > 0, β and κ finite, and n + λ = α²(n + κ) > 0 for state size `n`.
-    /// (Inlined on a firmware target: `Lander::new_in` checks a constant configuration
-    /// there, and these checks then fold away.)
-    #[cfg_attr(target_os = "none", inline(always))]
+    /// (Inlined with the `small-code` feature: a firmware's `Lander::new_in` checks a
+    /// constant configuration, and these checks then fold away.)
+    #[cfg_attr(feature = "small-code", inline(always))]
     pub fn validate(&self, n: usize) -> Result<(), ConfigError> {
         crate::error::check_positive("alpha", self.alpha)?;
         crate::error::check_finite("beta", self.beta)?;
@@ -332,9 +332,9 @@ impl<T: Real> From<Innovation<T, 1>> for ScalarInnovation<T> {
     }
 }
 
-/// `true` when every element is finite. (Out of line on a firmware target: inlined at each
+/// `true` when every element is finite. (Out of line with the `small-code` feature: inlined at each
 /// of its callers it cost more text than the call.)
-#[cfg_attr(target_os = "none", inline(never))]
+#[cfg_attr(feature = "small-code", inline(never))]
 pub(crate) fn all_finite<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>) -> bool {
     // Over the storage's slice: nalgebra's element iterator costs a dozen instructions an
     // element here, the slice's one or two. A fold of `&`, not `all`: no exit per element,
@@ -686,6 +686,8 @@ impl<T: Real, Mo: Model<T, N, M>, const N: usize, const M: usize> Ukf<T, Mo, N, 
     /// chol((n+λ)·P) exists (n + λ > 0, so the same test as chol(P) to rounding), and keeps
     /// that factor for the next sigma points. By reference: the structured filter computes
     /// them in place, and each move of P is a 288-byte copy in `f64`.
+    /// (Out of line: one copy for the predict and the update; f64 hover −50 instructions a
+    /// step.)
     #[inline(never)]
     pub(crate) fn commit(
         &mut self,

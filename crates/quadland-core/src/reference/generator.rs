@@ -252,9 +252,9 @@ impl<T: Real> TrajectoryGenerator<T> {
     }
 
     /// The solver for a step (or plan) from the current state: see [`Solver::for_step`].
-    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
+    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
     /// than the call.)
-    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(feature = "small-code", inline(never))]
     fn solver(&self, platform: &PlatformState<T>, force: bool) -> Solver<T> {
         Solver::for_step(
             &self.limits,

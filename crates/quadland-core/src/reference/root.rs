@@ -99,16 +99,22 @@ pub(crate) struct Root<T> {
 /// Safeguarded Newton for an increasing `f` on `search`'s bracket. `f(x)` returns (f(x),
 /// f'(x)); a derivative that is not > 0 (or not finite) makes that step a bisection.
 ///
-/// One copy of the search for every `f` (it takes `f` as `dyn`): the solver's four
-/// searches were four copies of it, ≈ 380 B of a firmware's text each.
+/// With the `small-code` feature one copy of the search serves every `f` (taken as `dyn`):
+/// the solver's four searches are four copies of it otherwise, ≈ 380 B of a firmware's
+/// text each; without it each `f` is inlined into its own copy (the host's generator step
+/// ran 1.5 % more instructions through the `dyn`).
 #[inline]
 pub(crate) fn safe_newton<T: Real>(search: &Search<T>, mut f: impl FnMut(T) -> (T, T)) -> Root<T> {
-    search_root(search, &mut f)
+    #[cfg(feature = "small-code")]
+    let f: &mut dyn FnMut(T) -> (T, T) = &mut f;
+    #[cfg(not(feature = "small-code"))]
+    let f = &mut f;
+    search_root(search, f)
 }
 
 /// [`safe_newton`] itself.
-#[inline(never)]
-fn search_root<T: Real>(search: &Search<T>, f: &mut dyn FnMut(T) -> (T, T)) -> Root<T> {
+#[cfg_attr(feature = "small-code", inline(never))]
+fn search_root<T: Real, F: FnMut(T) -> (T, T) + ?Sized>(search: &Search<T>, f: &mut F) -> Root<T> {
     let (lo0, hi0) = (search.lo, search.hi);
     let (mut lo, mut hi) = (lo0, hi0);
     let half: T = lit(0.5);

@@ -78,9 +78,9 @@ pub(crate) fn check_platform_input<T: Real>(p: &PlatformState<T>) -> Result<(), 
 
 impl<T: Real> Solver<T> {
     /// The limits the landing is planned with: a_max reduced to (1 − r)·a_max.
-    /// (Out of line on a firmware target: inlined at each of its callers it cost more text
+    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
     /// than the call.)
-    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(feature = "small-code", inline(never))]
     pub(crate) fn planning(config: &GeneratorConfig<T>) -> Self {
         Self {
             lim: GeneratorConfig {

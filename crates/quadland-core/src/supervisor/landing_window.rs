@@ -144,10 +144,10 @@ fn in_open_closed<T: Real>(
 
 impl<T: Real> LandingWindowConfig<T> {
     /// Checks every field against the bound in its doc; the error names the field.
-    /// (Inlined on a firmware target: its caller there, `Lander::new_in`, checks a constant
+    /// (Inlined with the `small-code` feature: its caller in a firmware, `Lander::new_in`, checks a constant
     /// configuration, and these checks then fold away; out of line, as tables, they cost
     /// 600 B more.)
-    #[cfg_attr(target_os = "none", inline(always))]
+    #[cfg_attr(feature = "small-code", inline(always))]
     pub fn validate(&self) -> Result<(), ConfigError> {
         crate::error::check_positive("sample_period", self.sample_period)?;
         crate::error::check_positive("horizon", self.horizon)?;
