@@ -28,9 +28,11 @@ fi
 rustup target list --installed | grep -qx thumbv7em-none-eabihf || rustup target add thumbv7em-none-eabihf >&2
 
 # Fat LTO and one codegen unit, as the Rust firmware: the core's constants fold into f32
-# code only when it is inlined across crates.
+# code only when it is inlined across crates. QUADLAND_C_FEATURES adds the library's
+# features (e.g. `small-code`, to measure its size against its instructions).
 CARGO_PROFILE_RELEASE_LTO=fat CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1 \
-  cargo build -q --release -p quadland-ffi --target thumbv7em-none-eabihf --no-default-features
+  cargo build -q --release -p quadland-ffi --target thumbv7em-none-eabihf --no-default-features \
+  ${QUADLAND_C_FEATURES:+--features "$QUADLAND_C_FEATURES"}
 lib=target/thumbv7em-none-eabihf/release/libquadland_ffi.a
 elf="$out/quadland-c-firmware.elf"
 arm-none-eabi-gcc -std=c11 -O2 -Wall -Wextra -Werror -ffp-contract=off \
