@@ -52,6 +52,12 @@
 //! ## Feature flags
 //! - `std` (default): links `std`; turn it off (`default-features = false`) for firmware.
 //! - `serde`: `Serialize`/`Deserialize` for configuration and output structs.
+//! - `small-code`: code size over speed, for flash-limited firmware (the Cortex-M4F example
+//!   enables it). About twenty small helpers that would be inlined at several callers each
+//!   stay out of line (each marked so where it is defined: inlined, each copy cost more
+//!   text than the call), the root finder's search is one copy for every function, and the
+//!   checks of a configuration that is a constant at the call are inlined so that they
+//!   fold away. The same arithmetic; about 9 % more instructions a hover step.
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]

@@ -78,16 +78,14 @@ impl<T: Real> PlatformState<T> {
     /// `true` for a deck at rest: ω = 0 (at height s) or s = c = 0 (at its mean). Then
     /// [`Self::advanced`] leaves the state as it is (sin 0 = 0, cos 0 = 1; s = c = 0 rotates
     /// to 0), up to the sign of a zero.
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     pub fn is_still(&self) -> bool {
         self.omega == T::zero() || (self.s == T::zero() && self.c == T::zero())
     }
 
     /// Amplitude A = √(s² + c²), m.
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     pub fn amplitude(&self) -> T {
         (self.s * self.s + self.c * self.c).sqrt()
@@ -110,8 +108,7 @@ impl<T: Real> PlatformState<T> {
 
     /// The state `tau` seconds ahead: (s, c) rotated by the angle ω·τ, ω unchanged.
     /// Exact for the sinusoid; `tau` may be negative.
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     pub fn advanced(&self, tau: T) -> Self {
         let (sn, cs) = (self.omega * tau).sincos();

@@ -107,7 +107,7 @@ pub const RELATIVE_OBSERVER_COLOUR_WINDOW: f64 = 1.0;
 /// T_k: the deck-jerk gain changes by a factor e per T_k while the test says so, s.
 pub const RELATIVE_OBSERVER_ADAPT_TIME: f64 = 0.5;
 /// D above which the innovations count as coloured (the gain grows), and below 1 it
-/// relaxes: white innovations give E[D] = 1.
+/// relaxes: white innovations give E\[D\] = 1.
 pub const RELATIVE_OBSERVER_COLOUR_LIMIT: f64 = 2.0;
 /// Largest deck-jerk gain k (q_j² is multiplied by k, q_j by √k ≤ 100).
 pub const RELATIVE_OBSERVER_MAX_GAIN: f64 = 1.0e4;
@@ -293,8 +293,7 @@ impl<T: Real> RelativeObserver<T> {
     /// variance (running means over T_λ), the factor its covariance is scaled by (see the
     /// module docs). Never below 1 until T_λ of samples are in (an unproven sensor is not
     /// taken to be quieter than configured), never below [`RELATIVE_OBSERVER_MIN_SCALE`].
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     pub fn noise_scale(&self) -> T {
         let one = T::one();

@@ -252,8 +252,7 @@ impl<T: Real> TrajectoryGenerator<T> {
     }
 
     /// The solver for a step (or plan) from the current state: see [`Solver::for_step`].
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     fn solver(&self, platform: &PlatformState<T>, force: bool) -> Solver<T> {
         Solver::for_step(

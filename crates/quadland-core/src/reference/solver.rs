@@ -78,8 +78,7 @@ pub(crate) fn check_platform_input<T: Real>(p: &PlatformState<T>) -> Result<(), 
 
 impl<T: Real> Solver<T> {
     /// The limits the landing is planned with: a_max reduced to (1 − r)·a_max.
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     pub(crate) fn planning(config: &GeneratorConfig<T>) -> Self {
         Self {

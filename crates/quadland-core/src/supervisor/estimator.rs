@@ -629,8 +629,7 @@ impl<T: Real> EstimatorStage<T> {
     /// samples are measurements (y and the accelerometer), valid whatever the filter made
     /// of them; a platform that changed its motion fails the fit's F test or, later, the
     /// NIS monitor again, each time on newer data.
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     pub(super) fn restart(&mut self) {
         // A fit in progress (a latency re-dated the window under it) is dropped.
@@ -783,8 +782,7 @@ impl<T: Real> EstimatorStage<T> {
     }
 
     /// `true` when the UKF runs and its mean NIS over a full window exceeds `threshold`.
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     pub(super) fn nis_exceeds(&self, threshold: T) -> bool {
         self.running().is_some_and(|r| r.nis.exceeds(threshold))

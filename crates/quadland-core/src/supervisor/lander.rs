@@ -949,8 +949,7 @@ impl<T: Real> Lander<T> {
 
     /// The climb's deceleration of a descent: 80 % of the thrust margin u_max/m − g, at
     /// least the generator's `a_max` and `climb_accel`, m/s².
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     fn brake(cfg: &LanderConfig<T>) -> T {
         let g: T = lit(GRAVITY);
@@ -1401,8 +1400,7 @@ impl<T: Real> Lander<T> {
 
     /// Hands the landing to the terminal descent, starting from the relative observer's
     /// state (bumpless), and advances it by `dt`.
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     fn enter_terminal(
         landing: &mut Landing<T>,
@@ -1536,8 +1534,7 @@ impl<T: Real> Controller<T> {
     }
 
     /// [`Controller::track`] from a height and velocity estimate (z, ż).
-    /// (Out of line with the `small-code` feature: inlined at each of its callers it cost more text
-    /// than the call.)
+    /// (Out of line with the `small-code` feature: see the crate's feature flags.)
     #[cfg_attr(feature = "small-code", inline(never))]
     fn track_state(
         &mut self,
